@@ -1,0 +1,52 @@
+# Finds kinsolve's dependencies; a missing one stops configuration and names
+# the Debian 12 package that provides it.
+macro(ks_missing what pkg)
+  message(FATAL_ERROR "kinsolve: ${what} not found. On Debian 12 install it with:\n  apt-get install ${pkg}")
+endmacro()
+
+find_package(PkgConfig QUIET)
+if(NOT PkgConfig_FOUND)
+  ks_missing("pkg-config" "pkg-config")
+endif()
+
+find_package(SUNDIALS 6.4 CONFIG QUIET COMPONENTS cvode kinsol nvecserial sunlinsolspgmr sunnonlinsolfixedpoint)
+if(NOT SUNDIALS_FOUND)
+  ks_missing("SUNDIALS >= 6.4 (CMake config package with cvode, kinsol)" "libsundials-dev")
+endif()
+message(STATUS "kinsolve: SUNDIALS ${SUNDIALS_VERSION}")
+
+pkg_check_modules(FFTW3 QUIET IMPORTED_TARGET fftw3)
+if(NOT FFTW3_FOUND)
+  ks_missing("FFTW3 (pkg-config module fftw3)" "libfftw3-dev")
+endif()
+find_library(FFTW3_OMP_LIBRARY NAMES fftw3_omp HINTS ${FFTW3_LIBRARY_DIRS})
+if(NOT FFTW3_OMP_LIBRARY)
+  ks_missing("FFTW3 OpenMP threads library (libfftw3_omp)" "libfftw3-dev")
+endif()
+add_library(KS::fftw3 INTERFACE IMPORTED)
+target_link_libraries(KS::fftw3 INTERFACE ${FFTW3_OMP_LIBRARY} PkgConfig::FFTW3)
+
+find_package(GSL QUIET)
+if(NOT GSL_FOUND)
+  ks_missing("GSL (GNU Scientific Library)" "libgsl-dev")
+endif()
+
+pkg_check_modules(JSONC QUIET IMPORTED_TARGET json-c)
+if(NOT JSONC_FOUND)
+  ks_missing("json-c (pkg-config module json-c)" "libjson-c-dev")
+endif()
+
+find_path(RANDOM123_INCLUDE_DIR Random123/philox.h)
+if(NOT RANDOM123_INCLUDE_DIR)
+  ks_missing("Random123 headers (Random123/philox.h)" "librandom123-dev")
+endif()
+
+find_package(OpenMP QUIET COMPONENTS C)
+if(NOT OpenMP_C_FOUND)
+  ks_missing("OpenMP for C" "libgomp1 (part of gcc) or libomp-dev")
+endif()
+
+find_program(GNUPLOT_EXECUTABLE gnuplot)
+if(NOT GNUPLOT_EXECUTABLE)
+  message(WARNING "kinsolve: gnuplot not found; figures will not be drawn. Install: apt-get install gnuplot-nox")
+endif()

@@ -1,0 +1,49 @@
+/* ks_io.h — output shared by every module: atomic TSV files (header line of
+ * column names, '#' metadata lines), atomic whole-file writes, directory
+ * creation and gnuplot PNG rendering.  Every file appears under its final
+ * name only when complete (temp file + rename). */
+#ifndef KS_IO_H
+#define KS_IO_H
+
+#include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct ks_tsv ks_tsv;
+
+/* Opens a temp file beside `path`; writes the '#'-prefixed lines of
+ * `comment` (may be NULL; may hold several '\n'-separated lines) and then
+ * the header line of `ncols` column names. */
+int ks_tsv_open(ks_tsv **out, const char *path, int ncols,
+                const char *const *names, const char *comment);
+/* Appends one row of ncols values (%.17g).  A NaN or Inf value writes
+ * nothing and returns KS_ENUMERIC. */
+int ks_tsv_row(ks_tsv *t, const double *vals);
+/* Appends one '#'-prefixed comment line. */
+int ks_tsv_comment(ks_tsv *t, const char *line);
+/* Publishes the file under its final name.  With incomplete_reason != NULL a
+ * last line "# INCOMPLETE: reason" marks the rows written so far. */
+int ks_tsv_finish(ks_tsv *t, const char *incomplete_reason);
+/* Frees; an unfinished file is discarded (temp removed).  Sets *t = NULL. */
+void ks_tsv_free(ks_tsv **t);
+
+/* Writes len bytes atomically to path. */
+int ks_write_file_atomic(const char *path, const void *data, size_t len);
+/* mkdir -p. */
+int ks_mkdir_p(const char *path);
+/* Joins dir and name into buf; KS_EINVAL if it does not fit. */
+int ks_path_join(char *buf, size_t len, const char *dir, const char *name);
+
+/* Runs gnuplot on `script` to make `png_path` atomically.  The script must
+ * not set the terminal or output: ks_plot_png prepends
+ * "set terminal pngcairo|png size W,H" and the output (a temp name).
+ * Returns KS_EUNSUPPORTED when gnuplot is not installed. */
+int ks_plot_png(const char *png_path, int width, int height,
+                const char *script);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

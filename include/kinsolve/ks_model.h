@@ -1,0 +1,90 @@
+/* ks_model.h — the model definition shared by every kinsolve module:
+ * status codes, units, the Delta collision rule (2.1)-(2.2) and its energy
+ * change (2.3), and the moment definitions a2 (3.11) and a3.
+ *
+ * Units (everywhere in kinsolve): m = 1, Delta = 1, so temperatures are in
+ * units of m Delta^2 and speeds in units of Delta.  Scaled velocity
+ * c = v / v0 with v0 = sqrt(2T/m); Delta* = Delta / v0 = 1/sqrt(2T) (2.15).
+ * Time t is in units of l/Delta with l = 1/(n sigma^{d-1}); the collision
+ * rate is multiplied by the Enskog factor g_e.  The collision-counting time
+ * s of (3.19) obeys ds/dt = g_e v0 / l = g_e / Delta* in these units.  */
+#ifndef KS_MODEL_H
+#define KS_MODEL_H
+
+#include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Status codes returned by every library function (0 is success). */
+enum ks_status {
+  KS_OK = 0,
+  KS_EINVAL = 1,      /* invalid argument */
+  KS_ENOMEM = 2,      /* allocation failed */
+  KS_EIO = 3,         /* file or process I/O failed */
+  KS_ENUMERIC = 4,    /* NaN/Inf or a numerical failure */
+  KS_ECONV = 5,       /* an iteration did not converge */
+  KS_EUNSUPPORTED = 6 /* valid request that this build cannot do */
+};
+const char *ks_strerror(int status);
+
+/* Collision kernel: hard disks/spheres, rate theta(g.n)(g.n) (the paper);
+ * or "Maxwell", rate theta(g.n)(g.n)/|g| (validation only). */
+typedef enum { KS_KERNEL_HARD = 0, KS_KERNEL_MAXWELL = 1 } ks_kernel;
+
+#define KS_DIM_MIN 2
+#define KS_DIM_MAX 3
+
+typedef struct ks_model {
+  int dim;          /* d in {2, 3} */
+  double alpha;     /* restitution, 0 < alpha <= 1 */
+  double ge;        /* Enskog factor g_e > 0 (1 = Boltzmann) */
+  ks_kernel kernel; /* KS_KERNEL_HARD unless validating */
+} ks_model;
+
+/* Default model: d = 2, alpha = 0.8, g_e = 1, hard disks. */
+ks_model ks_model_default(void);
+/* Checks ranges; on failure writes a message into msg (may be NULL). */
+int ks_model_check(const ks_model *m, char *msg, size_t msglen);
+
+/* 2^{3/2} pi^{(d-1)/2} / (Gamma(d/2) d), the prefactor of (3.14). */
+double ks_zeta_prefactor(int dim);
+/* Area of the unit sphere S^{d-1}: 2 pi^{d/2}/Gamma(d/2). */
+double ks_sphere_area(int dim);
+/* int_{g.n>0} (ghat.n) dn over S^{d-1}: 2 (d=2), pi (d=3). */
+double ks_half_sphere_cos_integral(int dim);
+
+/* Delta* <-> T (m = Delta = 1). */
+double ks_delta_star_from_T(double T);
+double ks_T_from_delta_star(double delta_star);
+
+/* The Delta collision rule (2.1)-(2.2), applied in place to v1, v2 (length
+ * dim) with unit vector n (from particle 2 to particle 1).  Valid for any
+ * relative velocity; callers select pairs with v12.n > 0.  `delta` is Delta
+ * in the velocity units used (1 for physical units, Delta* for scaled). */
+void ks_collide(int dim, double alpha, double delta, double *v1, double *v2,
+                const double *n);
+/* Energy change e'_12 - e_12 of (2.3) with m = 1, given g_n = v12.n. */
+double ks_collision_energy_change(double alpha, double delta, double g_n);
+
+/* Moments.  With raw moments m2 = <v^2>, m4 = <v^4>, m6 = <v^6> of a
+ * distribution with zero mean velocity (any velocity units):
+ *   a2 = d m4 / ((d+2) m2^2) - 1                                  (3.11)
+ *   a3 = 1 + 3 a2 - d^2 m6 / ((d+2)(d+4) m2^3)
+ * the latter from <c^6> = d(d+2)(d+4)/8 (1 + 3 a2 - a3) with the Sonine
+ * polynomials (3.10).  In scaled units <c^2> = d/2. */
+double ks_a2_from_raw(int dim, double m2, double m4);
+double ks_a3_from_raw(int dim, double m2, double m4, double m6);
+/* Sonine polynomial S^(j)(x), x = c^2, of (3.10). */
+double ks_sonine_poly(int dim, int j, double x);
+
+/* Library and dependency versions, e.g. for --version and file headers. */
+const char *ks_version(void);
+/* Writes "kinsolve X; SUNDIALS a; FFTW b; GSL c; json-c d" into buf. */
+int ks_version_full(char *buf, size_t len);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,65 @@
+/* cli.h — internal interface of the kinsolve command-line tool: one entry
+ * point per command, plus strict option parsing shared by all commands.
+ * Exit statuses: 0 success, 1 run-time failure, 2 bad input. */
+#ifndef KS_CLI_H
+#define KS_CLI_H
+
+#include "kinsolve/ks_model.h"
+
+#include <json-c/json.h>
+
+#define KS_EXIT_OK 0
+#define KS_EXIT_FAIL 1
+#define KS_EXIT_USAGE 2
+
+int ks_cmd_solve(int argc, char **argv);
+int ks_cmd_sonine(int argc, char **argv);
+int ks_cmd_operator(int argc, char **argv);
+int ks_cmd_dsmc(int argc, char **argv);
+int ks_cmd_steady(int argc, char **argv);
+
+/* Range flags for ks_cli_double: open ends exclude the bound. */
+#define KS_CLI_CLOSED 0
+#define KS_CLI_LO_OPEN 1
+#define KS_CLI_HI_OPEN 2
+
+/* Prints "kinsolve: error: ..." to stderr. */
+void ks_cli_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+
+/* If argv[*i] is "--name" or "--name=value", stores the value in *val
+ * (consuming the next argument for the first form) and returns 1.  Returns
+ * 0 if argv[*i] is another option, -1 (after an error message) if the value
+ * is missing. */
+int ks_cli_match(int argc, char **argv, int *i, const char *name, const char **val);
+/* 1 if argv[i] is exactly the flag "--name". */
+int ks_cli_flag(char **argv, int i, const char *name);
+
+/* Strict numeric parsing: the whole string must be a finite number inside
+ * [lo, hi] (ends open per flags).  On failure prints a message naming the
+ * option, the value and the valid range, and returns KS_EXIT_USAGE. */
+int ks_cli_double(const char *opt, const char *s, double lo, double hi, int flags,
+                  double *out);
+int ks_cli_int(const char *opt, const char *s, long lo, long hi, int *out);
+int ks_cli_long(const char *opt, const char *s, long lo, long hi, long *out);
+/* Parses a comma-separated list of finite doubles in [lo, hi]. */
+int ks_cli_double_list(const char *opt, const char *s, double lo, double hi, int flags,
+                       double *out, int maxn, int *n);
+/* Picks s from a NULL-terminated list of choices; index into *out. */
+int ks_cli_choice(const char *opt, const char *s, const char *const *choices, int *out);
+
+/* Consumes the model options --alpha, --dim, --ge when argv[*i] is one of
+ * them: returns 1 if consumed (status in *rc), 0 otherwise. */
+int ks_cli_model_option(int argc, char **argv, int *i, ks_model *m, int *rc);
+/* Help text for the model options. */
+extern const char ks_cli_model_help[];
+
+/* Unknown option or argument: message and KS_EXIT_USAGE. */
+int ks_cli_unknown(const char *cmd, const char *arg);
+
+/* Prints obj to stdout as pretty JSON and releases it. */
+void ks_cli_print_json(json_object *obj);
+
+/* Creates the output folder only once all input has been validated. */
+int ks_cli_make_outdir(const char *dir);
+
+#endif

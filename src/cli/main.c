@@ -1,0 +1,57 @@
+/* main.c — kinsolve command dispatch.  The CLI only parses options and
+ * calls the library; it alone chooses exit statuses. */
+#include "cli.h"
+
+#include <gsl/gsl_errno.h>
+#include <stdio.h>
+#include <string.h>
+
+typedef struct {
+  const char *name;
+  int (*run)(int, char **);
+  const char *what;
+} ks_command;
+
+static const ks_command commands[] = {
+    {"solve", ks_cmd_solve, "deterministic spectral solution of (3.5) (default command)"},
+    {"sonine", ks_cmd_sonine, "the paper's first Sonine approximation (Sec. III, Appendix)"},
+    {"operator", ks_cmd_operator, "apply the spectral collision operator once, print moments"},
+    {"steady", ks_cmd_steady, "direct steady-state solve (KINSOL)"},
+    {"dsmc", ks_cmd_dsmc, "homogeneous DSMC ensembles (Sec. IV)"},
+    {NULL, NULL, NULL}};
+
+static void usage(FILE *fp) {
+  fputs("Usage: kinsolve [COMMAND] [OPTIONS]\n"
+        "       kinsolve --version | --help\n\n"
+        "Solver for the homogeneous kinetic equation of the Delta model of confined\n"
+        "granular gases (Brey, Maynar, Garcia de Soria, Buzon).\n"
+        "Units: m = Delta = 1; T in m Delta^2; t in l/Delta, l = 1/(n sigma^{d-1}).\n\n"
+        "Commands:\n",
+        fp);
+  for (const ks_command *c = commands; c->name; c++) fprintf(fp, "  %-9s %s\n", c->name, c->what);
+  fputs("\nWithout a command, kinsolve runs 'solve' (e.g. 'kinsolve --grid 64').\n"
+        "'kinsolve COMMAND --help' lists the options of a command.\n",
+        fp);
+}
+
+int main(int argc, char **argv) {
+  gsl_set_error_handler_off();
+  if (argc >= 2 && strcmp(argv[1], "--version") == 0) {
+    char buf[512];
+    ks_version_full(buf, sizeof buf);
+    printf("%s\n", buf);
+    return KS_EXIT_OK;
+  }
+  if (argc >= 2 && (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0)) {
+    usage(stdout);
+    return KS_EXIT_OK;
+  }
+  if (argc >= 2 && argv[1][0] != '-') {
+    for (const ks_command *c = commands; c->name; c++)
+      if (strcmp(argv[1], c->name) == 0) return c->run(argc - 1, argv + 1);
+    ks_cli_error("unknown command '%s'", argv[1]);
+    usage(stderr);
+    return KS_EXIT_USAGE;
+  }
+  return ks_cmd_solve(argc, argv);
+}

@@ -1,0 +1,190 @@
+/* opts.c — strict option parsing shared by all kinsolve commands. */
+#include "cli.h"
+
+#include "kinsolve/ks_io.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+const char ks_cli_model_help[] =
+    "Model options:\n"
+    "  --alpha A     coefficient of normal restitution, 0 < A <= 1 (default 0.8)\n"
+    "  --dim D       dimension, 2 (disks) or 3 (spheres) (default 2)\n"
+    "  --ge G        Enskog factor g_e multiplying the collision rate, 0 < G <= 1e6 (default 1)\n";
+
+void ks_cli_error(const char *fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  fputs("kinsolve: error: ", stderr);
+  vfprintf(stderr, fmt, ap);
+  fputc('\n', stderr);
+  va_end(ap);
+}
+
+int ks_cli_match(int argc, char **argv, int *i, const char *name, const char **val) {
+  const char *a = argv[*i];
+  size_t n = strlen(name);
+  if (strncmp(a, name, n) != 0) return 0;
+  if (a[n] == '=') {
+    *val = a + n + 1;
+    return 1;
+  }
+  if (a[n] != '\0') return 0;
+  if (*i + 1 >= argc) {
+    ks_cli_error("option %s needs a value", name);
+    return -1;
+  }
+  *i += 1;
+  *val = argv[*i];
+  return 1;
+}
+
+int ks_cli_flag(char **argv, int i, const char *name) { return strcmp(argv[i], name) == 0; }
+
+static void range_text(char *buf, size_t len, double lo, double hi, int flags) {
+  snprintf(buf, len, "%.6g %s value %s %.6g", lo, (flags & KS_CLI_LO_OPEN) ? "<" : "<=",
+           (flags & KS_CLI_HI_OPEN) ? "<" : "<=", hi);
+}
+
+int ks_cli_double(const char *opt, const char *s, double lo, double hi, int flags,
+                  double *out) {
+  char range[128];
+  range_text(range, sizeof range, lo, hi, flags);
+  if (!s || !*s) {
+    ks_cli_error("option %s: empty value; valid range: %s", opt, range);
+    return KS_EXIT_USAGE;
+  }
+  char *end = NULL;
+  errno = 0;
+  double v = strtod(s, &end);
+  if (end == s || *end != '\0') {
+    ks_cli_error("option %s: '%s' is not a number; valid range: %s", opt, s, range);
+    return KS_EXIT_USAGE;
+  }
+  if (!isfinite(v) || errno == ERANGE) {
+    ks_cli_error("option %s: '%s' is not a finite number; valid range: %s", opt, s, range);
+    return KS_EXIT_USAGE;
+  }
+  int lo_bad = (flags & KS_CLI_LO_OPEN) ? !(v > lo) : !(v >= lo);
+  int hi_bad = (flags & KS_CLI_HI_OPEN) ? !(v < hi) : !(v <= hi);
+  if (lo_bad || hi_bad) {
+    ks_cli_error("option %s: value %s is out of range; valid range: %s", opt, s, range);
+    return KS_EXIT_USAGE;
+  }
+  *out = v;
+  return KS_EXIT_OK;
+}
+
+int ks_cli_long(const char *opt, const char *s, long lo, long hi, long *out) {
+  if (!s || !*s) {
+    ks_cli_error("option %s: empty value; valid range: %ld <= value <= %ld", opt, lo, hi);
+    return KS_EXIT_USAGE;
+  }
+  char *end = NULL;
+  errno = 0;
+  long v = strtol(s, &end, 10);
+  if (end == s || *end != '\0' || errno == ERANGE) {
+    ks_cli_error("option %s: '%s' is not an integer; valid range: %ld <= value <= %ld", opt,
+                 s, lo, hi);
+    return KS_EXIT_USAGE;
+  }
+  if (v < lo || v > hi) {
+    ks_cli_error("option %s: value %s is out of range; valid range: %ld <= value <= %ld", opt,
+                 s, lo, hi);
+    return KS_EXIT_USAGE;
+  }
+  *out = v;
+  return KS_EXIT_OK;
+}
+
+int ks_cli_int(const char *opt, const char *s, long lo, long hi, int *out) {
+  long v;
+  int rc = ks_cli_long(opt, s, lo, hi, &v);
+  if (!rc) *out = (int)v;
+  return rc;
+}
+
+int ks_cli_double_list(const char *opt, const char *s, double lo, double hi, int flags,
+                       double *out, int maxn, int *n) {
+  char buf[4096];
+  if (!s || strlen(s) >= sizeof buf) {
+    ks_cli_error("option %s: list too long or empty", opt);
+    return KS_EXIT_USAGE;
+  }
+  strcpy(buf, s);
+  int k = 0;
+  char *save = NULL;
+  for (char *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+    if (k >= maxn) {
+      ks_cli_error("option %s: more than %d values", opt, maxn);
+      return KS_EXIT_USAGE;
+    }
+    int rc = ks_cli_double(opt, tok, lo, hi, flags, &out[k]);
+    if (rc) return rc;
+    k++;
+  }
+  if (k == 0) {
+    ks_cli_error("option %s: empty list", opt);
+    return KS_EXIT_USAGE;
+  }
+  *n = k;
+  return KS_EXIT_OK;
+}
+
+int ks_cli_choice(const char *opt, const char *s, const char *const *choices, int *out) {
+  for (int k = 0; choices[k]; k++)
+    if (strcmp(s, choices[k]) == 0) {
+      *out = k;
+      return KS_EXIT_OK;
+    }
+  char list[512] = "";
+  for (int k = 0; choices[k]; k++) {
+    strncat(list, k ? ", " : "", sizeof list - strlen(list) - 1);
+    strncat(list, choices[k], sizeof list - strlen(list) - 1);
+  }
+  ks_cli_error("option %s: '%s' is not valid; valid values: %s", opt, s, list);
+  return KS_EXIT_USAGE;
+}
+
+int ks_cli_model_option(int argc, char **argv, int *i, ks_model *m, int *rc) {
+  const char *v;
+  int r;
+  if ((r = ks_cli_match(argc, argv, i, "--alpha", &v)) != 0) {
+    *rc = r < 0 ? KS_EXIT_USAGE : ks_cli_double("--alpha", v, 0.0, 1.0, KS_CLI_LO_OPEN, &m->alpha);
+    return 1;
+  }
+  if ((r = ks_cli_match(argc, argv, i, "--dim", &v)) != 0) {
+    *rc = r < 0 ? KS_EXIT_USAGE : ks_cli_int("--dim", v, 2, 3, &m->dim);
+    return 1;
+  }
+  if ((r = ks_cli_match(argc, argv, i, "--ge", &v)) != 0) {
+    *rc = r < 0 ? KS_EXIT_USAGE : ks_cli_double("--ge", v, 0.0, 1e6, KS_CLI_LO_OPEN, &m->ge);
+    return 1;
+  }
+  return 0;
+}
+
+int ks_cli_unknown(const char *cmd, const char *arg) {
+  ks_cli_error("%s: unknown option or argument '%s' (see 'kinsolve %s --help')", cmd, arg, cmd);
+  return KS_EXIT_USAGE;
+}
+
+void ks_cli_print_json(json_object *obj) {
+  fputs(json_object_to_json_string_ext(obj, JSON_C_TO_STRING_PRETTY | JSON_C_TO_STRING_NOSLASHESCAPE),
+        stdout);
+  fputc('\n', stdout);
+  fflush(stdout);
+  json_object_put(obj);
+}
+
+int ks_cli_make_outdir(const char *dir) {
+  if (ks_mkdir_p(dir) != KS_OK) {
+    ks_cli_error("cannot create output folder '%s'", dir);
+    return KS_EXIT_FAIL;
+  }
+  return KS_EXIT_OK;
+}

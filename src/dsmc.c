@@ -1,0 +1,2 @@
+/* dsmc.c — placeholder until the module lands. */
+typedef int ks_dsmc_placeholder;

@@ -1,0 +1,88 @@
+/* model.c — shared model definition: units, the Delta collision rule
+ * (2.1)-(2.2), its energy change (2.3), moments (3.10)-(3.11). */
+#include "kinsolve/ks_model.h"
+
+#include <math.h>
+#include <stdio.h>
+
+const char *ks_strerror(int status) {
+  switch (status) {
+  case KS_OK: return "success";
+  case KS_EINVAL: return "invalid argument";
+  case KS_ENOMEM: return "out of memory";
+  case KS_EIO: return "input/output error";
+  case KS_ENUMERIC: return "numerical failure (NaN/Inf or breakdown)";
+  case KS_ECONV: return "no convergence";
+  case KS_EUNSUPPORTED: return "not supported by this build";
+  default: return "unknown error";
+  }
+}
+
+ks_model ks_model_default(void) {
+  ks_model m = {2, 0.8, 1.0, KS_KERNEL_HARD};
+  return m;
+}
+
+int ks_model_check(const ks_model *m, char *msg, size_t msglen) {
+  const char *why = NULL;
+  if (!m) why = "model is NULL";
+  else if (m->dim < KS_DIM_MIN || m->dim > KS_DIM_MAX) why = "dim must be 2 or 3";
+  else if (!(m->alpha > 0.0 && m->alpha <= 1.0)) why = "alpha must satisfy 0 < alpha <= 1";
+  else if (!(m->ge > 0.0) || !isfinite(m->ge)) why = "ge must be finite and > 0";
+  else if (m->kernel != KS_KERNEL_HARD && m->kernel != KS_KERNEL_MAXWELL) why = "unknown kernel";
+  if (why) {
+    if (msg && msglen) snprintf(msg, msglen, "%s", why);
+    return KS_EINVAL;
+  }
+  return KS_OK;
+}
+
+double ks_zeta_prefactor(int dim) {
+  return pow(2.0, 1.5) * pow(M_PI, 0.5 * (dim - 1)) / (tgamma(0.5 * dim) * dim);
+}
+
+double ks_sphere_area(int dim) { return 2.0 * pow(M_PI, 0.5 * dim) / tgamma(0.5 * dim); }
+
+double ks_half_sphere_cos_integral(int dim) {
+  /* int_{x.n>0} x.n dn = |S^{d-2}| / (d-1) */
+  return ks_sphere_area(dim - 1) / (dim - 1);
+}
+
+double ks_delta_star_from_T(double T) { return 1.0 / sqrt(2.0 * T); }
+double ks_T_from_delta_star(double ds) { return 0.5 / (ds * ds); }
+
+void ks_collide(int dim, double alpha, double delta, double *v1, double *v2,
+                const double *n) {
+  double gn = 0.0;
+  for (int i = 0; i < dim; i++) gn += (v1[i] - v2[i]) * n[i];
+  const double dv = 0.5 * (1.0 + alpha) * gn - delta;
+  for (int i = 0; i < dim; i++) {
+    v1[i] -= dv * n[i];
+    v2[i] += dv * n[i];
+  }
+}
+
+double ks_collision_energy_change(double alpha, double delta, double g_n) {
+  return delta * delta - alpha * delta * g_n - 0.25 * (1.0 - alpha * alpha) * g_n * g_n;
+}
+
+double ks_a2_from_raw(int dim, double m2, double m4) {
+  return dim * m4 / ((dim + 2.0) * m2 * m2) - 1.0;
+}
+
+double ks_a3_from_raw(int dim, double m2, double m4, double m6) {
+  const double a2 = ks_a2_from_raw(dim, m2, m4);
+  return 1.0 + 3.0 * a2 - (double)dim * dim * m6 / ((dim + 2.0) * (dim + 4.0) * m2 * m2 * m2);
+}
+
+double ks_sonine_poly(int dim, int j, double x) {
+  const double h = 0.5 * dim;
+  double s = 0.0, fact_r = 1.0;
+  for (int r = 0; r <= j; r++) {
+    if (r > 0) fact_r *= r;
+    double fact_jr = 1.0;
+    for (int q = 2; q <= j - r; q++) fact_jr *= q;
+    s += tgamma(j + h) / (fact_jr * fact_r * tgamma(r + h)) * pow(-x, r);
+  }
+  return s;
+}
