@@ -16,15 +16,7 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(KsDependencies)
 add_compile_definitions(_DEFAULT_SOURCE)
 
-set(KS_LIB_SOURCES
-  src/model.c
-  src/io.c
-  src/version.c
-  src/sonine.c
-  src/collision.c
-  src/dsmc.c
-  src/solver.c
-)
+file(GLOB KS_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.c)
 
 add_library(kinsolve ${KS_LIB_SOURCES})
 target_include_directories(kinsolve PUBLIC

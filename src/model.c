@@ -4,6 +4,8 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
 
 const char *ks_strerror(int status) {
   switch (status) {
@@ -85,4 +87,56 @@ double ks_sonine_poly(int dim, int j, double x) {
     s += tgamma(j + h) / (fact_jr * fact_r * tgamma(r + h)) * pow(-x, r);
   }
   return s;
+}
+
+double ks_init_square_halfwidth(void) { return sqrt(1.5); }
+
+int ks_init_parse(const char *spec, int dim, ks_init *out, char *msg, size_t msglen) {
+  if (!spec || !out || dim < KS_DIM_MIN || dim > KS_DIM_MAX) return KS_EINVAL;
+  ks_init r = {KS_INIT_GAUSS, {1.0, 1.0, 1.0}, ""};
+  const char *bad = NULL;
+  if (strcmp(spec, "gauss") == 0) {
+    r.kind = KS_INIT_GAUSS;
+  } else if (strcmp(spec, "square") == 0) {
+    r.kind = KS_INIT_SQUARE;
+  } else if (strncmp(spec, "bigauss:", 8) == 0) {
+    r.kind = KS_INIT_BIGAUSS;
+    const char *p = spec + 8;
+    int k = 0;
+    while (*p && k < 3) {
+      char *end;
+      double v = strtod(p, &end);
+      if (end == p || !isfinite(v) || !(v > 0.0)) {
+        bad = "bigauss temperatures must be finite numbers > 0";
+        break;
+      }
+      r.temp[k++] = v;
+      if (*end == ',') p = end + 1;
+      else if (*end == '\0') p = end;
+      else {
+        bad = "bigauss expects comma-separated numbers, e.g. bigauss:1.5,0.5";
+        break;
+      }
+    }
+    if (!bad && (*p || k < 2 || k > dim)) bad = "bigauss needs 2 temperatures (3 allowed in 3D)";
+    if (!bad) {
+      if (dim == 3 && k == 2) r.temp[2] = r.temp[1];
+      if (dim == 2) r.temp[2] = 0.0;
+      double sum = 0.0;
+      for (int i = 0; i < dim; i++) sum += r.temp[i];
+      for (int i = 0; i < dim; i++) r.temp[i] *= dim / sum;
+    }
+  } else if (strncmp(spec, "file:", 5) == 0) {
+    r.kind = KS_INIT_FILE;
+    if (!spec[5] || strlen(spec + 5) >= sizeof r.path) bad = "file: needs a path (shorter than 1024)";
+    else strcpy(r.path, spec + 5);
+  } else {
+    bad = "valid values: gauss, square, bigauss:TX,TY[,TZ], file:PATH";
+  }
+  if (bad) {
+    if (msg && msglen) snprintf(msg, msglen, "%s", bad);
+    return KS_EINVAL;
+  }
+  *out = r;
+  return KS_OK;
 }

@@ -79,6 +79,33 @@ double ks_a3_from_raw(int dim, double m2, double m4, double m6);
 /* Sonine polynomial S^(j)(x), x = c^2, of (3.10). */
 double ks_sonine_poly(int dim, int j, double x);
 
+/* Initial velocity distributions, shared by the spectral solver and DSMC,
+ * in scaled velocity c (unit mass, <c^2> = d/2):
+ *   gauss            phi = pi^{-d/2} exp(-c^2)
+ *   square           uniform in [-a, a]^d with a = sqrt(3/2)
+ *   bigauss:TX,TY[,TZ]  phi ~ exp(-c_x^2/TX - c_y^2/TY [- c_z^2/TZ]), with
+ *                    TZ = TY in 3D when omitted; rescaled so TX+TY(+TZ) = d
+ *   file:PATH        (solver only) a TSV of grid values, see the solver. */
+typedef enum {
+  KS_INIT_GAUSS = 0,
+  KS_INIT_SQUARE = 1,
+  KS_INIT_BIGAUSS = 2,
+  KS_INIT_FILE = 3
+} ks_init_kind;
+
+#define KS_INIT_PATH_MAX 1024
+typedef struct ks_init {
+  ks_init_kind kind;
+  double temp[3];              /* bigauss axis temperatures (after rescaling) */
+  char path[KS_INIT_PATH_MAX]; /* file: */
+} ks_init;
+
+/* Parses "gauss", "square", "bigauss:TX,TY[,TZ]" or "file:PATH" for
+ * dimension dim; rescales bigauss temperatures to sum to dim. */
+int ks_init_parse(const char *spec, int dim, ks_init *out, char *msg, size_t msglen);
+/* Half-width of the square state: sqrt(3/2). */
+double ks_init_square_halfwidth(void);
+
 /* Library and dependency versions, e.g. for --version and file headers. */
 const char *ks_version(void);
 /* Writes "kinsolve X; SUNDIALS a; FFTW b; GSL c; json-c d" into buf. */
