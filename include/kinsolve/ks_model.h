@@ -60,12 +60,18 @@ double ks_delta_star_from_T(double T);
 double ks_T_from_delta_star(double delta_star);
 
 /* The Delta collision rule (2.1)-(2.2), applied in place to v1, v2 (length
- * dim) with unit vector n (from particle 2 to particle 1).  Valid for any
- * relative velocity; callers select pairs with v12.n > 0.  `delta` is Delta
- * in the velocity units used (1 for physical units, Delta* for scaled). */
+ * dim):  v1' = v1 - (1+alpha)/2 (v12.n) n + delta n,  v2' = v2 + ... - delta n,
+ * with n = sigma-hat of (2.1): the unit vector FROM the centre of particle 2
+ * TO particle 1.  SIGN CONVENTION: a pair collides only when approaching,
+ * v12.n < 0; afterwards v12'.n = -alpha v12.n + 2 delta > 0 (separating) and
+ * the energy change is (2.3) with g_n = v12.n < 0.  Equivalently, in the
+ * kinetic-equation convention of (3.6)-(3.7) with sigma = -n and
+ * g.sigma > 0: c1' = c1 - [(1+alpha)/2 (g.sigma) + delta] sigma.
+ * `delta` is Delta in the velocity units used (1 physical, Delta* scaled). */
 void ks_collide(int dim, double alpha, double delta, double *v1, double *v2,
                 const double *n);
-/* Energy change e'_12 - e_12 of (2.3) with m = 1, given g_n = v12.n. */
+/* Energy change e'_12 - e_12 of (2.3) with m = 1, given g_n = v12.n (< 0 for
+ * a colliding pair in the convention of ks_collide). */
 double ks_collision_energy_change(double alpha, double delta, double g_n);
 
 /* Moments.  With raw moments m2 = <v^2>, m4 = <v^4>, m6 = <v^6> of a
