@@ -50,18 +50,23 @@ typedef struct ks_sonine_steady {
 /* For alpha = 1 the steady state is Delta*_st = 0 (T_st = +inf). */
 int ks_sonine_steady_state(const ks_sonine *s, ks_sonine_steady *st);
 
-/* Hydrodynamic curve abar2(Delta*) on the branch that contains
- * delta_star: the solution finite at Delta* -> 0 (lower branch) or the
- * attractor of trajectories from large Delta* (upper branch).  Returns
- * KS_EINVAL within `gap` of the singular point (relative), where the
- * curve is not computed. */
+/* Hydrodynamic curve abar2(Delta*): the solution of (3.17) finite at
+ * Delta* -> 0 (lower branch, Delta* < Delta*_g) and the attractor of the
+ * solutions started at large Delta* (upper branch).  Both branches end on
+ * the nullcline at the singular point Delta*_g, where the curve takes the
+ * value -B0/(4 A1 + B1); the workspace tabulates the branches at creation
+ * (integrated with a stiff GSL stepper) and interpolates in ln Delta*, so
+ * this is cheap and defined for every Delta* > 0 (constant a2_hcs below
+ * the table, the large-Delta* nullcline above it). */
 int ks_sonine_a2bar(const ks_sonine *s, double delta_star, double *a2);
 
-/* Sampled hydrodynamic curve: n points per branch, lower branch on
- * (0, Delta*_g) and upper branch on (Delta*_g, dmax); stops `gap`
- * (relative) short of the singular point Delta*_g.  Arrays of length
- * 2n; *count receives the number written (ordered by Delta*). */
-int ks_sonine_a2bar_curve(const ks_sonine *s, double dmax, int n, double *delta_star,
+/* Sampled hydrodynamic curve, directly from the ODE (no interpolation):
+ * n points per branch, uniform in Delta* on (dmin, Delta*_g) and
+ * (Delta*_g, dmax), each branch stopped KS_SONINE_GAP (relative) short of
+ * the singular point Delta*_g.  Arrays of length 2n; *count receives the
+ * number written, ordered by Delta*. */
+#define KS_SONINE_GAP 1e-3
+int ks_sonine_a2bar_curve(const ks_sonine *s, double dmin, double dmax, int n, double *delta_star,
                           double *a2, int *count);
 
 /* Trajectory of (3.17) from (d0, a0) in the direction physical time runs

@@ -56,6 +56,10 @@ extern const char ks_cli_model_help[];
 /* Unknown option or argument: message and KS_EXIT_USAGE. */
 int ks_cli_unknown(const char *cmd, const char *arg);
 
+/* A JSON number with the shortest of %.15g/%.17g that round-trips; null for
+ * NaN/Inf. */
+json_object *ks_cli_json_num(double x);
+
 /* Prints obj to stdout as pretty JSON and releases it. */
 void ks_cli_print_json(json_object *obj);
 

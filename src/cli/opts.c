@@ -45,15 +45,20 @@ int ks_cli_match(int argc, char **argv, int *i, const char *name, const char **v
 
 int ks_cli_flag(char **argv, int i, const char *name) { return strcmp(argv[i], name) == 0; }
 
-static void range_text(char *buf, size_t len, double lo, double hi, int flags) {
-  snprintf(buf, len, "%.6g %s value %s %.6g", lo, (flags & KS_CLI_LO_OPEN) ? "<" : "<=",
+static const char *bare(const char *opt) {
+  while (*opt == '-') opt++;
+  return opt;
+}
+
+static void range_text(char *buf, size_t len, const char *opt, double lo, double hi, int flags) {
+  snprintf(buf, len, "%.6g %s %s %s %.6g", lo, (flags & KS_CLI_LO_OPEN) ? "<" : "<=", bare(opt),
            (flags & KS_CLI_HI_OPEN) ? "<" : "<=", hi);
 }
 
 int ks_cli_double(const char *opt, const char *s, double lo, double hi, int flags,
                   double *out) {
   char range[128];
-  range_text(range, sizeof range, lo, hi, flags);
+  range_text(range, sizeof range, opt, lo, hi, flags);
   if (!s || !*s) {
     ks_cli_error("option %s: empty value; valid range: %s", opt, range);
     return KS_EXIT_USAGE;
@@ -81,20 +86,20 @@ int ks_cli_double(const char *opt, const char *s, double lo, double hi, int flag
 
 int ks_cli_long(const char *opt, const char *s, long lo, long hi, long *out) {
   if (!s || !*s) {
-    ks_cli_error("option %s: empty value; valid range: %ld <= value <= %ld", opt, lo, hi);
+    ks_cli_error("option %s: empty value; valid range: %ld <= %s <= %ld", opt, lo, bare(opt), hi);
     return KS_EXIT_USAGE;
   }
   char *end = NULL;
   errno = 0;
   long v = strtol(s, &end, 10);
   if (end == s || *end != '\0' || errno == ERANGE) {
-    ks_cli_error("option %s: '%s' is not an integer; valid range: %ld <= value <= %ld", opt,
-                 s, lo, hi);
+    ks_cli_error("option %s: '%s' is not an integer; valid range: %ld <= %s <= %ld", opt,
+                 s, lo, bare(opt), hi);
     return KS_EXIT_USAGE;
   }
   if (v < lo || v > hi) {
-    ks_cli_error("option %s: value %s is out of range; valid range: %ld <= value <= %ld", opt,
-                 s, lo, hi);
+    ks_cli_error("option %s: value %s is out of range; valid range: %ld <= %s <= %ld", opt,
+                 s, lo, bare(opt), hi);
     return KS_EXIT_USAGE;
   }
   *out = v;
@@ -171,6 +176,14 @@ int ks_cli_model_option(int argc, char **argv, int *i, ks_model *m, int *rc) {
 int ks_cli_unknown(const char *cmd, const char *arg) {
   ks_cli_error("%s: unknown option or argument '%s' (see 'kinsolve %s --help')", cmd, arg, cmd);
   return KS_EXIT_USAGE;
+}
+
+json_object *ks_cli_json_num(double x) {
+  if (!isfinite(x)) return NULL;
+  char buf[40];
+  snprintf(buf, sizeof buf, "%.15g", x);
+  if (strtod(buf, NULL) != x) snprintf(buf, sizeof buf, "%.17g", x);
+  return json_object_new_double_s(x, buf);
 }
 
 void ks_cli_print_json(json_object *obj) {

@@ -1,0 +1,6 @@
+# Bad input: status 2, message naming the option, nothing written.
+add_test(NAME cli_bad_input_sonine COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input.sh ${KS_CLI} sonine)
+set_tests_properties(cli_bad_input_sonine PROPERTIES LABELS quick)
+# The Sonine CLI writes its files and a parseable JSON summary.
+add_test(NAME cli_sonine_outputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_sonine_outputs.sh ${KS_CLI})
+set_tests_properties(cli_sonine_outputs PROPERTIES LABELS quick)

@@ -1,0 +1,1 @@
+ks_add_test(test_model test_model.c quick)

@@ -1,0 +1,1 @@
+ks_add_test(test_sonine test_sonine.c quick)
