@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# kinsolve set-up for a Debian 12 machine: installs the missing Debian
+# packages (as root), then configures and builds with CMake into BUILD_DIR
+# (default: build).  Safe to run again; it only does what is missing.
+#   tools/setup.sh                      Release build in build/
+#   BUILD_DIR=build-asan CMAKE_ARGS="-DKS_SANITIZE=ON -DCMAKE_BUILD_TYPE=Debug" tools/setup.sh
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+packages=(build-essential cmake pkg-config libsundials-dev libfftw3-dev libgsl-dev
+          libjson-c-dev librandom123-dev gnuplot-nox)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "kinsolve setup: installing ${missing[*]}" >&2
+  if [ "$(id -u)" -ne 0 ]; then
+    echo "kinsolve setup: run as root (or install these packages: ${missing[*]})" >&2
+    exit 1
+  fi
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+build=${BUILD_DIR:-build}
+# shellcheck disable=SC2086
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release ${CMAKE_ARGS:-} >/dev/null
+if ! cmake --build "$build" -j"$(nproc)" >"$build/build.log" 2>&1; then
+  tail -40 "$build/build.log" >&2
+  echo "kinsolve setup: build failed (full log: $build/build.log)" >&2
+  exit 1
+fi
+grep -E 'warning:' "$build/build.log" >&2 || true
+echo "kinsolve setup: built $build/kinsolve" >&2
