@@ -1,2 +1,832 @@
-/* solver.c — placeholder until the module lands. */
-typedef int ks_solver_placeholder;
+/* solver.c — CVODE integration of the scaled homogeneous kinetic equation
+ * (3.5) of the Delta model, in the collision time s of (3.19):
+ *   d phi/ds = J[phi; Delta*] - (zeta/2) div_c(c phi),  zeta = -(2/d) int c^2 J,
+ *   d(Delta*)/ds = (zeta/2) Delta*,  dt/ds = Delta*,  T = 1/(2 Delta*^2)
+ * (J = g_e n* J_B from ks_collision; zeta = g_e zeta*_B, (3.6), (3.18)).
+ * From phi(c) = v0^d f(v0 c)/n and dv0/dt = -(zeta_phys/2) v0.
+ *
+ * Drift: div(c phi) = sum_i d_i(ct_i phi) by FFT differentiation of the
+ * periodic products ct_i phi, ct = c with the edge value c_0 = -L replaced
+ * by 0 (so ct is odd on the periodic grid and the edge point carries no
+ * flux).  The k = 0 mode of a spectral derivative vanishes, so the drift
+ * conserves mass to round-off.  An exponential filter exp(-36 (k/k_N)^p)
+ * per axis (Hou-Li, p = 36) damps the aliased top modes; it leaves mass
+ * unchanged.  Initial data that are not smooth (square, file) are filtered
+ * with order p0 (default 8), then corrected to unit mass, zero momentum and
+ * <c^2> = d/2 exactly on the grid with low-order Gaussian terms.
+ *
+ * Integrator: y = (phi, Delta*, t); Adams + fixed point (default) or BDF +
+ * matrix-free GMRES with the diagonal preconditioner 1 + gamma nu(c),
+ * nu(c) = g_e kappa_d sqrt(c^2 + <|c|>_0^2) (the loss frequency of hard
+ * disks/spheres against a Gaussian).  Output at physical times by CVODE
+ * root finding on t(s) - t_out; steady stop when |zeta| < tol (checked on
+ * the CVODE interpolant, confirmed by an exact evaluation). */
+#include "solver_internal.h"
+
+#include "kinsolve/ks_io.h"
+
+#include <cvode/cvode.h>
+#include <cvode/cvode_ls.h>
+#include <math.h>
+#include <nvector/nvector_serial.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sunlinsol/sunlinsol_spgmr.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+
+#define KS_NOT_A_TIME 1e300
+
+static void set_err(ks_solver *S, const char *fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(S->err, sizeof S->err, fmt, ap);
+  va_end(ap);
+}
+
+#if SUNDIALS_VERSION_MAJOR >= 7
+static void err_handler(int line, const char *func, const char *file, const char *msg,
+                        SUNErrCode code, void *data, SUNContext ctx) {
+  (void)line;
+  (void)file;
+  (void)code;
+  (void)ctx;
+  ks_solver *S = data;
+  snprintf(S->err, sizeof S->err, "%s: %s", func ? func : "SUNDIALS", msg ? msg : "");
+}
+#else
+static void err_handler(int code, const char *module, const char *func, char *msg,
+                        void *data) {
+  ks_solver *S = data;
+  if (code >= 0) return; /* warnings */
+  snprintf(S->err, sizeof S->err, "%s %s: %s", module ? module : "", func ? func : "",
+           msg ? msg : "");
+}
+#endif
+
+void ks_solver_options_default(const ks_grid *g, ks_solver_options *o) {
+  memset(o, 0, sizeof *o);
+  o->method = KS_SOLVER_ADAMS;
+  o->rtol = 1e-8;
+  o->atol = 1e-12;
+  o->max_steps = 2000000;
+  o->fp_accel = 0;
+  o->gmres_maxl = 20;
+  o->threads = 1;
+  o->filter_order = 36;
+  o->init_filter_order = 8;
+  o->hcs = 0;
+  o->steady_tol = 1e-9;
+  o->s_max = 1e4;
+  ks_collision_options_default(g, &o->collision);
+  o->collision_fn = NULL;
+  o->collision_ctx = NULL;
+}
+
+const char *ks_solver_error(const ks_solver *S) { return S->err[0] ? S->err : "no error"; }
+const double *ks_solver_phi(const ks_solver *S) { return N_VGetArrayPointer(S->y); }
+const ks_grid *ks_solver_grid(const ks_solver *S) { return &S->g; }
+
+int ks_solver_collision_eval(ks_solver *S, const double *phi, double delta_star, double *out) {
+  S->ncoll++;
+  int rc = S->o.collision_fn ? S->o.collision_fn(S->o.collision_ctx, phi, delta_star, out)
+                             : ks_collision_apply(S->op, phi, delta_star, out);
+  return rc;
+}
+
+void ks_solver_moments(const ks_solver *S, const double *phi, ks_grid_moments *mo) {
+  ks_grid_moments_of(&S->g, phi, mo);
+}
+
+/* ---- spectral drift ---- */
+
+/* Index decomposition helpers for the r2c layout n x ... x (n/2+1). */
+static void drift(ks_solver *S, const double *phi, double *D) {
+  const int n = S->g.n, d = S->g.dim, nh = n / 2 + 1;
+  const size_t np = S->np, nc = S->nc;
+  for (size_t k = 0; k < nc; k++) S->acc[k] = 0;
+  for (int a = 0; a < d; a++) {
+    /* fr = ct_a phi */
+    for (size_t i = 0; i < np; i++) {
+      size_t q = i;
+      int ja = 0;
+      for (int b = d - 1; b >= 0; b--) {
+        int j = (int)(q % (size_t)n);
+        q /= (size_t)n;
+        if (b == a) ja = j;
+      }
+      S->fr[i] = S->ct[ja] * phi[i];
+    }
+    fftw_execute(S->fwd);
+    for (size_t k = 0; k < nc; k++) {
+      size_t q = k;
+      int ja;
+      if (a == d - 1) {
+        ja = (int)(q % (size_t)nh);
+      } else {
+        q /= (size_t)nh;
+        for (int b = d - 2; b > a; b--) q /= (size_t)n;
+        ja = (int)(q % (size_t)n);
+      }
+      S->acc[k] += I * S->kd[ja] * S->fc[k];
+    }
+  }
+  for (size_t k = 0; k < nc; k++) {
+    size_t q = k;
+    double f = S->sig[q % (size_t)nh];
+    q /= (size_t)nh;
+    for (int b = d - 2; b >= 0; b--) {
+      f *= S->sig[q % (size_t)n];
+      q /= (size_t)n;
+    }
+    S->fc[k] = S->acc[k] * (f / (double)np);
+  }
+  fftw_execute(S->bwd);
+  memcpy(D, S->fr, np * sizeof(double));
+}
+
+/* phi <- filtered phi (per-axis exponential filter sig0). */
+static void filter_data(ks_solver *S, double *phi) {
+  const int n = S->g.n, d = S->g.dim, nh = n / 2 + 1;
+  memcpy(S->fr, phi, S->np * sizeof(double));
+  fftw_execute(S->fwd);
+  for (size_t k = 0; k < S->nc; k++) {
+    size_t q = k;
+    double f = S->sig0[q % (size_t)nh];
+    q /= (size_t)nh;
+    for (int b = d - 2; b >= 0; b--) {
+      f *= S->sig0[q % (size_t)n];
+      q /= (size_t)n;
+    }
+    S->fc[k] *= f / (double)S->np;
+  }
+  fftw_execute(S->bwd);
+  memcpy(phi, S->fr, S->np * sizeof(double));
+}
+
+/* ---- CVODE callbacks ---- */
+
+static int rhs(sunrealtype s, N_Vector y, N_Vector yd, void *ud) {
+  (void)s;
+  ks_solver *S = ud;
+  const double *Y = N_VGetArrayPointer(y);
+  double *F = N_VGetArrayPointer(yd);
+  const size_t np = S->np;
+  double w = Y[np];
+  if (!isfinite(w) || w <= 0) return 1;
+  double dstar = S->o.hcs ? 0.0 : w;
+  if (ks_solver_collision_eval(S, Y, dstar, F) != KS_OK) return -1;
+  double m2 = 0;
+  for (size_t i = 0; i < np; i++) m2 += S->c2[i] * F[i];
+  double zeta = -(2.0 / S->g.dim) * S->cell * m2;
+  if (!isfinite(zeta)) return 1;
+  drift(S, Y, S->D);
+  for (size_t i = 0; i < np; i++) F[i] -= 0.5 * zeta * S->D[i];
+  F[np] = 0.5 * zeta * w;
+  F[np + 1] = w;
+  S->last_zeta = zeta;
+  return 0;
+}
+
+static int rootfn(sunrealtype s, N_Vector y, sunrealtype *g, void *ud) {
+  (void)s;
+  ks_solver *S = ud;
+  g[0] = N_VGetArrayPointer(y)[S->np + 1] - S->t_target;
+  return 0;
+}
+
+static int psetup(sunrealtype s, N_Vector y, N_Vector fy, sunbooleantype jok,
+                  sunbooleantype *jcur, sunrealtype gamma, void *ud) {
+  (void)s;
+  (void)y;
+  (void)fy;
+  (void)jok;
+  ks_solver *S = ud;
+  S->gamma = gamma;
+  *jcur = SUNTRUE;
+  return 0;
+}
+
+static int psolve(sunrealtype s, N_Vector y, N_Vector fy, N_Vector r, N_Vector z,
+                  sunrealtype gamma, sunrealtype delta, int lr, void *ud) {
+  (void)s;
+  (void)y;
+  (void)fy;
+  (void)delta;
+  (void)lr;
+  ks_solver *S = ud;
+  const double *R = N_VGetArrayPointer(r);
+  double *Z = N_VGetArrayPointer(z);
+  for (size_t i = 0; i < S->np; i++) Z[i] = R[i] / (1.0 + gamma * S->nu[i]);
+  Z[S->np] = R[S->np];
+  Z[S->np + 1] = R[S->np + 1];
+  return 0;
+}
+
+/* ---- create / free ---- */
+
+void ks_solver_free(ks_solver **pp) {
+  if (!pp || !*pp) return;
+  ks_solver *S = *pp;
+  if (S->cv) CVodeFree(&S->cv);
+  if (S->nls) SUNNonlinSolFree(S->nls);
+  if (S->ls) SUNLinSolFree(S->ls);
+  if (S->y) N_VDestroy(S->y);
+  if (S->dky) N_VDestroy(S->dky);
+  if (S->atol) N_VDestroy(S->atol);
+  if (S->fwd) fftw_destroy_plan(S->fwd);
+  if (S->bwd) fftw_destroy_plan(S->bwd);
+  fftw_free(S->fr);
+  fftw_free(S->fc);
+  fftw_free(S->acc);
+  free(S->c1);
+  free(S->ct);
+  free(S->c2);
+  free(S->g0);
+  free(S->nu);
+  free(S->D);
+  free(S->wphi);
+  free(S->kd);
+  free(S->sig);
+  free(S->sig0);
+  ks_collision_free(&S->op);
+  if (S->ctx) SUNContext_Free(&S->ctx);
+  free(S);
+  *pp = NULL;
+}
+
+static double filter_factor(int j, int n, int order) {
+  if (order <= 0) return 1.0;
+  int kk = j <= n / 2 ? j : n - j;
+  double x = (double)kk / (0.5 * n);
+  return exp(-36.0 * pow(x, order));
+}
+
+int ks_solver_create(const ks_grid *g, const ks_model *m, const ks_solver_options *o,
+                     ks_solver **out) {
+  if (!g || !m || !o || !out) return KS_EINVAL;
+  *out = NULL;
+  if (ks_grid_check(g) != KS_OK || ks_model_check(m, NULL, 0) != KS_OK) return KS_EINVAL;
+  if (g->dim != m->dim) return KS_EINVAL;
+  if (!(o->rtol > 0) || !(o->atol > 0) || o->max_steps < 1 || o->filter_order < 0 ||
+      (o->filter_order % 2) || o->init_filter_order < 0 || (o->init_filter_order % 2) ||
+      !(o->s_max > 0) || o->steady_tol < 0 || o->fp_accel < 0 || o->gmres_maxl < 1)
+    return KS_EINVAL;
+  ks_solver *S = calloc(1, sizeof *S);
+  if (!S) return KS_ENOMEM;
+  S->g = *g;
+  S->m = *m;
+  S->o = *o;
+  const int n = g->n, d = g->dim;
+  S->np = ks_grid_size(g);
+  S->cell = ks_grid_cell(g);
+  S->nc = S->np / (size_t)n * (size_t)(n / 2 + 1);
+  const size_t np = S->np;
+  S->c1 = malloc((size_t)n * sizeof(double));
+  S->ct = malloc((size_t)n * sizeof(double));
+  S->kd = malloc((size_t)n * sizeof(double));
+  S->sig = malloc((size_t)n * sizeof(double));
+  S->sig0 = malloc((size_t)n * sizeof(double));
+  S->c2 = malloc(np * sizeof(double));
+  S->g0 = malloc(np * sizeof(double));
+  S->nu = malloc(np * sizeof(double));
+  S->D = malloc(np * sizeof(double));
+  S->wphi = malloc(np * sizeof(double));
+  S->fr = fftw_malloc(np * sizeof(double));
+  S->fc = fftw_malloc(S->nc * sizeof(fftw_complex));
+  S->acc = fftw_malloc(S->nc * sizeof(fftw_complex));
+  if (!S->c1 || !S->ct || !S->kd || !S->sig || !S->sig0 || !S->c2 || !S->g0 || !S->nu ||
+      !S->D || !S->wphi || !S->fr || !S->fc || !S->acc) {
+    ks_solver_free(&S);
+    return KS_ENOMEM;
+  }
+  for (int j = 0; j < n; j++) {
+    S->c1[j] = ks_grid_coord(g, j);
+    S->ct[j] = j == 0 ? 0.0 : S->c1[j];
+    int kk = j < n / 2 ? j : (j == n / 2 ? 0 : j - n);
+    S->kd[j] = M_PI / g->L * kk;
+    S->sig[j] = filter_factor(j, n, o->filter_order);
+    S->sig0[j] = filter_factor(j, n, o->init_filter_order);
+  }
+  double mean_abs = tgamma(0.5 * (d + 1)) / tgamma(0.5 * d); /* <|c|> of pi^{-d/2}e^{-c^2} */
+  double kappa = ks_half_sphere_cos_integral(d) * m->ge;
+  for (size_t i = 0; i < np; i++) {
+    size_t q = i;
+    double c2 = 0;
+    for (int b = 0; b < d; b++) {
+      double c = S->c1[q % (size_t)n];
+      q /= (size_t)n;
+      c2 += c * c;
+    }
+    S->c2[i] = c2;
+    S->g0[i] = pow(M_PI, -0.5 * d) * exp(-c2);
+    S->nu[i] = m->kernel == KS_KERNEL_MAXWELL ? kappa : kappa * sqrt(c2 + mean_abs * mean_abs);
+  }
+  int dims[3] = {n, n, n};
+  S->fwd = fftw_plan_dft_r2c(d, dims, S->fr, S->fc, FFTW_MEASURE);
+  S->bwd = fftw_plan_dft_c2r(d, dims, S->fc, S->fr, FFTW_MEASURE);
+  if (!S->fwd || !S->bwd) {
+    ks_solver_free(&S);
+    return KS_ENOMEM;
+  }
+  if (!o->collision_fn) {
+    ks_collision_options co = o->collision;
+    if (o->threads > 0) co.threads = o->threads;
+    int rc = ks_collision_create(g, m, &co, &S->op);
+    if (rc != KS_OK) {
+      ks_solver_free(&S);
+      return rc;
+    }
+  }
+  if (SUNContext_Create(KS_SUN_COMM, &S->ctx) != 0) {
+    ks_solver_free(&S);
+    return KS_ENOMEM;
+  }
+#if SUNDIALS_VERSION_MAJOR >= 7
+  SUNContext_ClearErrHandlers(S->ctx);
+  SUNContext_PushErrHandler(S->ctx, err_handler, S);
+#endif
+  S->y = N_VNew_Serial((sunindextype)(np + 2), S->ctx);
+  S->dky = N_VNew_Serial((sunindextype)(np + 2), S->ctx);
+  S->atol = N_VNew_Serial((sunindextype)(np + 2), S->ctx);
+  if (!S->y || !S->dky || !S->atol) {
+    ks_solver_free(&S);
+    return KS_ENOMEM;
+  }
+  N_VConst(0.0, S->y);
+  S->t_target = KS_NOT_A_TIME;
+  *out = S;
+  return KS_OK;
+}
+
+/* ---- initial state ---- */
+
+/* Unit mass, zero momentum, <c^2> = d/2 exactly on the grid: phi + a g0 +
+ * b c^2 g0 + sum_i e_i c_i g0 with a, b from a 2x2 solve. */
+static int correct_moments(ks_solver *S, double *phi) {
+  const size_t np = S->np;
+  const int d = S->g.dim;
+  ks_grid_moments mp, m0, m1;
+  ks_grid_moments_of(&S->g, phi, &mp);
+  ks_grid_moments_of(&S->g, S->g0, &m0);
+  for (size_t i = 0; i < np; i++) S->wphi[i] = S->c2[i] * S->g0[i];
+  ks_grid_moments_of(&S->g, S->wphi, &m1);
+  if (!(mp.mass > 0) || !isfinite(mp.m2)) return KS_EINVAL;
+  for (size_t i = 0; i < np; i++) phi[i] /= mp.mass;
+  ks_grid_moments_of(&S->g, phi, &mp);
+  /* [m0.mass m1.mass; m0.m2 m1.m2] (a, b) = (1 - mass, d/2 - m2) */
+  double A = m0.mass, B = m1.mass, C = m0.m2, Dd = m1.m2;
+  double det = A * Dd - B * C;
+  double r1 = 1.0 - mp.mass, r2 = 0.5 * d - mp.m2;
+  double a = (r1 * Dd - B * r2) / det, b = (A * r2 - C * r1) / det;
+  for (size_t i = 0; i < np; i++) phi[i] += (a + b * S->c2[i]) * S->g0[i];
+  /* momentum: the c_i g0 terms (int c_i^2 g0 = m0.mxx) */
+  ks_grid_moments_of(&S->g, phi, &mp);
+  const int n = S->g.n;
+  for (size_t i = 0; i < np; i++) {
+    size_t q = i;
+    double corr = 0;
+    for (int k = d - 1; k >= 0; k--) {
+      double c = S->c1[q % (size_t)n];
+      q /= (size_t)n;
+      corr += -mp.mom[k] / m0.mxx * c;
+    }
+    phi[i] += corr * S->g0[i];
+  }
+  return KS_OK;
+}
+
+int ks_solver_restart(ks_solver *S, const double *phi, double delta_star, double t) {
+  double *Y = N_VGetArrayPointer(S->y);
+  if (phi != Y) memcpy(Y, phi, S->np * sizeof(double));
+  Y[S->np] = delta_star;
+  Y[S->np + 1] = t;
+  /* atol: phi components relative to max phi; Delta*, t tiny */
+  double pmax = 0;
+  for (size_t i = 0; i < S->np; i++) pmax = fmax(pmax, fabs(Y[i]));
+  double *A = N_VGetArrayPointer(S->atol);
+  for (size_t i = 0; i < S->np; i++) A[i] = S->o.atol * pmax;
+  A[S->np] = 1e-14 * delta_star;
+  A[S->np + 1] = 1e-14;
+  int flag;
+  if (!S->cv_ready) {
+    S->cv = CVodeCreate(S->o.method == KS_SOLVER_BDF ? CV_BDF : CV_ADAMS, S->ctx);
+    if (!S->cv) return KS_ENOMEM;
+#if SUNDIALS_VERSION_MAJOR < 7
+    CVodeSetErrHandlerFn(S->cv, err_handler, S);
+#endif
+    flag = CVodeInit(S->cv, rhs, S->s_cur, S->y);
+    if (flag == CV_SUCCESS) flag = CVodeSetUserData(S->cv, S);
+    if (flag == CV_SUCCESS) flag = CVodeSVtolerances(S->cv, S->o.rtol, S->atol);
+    if (flag == CV_SUCCESS) flag = CVodeSetMaxNumSteps(S->cv, S->o.max_steps);
+    if (flag == CV_SUCCESS) flag = CVodeRootInit(S->cv, 1, rootfn);
+    if (flag == CV_SUCCESS) {
+      int dir = 1;
+      flag = CVodeSetRootDirection(S->cv, &dir);
+    }
+    if (flag == CV_SUCCESS) flag = CVodeSetNoInactiveRootWarn(S->cv);
+    if (flag == CV_SUCCESS) flag = CVodeSetMaxHnilWarns(S->cv, -1);
+    if (flag == CV_SUCCESS) {
+      if (S->o.method == KS_SOLVER_BDF) {
+        S->ls = SUNLinSol_SPGMR(S->y, SUN_PREC_LEFT, S->o.gmres_maxl, S->ctx);
+        if (!S->ls) return KS_ENOMEM;
+        flag = CVodeSetLinearSolver(S->cv, S->ls, NULL);
+        if (flag == CV_SUCCESS) flag = CVodeSetPreconditioner(S->cv, psetup, psolve);
+      } else {
+        S->nls = SUNNonlinSol_FixedPoint(S->y, S->o.fp_accel, S->ctx);
+        if (!S->nls) return KS_ENOMEM;
+        flag = CVodeSetNonlinearSolver(S->cv, S->nls);
+      }
+    }
+    if (flag != CV_SUCCESS) {
+      set_err(S, "CVODE setup failed (flag %d): %s", flag, S->err);
+      return KS_EINVAL;
+    }
+    S->cv_ready = 1;
+  } else {
+    flag = CVodeReInit(S->cv, S->s_cur, S->y);
+    if (flag == CV_SUCCESS) flag = CVodeSVtolerances(S->cv, S->o.rtol, S->atol);
+    if (flag != CV_SUCCESS) {
+      set_err(S, "CVodeReInit failed (flag %d)", flag);
+      return KS_EINVAL;
+    }
+  }
+  return KS_OK;
+}
+
+int ks_solver_set_state(ks_solver *S, const double *phi, double T0) {
+  if (!S || !phi || !(T0 > 0) || !isfinite(T0)) return KS_EINVAL;
+  double *Y = N_VGetArrayPointer(S->y);
+  memcpy(Y, phi, S->np * sizeof(double));
+  for (size_t i = 0; i < S->np; i++)
+    if (!isfinite(Y[i])) return KS_EINVAL;
+  int rc = correct_moments(S, Y);
+  if (rc) return rc;
+  S->s_cur = 0;
+  S->ncoll = 0;
+  S->roots = 0;
+  S->err[0] = 0;
+  return ks_solver_restart(S, Y, ks_delta_star_from_T(T0), 0.0);
+}
+
+int ks_solver_init(ks_solver *S, const ks_init *init, double T0, char *msg, size_t msglen) {
+  if (!S || !init) return KS_EINVAL;
+  if (msg && msglen) msg[0] = 0;
+  double *phi = malloc(S->np * sizeof(double));
+  if (!phi) return KS_ENOMEM;
+  int rc;
+  if (init->kind == KS_INIT_FILE) {
+    rc = ks_solver_load_tsv(&S->g, init->path, phi, msg, msglen);
+  } else {
+    rc = ks_grid_fill_init(&S->g, init, phi);
+    if (rc && msg) snprintf(msg, msglen, "cannot fill the initial state (%s)", ks_strerror(rc));
+  }
+  if (!rc && (init->kind == KS_INIT_SQUARE || init->kind == KS_INIT_FILE) &&
+      S->o.init_filter_order > 0)
+    filter_data(S, phi);
+  if (!rc) {
+    rc = ks_solver_set_state(S, phi, T0);
+    if (rc && msg) snprintf(msg, msglen, "invalid initial state (%s)", ks_strerror(rc));
+  }
+  free(phi);
+  return rc;
+}
+
+/* ---- diagnostics ---- */
+
+int ks_solver_get_state(ks_solver *S, ks_solver_state *st) {
+  const double *Y = N_VGetArrayPointer(S->y);
+  const size_t np = S->np;
+  const int d = S->g.dim;
+  ks_grid_moments mo;
+  ks_grid_moments_of(&S->g, Y, &mo);
+  memset(st, 0, sizeof *st);
+  st->s = S->s_cur;
+  st->delta_star = Y[np];
+  st->t = Y[np + 1];
+  st->T = ks_T_from_delta_star(Y[np]);
+  double m2 = mo.m2 / mo.mass, m4 = mo.m4 / mo.mass, m6 = mo.m6 / mo.mass;
+  st->a2 = ks_a2_from_raw(d, m2, m4);
+  st->a3 = ks_a3_from_raw(d, m2, m4, m6);
+  st->mass_err = mo.mass - 1.0;
+  st->mom_err = sqrt(mo.mom[0] * mo.mom[0] + mo.mom[1] * mo.mom[1] + mo.mom[2] * mo.mom[2]);
+  st->m2_err = mo.m2 - 0.5 * d;
+  double pmin = Y[0], pmax = Y[0], neg = 0;
+  for (size_t i = 0; i < np; i++) {
+    pmin = fmin(pmin, Y[i]);
+    pmax = fmax(pmax, Y[i]);
+    if (Y[i] < 0) neg -= Y[i];
+  }
+  st->min_phi = pmax > 0 ? pmin / pmax : pmin;
+  st->neg_mass = neg * S->cell;
+  /* exact zeta at the current state */
+  double dstar = S->o.hcs ? 0.0 : Y[np];
+  if (ks_solver_collision_eval(S, Y, dstar, S->D) != KS_OK) return KS_ENUMERIC;
+  double z = 0;
+  for (size_t i = 0; i < np; i++) z += S->c2[i] * S->D[i];
+  st->zeta = -(2.0 / d) * S->cell * z;
+  st->zeta_star = st->zeta / S->m.ge;
+  return KS_OK;
+}
+
+void ks_solver_get_stats(const ks_solver *S, ks_solver_stats *st) {
+  memset(st, 0, sizeof *st);
+  st->collision_evals = S->ncoll;
+  st->roots = S->roots;
+  if (!S->cv_ready) return;
+  sunrealtype h = 0;
+  CVodeGetNumSteps(S->cv, &st->steps);
+  CVodeGetNumRhsEvals(S->cv, &st->rhs_evals);
+  CVodeGetNumNonlinSolvIters(S->cv, &st->nonlin_iters);
+  CVodeGetNumNonlinSolvConvFails(S->cv, &st->nonlin_fails);
+  CVodeGetNumErrTestFails(S->cv, &st->err_fails);
+  CVodeGetLastStep(S->cv, &h);
+  CVodeGetLastOrder(S->cv, &st->last_order);
+  st->last_step = h;
+  if (S->o.method == KS_SOLVER_BDF) {
+    long nfl = 0;
+    CVodeGetNumLinIters(S->cv, &st->lin_iters);
+    CVodeGetNumPrecSolves(S->cv, &st->prec_solves);
+    CVodeGetNumLinRhsEvals(S->cv, &nfl);
+    st->rhs_evals += nfl;
+  }
+}
+
+/* ---- advancing ---- */
+
+static int cv_fail(ks_solver *S, int flag, double s) {
+  char buf[512];
+#if SUNDIALS_VERSION_MAJOR >= 7
+  const char *nm = CVodeGetReturnFlagName(flag);
+#else
+  char *nm = CVodeGetReturnFlagName(flag); /* malloc'd in SUNDIALS 6 */
+#endif
+  snprintf(buf, sizeof buf, "CVODE failed at s = %.6g (flag %d, %s)%s%.300s", s, flag,
+           nm ? nm : "?", S->err[0] ? ": " : "", S->err);
+#if SUNDIALS_VERSION_MAJOR < 7
+  free(nm);
+#endif
+  memcpy(S->err, buf, sizeof S->err);
+  S->err[sizeof S->err - 1] = 0;
+  return (flag == CV_CONV_FAILURE || flag == CV_ERR_FAILURE || flag == CV_TOO_MUCH_WORK)
+             ? KS_ECONV
+             : KS_ENUMERIC;
+}
+
+/* Exact |zeta| at the current state is below tol? */
+static int steady_now(ks_solver *S) {
+  if (!(S->o.steady_tol > 0)) return 0;
+  double *Y = N_VGetArrayPointer(S->y);
+  if (CVodeGetDky(S->cv, S->s_cur, 1, S->dky) != CV_SUCCESS) return 0;
+  double z = 2.0 * N_VGetArrayPointer(S->dky)[S->np] / Y[S->np];
+  if (!(fabs(z) < 10 * S->o.steady_tol)) return 0;
+  double dstar = S->o.hcs ? 0.0 : Y[S->np];
+  if (ks_solver_collision_eval(S, Y, dstar, S->D) != KS_OK) return 0;
+  double m2 = 0;
+  for (size_t i = 0; i < S->np; i++) m2 += S->c2[i] * S->D[i];
+  double zeta = -(2.0 / S->g.dim) * S->cell * m2;
+  return fabs(zeta) < S->o.steady_tol;
+}
+
+static int advance(ks_solver *S, int by_t, double target, ks_solver_stop *why) {
+  double *Y = N_VGetArrayPointer(S->y);
+  *why = KS_SOLVER_REACHED;
+  if (!S->cv_ready) {
+    set_err(S, "no initial state");
+    return KS_EINVAL;
+  }
+  if (by_t ? !(target >= Y[S->np + 1]) : !(target >= S->s_cur)) {
+    set_err(S, "requested %s = %g is in the past", by_t ? "t" : "s", target);
+    return KS_EINVAL;
+  }
+  if (by_t ? target == Y[S->np + 1] : target == S->s_cur) return KS_OK;
+  if (S->s_cur >= S->o.s_max) {
+    *why = KS_SOLVER_SMAX;
+    return KS_OK;
+  }
+  double stop = by_t ? S->o.s_max : fmin(target, S->o.s_max);
+  S->t_target = by_t ? target : KS_NOT_A_TIME;
+  CVodeSetStopTime(S->cv, stop);
+  long nstep = 0;
+  for (;;) {
+    sunrealtype sr = S->s_cur;
+    S->err[0] = 0;
+    int flag = CVode(S->cv, stop, S->y, &sr, CV_ONE_STEP);
+    if (flag < 0) {
+      /* keep the last successful state */
+      CVodeGetCurrentTime(S->cv, &sr);
+      CVodeGetDky(S->cv, sr, 0, S->y);
+      S->s_cur = sr;
+      S->t_target = KS_NOT_A_TIME;
+      return cv_fail(S, flag, sr);
+    }
+    S->s_cur = sr;
+    if (flag == CV_ROOT_RETURN) {
+      S->roots++;
+      Y[S->np + 1] = target; /* exact output time */
+      break;
+    }
+    if (flag == CV_TSTOP_RETURN) {
+      *why = (by_t || target > S->o.s_max) ? KS_SOLVER_SMAX : KS_SOLVER_REACHED;
+      break;
+    }
+    if (steady_now(S)) {
+      *why = KS_SOLVER_STEADY;
+      break;
+    }
+    if (++nstep > S->o.max_steps) {
+      set_err(S, "more than %ld steps in one output interval (at s = %.6g)", S->o.max_steps,
+              sr);
+      S->t_target = KS_NOT_A_TIME;
+      return KS_ECONV;
+    }
+  }
+  S->t_target = KS_NOT_A_TIME;
+  for (size_t i = 0; i < S->np + 2; i++)
+    if (!isfinite(Y[i])) {
+      set_err(S, "non-finite state at s = %.6g", S->s_cur);
+      return KS_ENUMERIC;
+    }
+  return KS_OK;
+}
+
+int ks_solver_advance_s(ks_solver *S, double s_out, ks_solver_stop *why) {
+  return advance(S, 0, s_out, why);
+}
+int ks_solver_advance_t(ks_solver *S, double t_out, ks_solver_stop *why) {
+  return advance(S, 1, t_out, why);
+}
+
+/* ---- fits and files ---- */
+
+int ks_solver_fit_decay(const double *x, const double *y, int n, double ylo, double yhi,
+                        double *lambda, double *err, int *used) {
+  double sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
+  int k = 0;
+  for (int i = 0; i < n; i++) {
+    double a = fabs(y[i]);
+    if (!(a >= ylo && a <= yhi) || !isfinite(x[i])) continue;
+    double ly = log(a);
+    sx += x[i];
+    sy += ly;
+    sxx += x[i] * x[i];
+    sxy += x[i] * ly;
+    syy += ly * ly;
+    k++;
+  }
+  if (used) *used = k;
+  if (k < 3) return KS_EINVAL;
+  double mx = sx / k, my = sy / k;
+  double vxx = sxx / k - mx * mx, vxy = sxy / k - mx * my, vyy = syy / k - my * my;
+  if (!(vxx > 0)) return KS_EINVAL;
+  double slope = vxy / vxx;
+  double res = fmax(vyy - slope * vxy, 0.0) * k / (k - 2);
+  *lambda = -slope;
+  if (err) *err = sqrt(res / (vxx * k));
+  return KS_OK;
+}
+
+int ks_solver_write_snapshot(const ks_solver *S, const char *path) {
+  const int d = S->g.dim, n = S->g.n;
+  const char *names3[] = {"c_x", "c_y", "c_z", "phi"};
+  const char *names2[] = {"c_x", "c_y", "phi"};
+  char comment[256];
+  const double *Y = N_VGetArrayPointer(S->y);
+  snprintf(comment, sizeof comment,
+           "kinsolve snapshot: dim=%d n=%d L=%.17g s=%.17g t=%.17g Delta_star=%.17g", d, n,
+           S->g.L, S->s_cur, Y[S->np + 1], Y[S->np]);
+  ks_tsv *t = NULL;
+  int rc = ks_tsv_open(&t, path, d + 1, d == 3 ? names3 : names2, comment);
+  if (rc) return rc;
+  double row[4];
+  for (size_t i = 0; i < S->np && !rc; i++) {
+    size_t q = i;
+    for (int b = d - 1; b >= 0; b--) {
+      row[b] = S->c1[q % (size_t)n];
+      q /= (size_t)n;
+    }
+    row[d] = Y[i];
+    rc = ks_tsv_row(t, row);
+  }
+  if (!rc) rc = ks_tsv_finish(t, NULL);
+  ks_tsv_free(&t);
+  return rc;
+}
+
+int ks_solver_write_radial(const ks_solver *S, const char *path, int nbins) {
+  if (nbins < 1) return KS_EINVAL;
+  double *sum = calloc((size_t)nbins, sizeof(double));
+  long *cnt = calloc((size_t)nbins, sizeof(long));
+  if (!sum || !cnt) {
+    free(sum);
+    free(cnt);
+    return KS_ENOMEM;
+  }
+  const double *Y = N_VGetArrayPointer(S->y);
+  double rmax = S->g.L, dr = rmax / nbins;
+  for (size_t i = 0; i < S->np; i++) {
+    double r = sqrt(S->c2[i]);
+    int b = (int)(r / dr);
+    if (b < nbins) {
+      sum[b] += Y[i];
+      cnt[b]++;
+    }
+  }
+  const char *names[] = {"c", "phi_avg", "npoints"};
+  ks_tsv *t = NULL;
+  char comment[200];
+  snprintf(comment, sizeof comment,
+           "angular average of phi over shells of width %.6g, s=%.17g", dr, S->s_cur);
+  int rc = ks_tsv_open(&t, path, 3, names, comment);
+  for (int b = 0; b < nbins && !rc; b++) {
+    double row[3] = {(b + 0.5) * dr, cnt[b] ? sum[b] / cnt[b] : 0.0, (double)cnt[b]};
+    rc = ks_tsv_row(t, row);
+  }
+  if (!rc) rc = ks_tsv_finish(t, NULL);
+  ks_tsv_free(&t);
+  free(sum);
+  free(cnt);
+  return rc;
+}
+
+int ks_solver_load_tsv(const ks_grid *g, const char *path, double *phi, char *msg,
+                       size_t msglen) {
+  FILE *fp = fopen(path, "r");
+  if (!fp) {
+    if (msg) snprintf(msg, msglen, "cannot open '%s'", path);
+    return KS_EIO;
+  }
+  const int d = g->dim, n = g->n;
+  const size_t np = ks_grid_size(g);
+  char line[1024];
+  int header = 0;
+  size_t k = 0;
+  int rc = KS_OK;
+  double h = 2 * g->L / n;
+  while (fgets(line, sizeof line, fp)) {
+    if (line[0] == '#' || line[0] == '\n') continue;
+    if (!header) {
+      header = 1;
+      continue;
+    }
+    if (k >= np) {
+      rc = KS_EINVAL;
+      if (msg) snprintf(msg, msglen, "'%s': more than %zu data rows", path, np);
+      break;
+    }
+    double v[4] = {0, 0, 0, 0};
+    char *p = line, *end;
+    int j;
+    for (j = 0; j <= d; j++) {
+      v[j] = strtod(p, &end);
+      if (end == p) break;
+      p = end;
+    }
+    if (j <= d || !isfinite(v[d])) {
+      rc = KS_EINVAL;
+      if (msg) snprintf(msg, msglen, "'%s': row %zu: expected %d numbers", path, k + 1, d + 1);
+      break;
+    }
+    size_t q = k;
+    for (int b = d - 1; b >= 0; b--) {
+      double c = ks_grid_coord(g, (int)(q % (size_t)n));
+      q /= (size_t)n;
+      if (fabs(v[b] - c) > 1e-6 * h) {
+        rc = KS_EINVAL;
+        if (msg)
+          snprintf(msg, msglen,
+                   "'%s': row %zu: coordinate %g does not match the grid (%g); use the same "
+                   "--grid and --L",
+                   path, k + 1, v[b], c);
+        break;
+      }
+    }
+    if (rc) break;
+    phi[k++] = v[d];
+  }
+  fclose(fp);
+  if (!rc && k != np) {
+    rc = KS_EINVAL;
+    if (msg) snprintf(msg, msglen, "'%s': %zu data rows, expected %zu", path, k, np);
+  }
+  if (rc) return rc;
+  ks_grid_moments mo;
+  ks_grid_moments_of(g, phi, &mo);
+  if (!(mo.mass > 0)) {
+    if (msg) snprintf(msg, msglen, "'%s': mass %g is not positive", path, mo.mass);
+    return KS_EINVAL;
+  }
+  double m2 = mo.m2 / mo.mass;
+  double mom = sqrt(mo.mom[0] * mo.mom[0] + mo.mom[1] * mo.mom[1] + mo.mom[2] * mo.mom[2]) /
+               mo.mass;
+  if (fabs(m2 - 0.5 * d) > 1e-3 * 0.5 * d || mom > 1e-6) {
+    if (msg)
+      snprintf(msg, msglen,
+               "'%s': <c^2> = %g and |<c>| = %g; scaled data need <c^2> = d/2 (within 0.1%%) "
+               "and zero momentum",
+               path, m2, mom);
+    return KS_EINVAL;
+  }
+  return KS_OK;
+}

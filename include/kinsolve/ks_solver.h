@@ -1,0 +1,152 @@
+/* ks_solver.h — deterministic solver of the homogeneous kinetic equation of
+ * the Delta model in the scaled form of (3.5): with s of (3.19)
+ * (ds/dt = 1/Delta*, no g_e) and J = g_e n* J_B[phi; Delta*] (ks_collision),
+ *   d phi/ds     = J - (zeta/2) div_c(c phi),
+ *   d(Delta*)/ds  = (zeta/2) Delta*,        dt/ds = Delta*,
+ *   zeta         = -(2/d) int c^2 J dc     (discrete J; = g_e zeta*_B),
+ * so that T = 1/(2 Delta*^2) obeys dT/ds = -zeta T (3.18).  CVODE (Adams +
+ * fixed point, or BDF + matrix-free GMRES) on a fixed grid in c; the steady
+ * state J[phi; Delta*] = 0 also by KINSOL Newton-Krylov (ks_steady_*).
+ * Method notes: src/solver.c. */
+#ifndef KS_SOLVER_H
+#define KS_SOLVER_H
+
+#include <stddef.h>
+
+#include "kinsolve/ks_collision.h"
+#include "kinsolve/ks_model.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef enum {
+  KS_SOLVER_ADAMS = 0, /* Adams-Moulton + fixed-point iteration (default) */
+  KS_SOLVER_BDF = 1    /* BDF + matrix-free GMRES, diagonal preconditioner */
+} ks_solver_method;
+
+/* Optional replacement of the collision term (tests of the integrator):
+ * J = term[phi] at Delta*, same conventions as ks_collision_apply. */
+typedef int (*ks_solver_collision_fn)(void *ctx, const double *phi, double delta_star,
+                                      double *J);
+
+typedef struct ks_solver_options {
+  ks_solver_method method;
+  double rtol, atol;   /* CVODE tolerances (atol on phi, scaled to max phi0) */
+  long max_steps;      /* CVodeSetMaxNumSteps (per advance call) */
+  int fp_accel;        /* Anderson vectors of the fixed-point solver (0 = none) */
+  int gmres_maxl;      /* Krylov dimension for BDF */
+  int threads;         /* threads of the collision operator (0 = 1) */
+  int filter_order;    /* exponential filter exp(-36 (k/k_N)^p) on the drift
+                          term, per axis; 0 = off (default 36) */
+  int init_filter_order; /* filter applied to square/file initial data;
+                          0 = none (default 8) */
+  int hcs;             /* 1: no energy injection (Delta = 0): homogeneous
+                          cooling; T in units of T(0), t in l/sqrt(T(0)/m) */
+  double steady_tol;   /* stop when |dT/ds|/T = |zeta| < steady_tol (0 = off) */
+  double s_max;        /* never integrate past this s */
+  ks_collision_options collision;
+  ks_solver_collision_fn collision_fn; /* NULL: the spectral operator */
+  void *collision_ctx;
+} ks_solver_options;
+
+void ks_solver_options_default(const ks_grid *g, ks_solver_options *o);
+
+typedef struct ks_solver ks_solver;
+
+int ks_solver_create(const ks_grid *g, const ks_model *m, const ks_solver_options *o,
+                     ks_solver **out);
+void ks_solver_free(ks_solver **s);
+
+/* Initial state at s = t = 0 with temperature T0 (T0 = 1 in HCS mode).
+ * gauss/square/bigauss from ks_grid_fill_init (square: filtered), file:PATH
+ * from a TSV (format: ks_solver_load_tsv).  The data are normalised to unit
+ * mass and corrected to <c^2> = d/2 exactly on the grid by adding
+ * beta (d/2 - c^2) pi^{-d/2} e^{-c^2}.  msg gets a reason on failure. */
+int ks_solver_init(ks_solver *s, const ks_init *init, double T0, char *msg, size_t msglen);
+/* Same from explicit grid values (copied, normalised and corrected). */
+int ks_solver_set_state(ks_solver *s, const double *phi, double T0);
+
+/* Snapshot TSV format (written by ks_solver_write_snapshot, read by
+ * file:PATH): '#' comment lines, one header line, then n^d rows
+ * "c_x c_y [c_z] phi" in row-major grid order on the solver's grid (n, L).
+ * Loading checks the coordinates and requires |mom| <= 1e-6 and
+ * |<c^2> - d/2| <= 1e-3 (d/2) after mass normalisation. */
+int ks_solver_load_tsv(const ks_grid *g, const char *path, double *phi, char *msg,
+                       size_t msglen);
+int ks_solver_write_snapshot(const ks_solver *s, const char *path);
+/* Angular average of phi on nbins shells of width rmax/nbins: r[i] (shell
+ * centre) and f[i] (mean of phi over grid points in the shell; 0 if empty). */
+int ks_solver_write_radial(const ks_solver *s, const char *path, int nbins);
+
+typedef struct ks_solver_state {
+  double s, t, T, delta_star;
+  double zeta;      /* = -dlnT/ds = g_e zeta*_B (discrete) */
+  double zeta_star; /* zeta / g_e: Boltzmann zeta*_B(alpha, Delta*) */
+  double a2, a3;
+  double mass_err;  /* int phi - 1 */
+  double mom_err;   /* |int c phi| */
+  double m2_err;    /* <c^2> - d/2 */
+  double min_phi;   /* min phi / max phi */
+  double neg_mass;  /* int max(-phi, 0) */
+} ks_solver_state;
+int ks_solver_get_state(ks_solver *s, ks_solver_state *st);
+/* Current phi (n^d values). */
+const double *ks_solver_phi(const ks_solver *s);
+const ks_grid *ks_solver_grid(const ks_solver *s);
+
+/* Why an advance returned. */
+typedef enum {
+  KS_SOLVER_REACHED = 0, /* the requested s or t */
+  KS_SOLVER_STEADY = 1,  /* |zeta| < steady_tol */
+  KS_SOLVER_SMAX = 2     /* s_max */
+} ks_solver_stop;
+
+/* Advance to s = s_out, or to physical time t = t_out (root finding on t),
+ * stopping early at steady state or s_max.  On a CVODE failure returns
+ * KS_ENUMERIC/KS_ECONV and ks_solver_error() says why; the state stays at
+ * the last successful step. */
+int ks_solver_advance_s(ks_solver *s, double s_out, ks_solver_stop *why);
+int ks_solver_advance_t(ks_solver *s, double t_out, ks_solver_stop *why);
+const char *ks_solver_error(const ks_solver *s);
+
+typedef struct ks_solver_stats {
+  long steps, rhs_evals, collision_evals, nonlin_iters, nonlin_fails, err_fails,
+      lin_iters, prec_solves, roots;
+  double last_step;
+  int last_order;
+} ks_solver_stats;
+void ks_solver_get_stats(const ks_solver *s, ks_solver_stats *st);
+
+/* Least-squares fit of ln|y| = c - lambda x over the samples whose |y| lies
+ * in [ylo, yhi] (a late-time exponential decay, e.g. y = zeta(s)); *err is
+ * the standard error of lambda.  KS_EINVAL with fewer than 3 samples. */
+int ks_solver_fit_decay(const double *x, const double *y, int n, double ylo, double yhi,
+                        double *lambda, double *err, int *used);
+
+/* ---- direct steady state (KINSOL) ---- */
+typedef struct ks_steady_options {
+  double fnorm_tol;   /* KINSOL scaled residual tolerance (default 1e-11) */
+  double pre_s;       /* integrate this far in s (Adams) before Newton (default 10) */
+  int max_iters;      /* Newton iterations (default 50) */
+  int maxl;           /* GMRES dimension (default 60) */
+} ks_steady_options;
+void ks_steady_options_default(ks_steady_options *o);
+
+typedef struct ks_steady_result {
+  double delta_star, T, a2, a3, zeta_residual, res_norm, mass_err, mom_err, m2_err;
+  long newton_iters, lin_iters, func_evals;
+} ks_steady_result;
+
+/* Solves  J[phi; D] + (M - 1) M0 + sum_i P_i M_i = 0  and  <c^2> - d/2 = 0
+ * for (phi, D) on the solver's grid, M = mass, P = momentum,
+ * M0 = pi^{-d/2} e^{-c^2}, M_i = 2 c_i M0 (fixing the mass and momentum
+ * directions J cannot change); the last equation removes the scale freedom
+ * (phi_l(c) = l^d phi(l c), D/l).  Starts from the solver's current state
+ * advanced by pre_s.  On success the solver's state is the steady state. */
+int ks_steady_solve(ks_solver *s, const ks_steady_options *o, ks_steady_result *res);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,67 @@
+/* solver_internal.h — private state shared by solver.c and solver_steady.c. */
+#ifndef KS_SOLVER_INTERNAL_H
+#define KS_SOLVER_INTERNAL_H
+
+#include "kinsolve/ks_solver.h"
+
+#include <complex.h>
+#include <stddef.h>
+#include <fftw3.h>
+#include <sundials/sundials_config.h>
+#include <sundials/sundials_context.h>
+#include <sundials/sundials_linearsolver.h>
+#include <sundials/sundials_nonlinearsolver.h>
+#include <sundials/sundials_nvector.h>
+
+#if SUNDIALS_VERSION_MAJOR >= 7
+#define KS_SUN_COMM SUN_COMM_NULL
+#else
+#define KS_SUN_COMM NULL
+#endif
+
+struct ks_solver {
+  ks_grid g;
+  ks_model m;
+  ks_solver_options o;
+  size_t np;          /* n^d */
+  double cell;        /* h^d */
+  double *c1;         /* 1D coordinates c_j */
+  double *ct;         /* c_j with the periodic edge point c_0 = -L set to 0 */
+  double *c2;         /* c^2 per grid point */
+  double *g0;         /* pi^{-d/2} exp(-c^2) per grid point */
+  double *nu;         /* approximate loss frequency (preconditioner) */
+  double *D;          /* drift term div(c phi) */
+  double *wphi;       /* work: n^d */
+  /* spectral drift */
+  size_t nc;          /* complex coefficients n^{d-1}(n/2+1) */
+  double *fr;
+  fftw_complex *fc, *acc;
+  fftw_plan fwd, bwd;
+  double *kd;         /* derivative wave numbers per index (Nyquist -> 0) */
+  double *sig;        /* drift filter per index */
+  double *sig0;       /* initial-data filter per index */
+  ks_collision *op;
+  /* SUNDIALS */
+  SUNContext ctx;
+  void *cv;
+  N_Vector y, dky, atol;
+  SUNNonlinearSolver nls;
+  SUNLinearSolver ls;
+  int cv_ready;
+  double s_cur;
+  double t_target;
+  double gamma;       /* BDF preconditioner gamma */
+  double last_zeta;
+  long ncoll;
+  long roots;
+  char err[512];
+};
+
+/* J into out (spectral operator or the test hook); counts evaluations. */
+int ks_solver_collision_eval(ks_solver *S, const double *phi, double delta_star, double *out);
+/* Reinitialises CVODE at the current s from phi and Delta*. */
+int ks_solver_restart(ks_solver *S, const double *phi, double delta_star, double t);
+/* Grid moments helpers. */
+void ks_solver_moments(const ks_solver *S, const double *phi, ks_grid_moments *mo);
+
+#endif
