@@ -4,3 +4,9 @@ set_tests_properties(cli_bad_input_sonine PROPERTIES LABELS quick)
 # The Sonine CLI writes its files and a parseable JSON summary.
 add_test(NAME cli_sonine_outputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_sonine_outputs.sh ${KS_CLI})
 set_tests_properties(cli_sonine_outputs PROPERTIES LABELS quick)
+# Install tree + pkg-config (not under sanitizers: the example is built plainly).
+if(NOT KS_SANITIZE)
+  add_test(NAME install_pkgconfig COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_check.sh
+           ${CMAKE_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR} ${KS_CLI})
+  set_tests_properties(install_pkgconfig PROPERTIES LABELS quick)
+endif()
