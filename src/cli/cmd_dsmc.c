@@ -1,9 +1,298 @@
-/* cmd_dsmc.c — placeholder: the 'dsmc' command is not implemented yet. */
+/* cmd_dsmc.c — `kinsolve dsmc`: homogeneous DSMC ensembles of the Delta
+ * model (paper Sec. IV); T(t), a2, a3, collisions and s with standard
+ * errors, optional |c| histograms.  The numerics live in ks_dsmc.h. */
 #include "cli.h"
 
+#include "kinsolve/ks_dsmc.h"
+#include "kinsolve/ks_io.h"
+
+#include <gsl/gsl_sf_gamma.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+static const char help[] =
+    "Usage: kinsolve dsmc [OPTIONS]\n\n"
+    "Homogeneous direct simulation Monte Carlo of the Delta model (paper Sec. IV):\n"
+    "N particles, exact continuous-time collision sampling (no time step), R\n"
+    "independent trajectories in parallel, ensemble averages with standard errors.\n"
+    "Units: m = Delta = 1, T in m Delta^2, t in l/Delta (l = 1/(n sigma^{d-1})).\n\n"
+    "%s"
+    "Other options:\n"
+    "  --T0 T          initial temperature, 0 < T <= 1e12 (default 200)\n"
+    "  --init S        gauss | square | bigauss:TX,TY[,TZ] (default gauss)\n"
+    "  --particles N   particles per trajectory, 2 <= N <= 1e7 (default 1000)\n"
+    "  --runs R        trajectories, 2 <= R <= 1e9 (default 5000)\n"
+    "  --tmax T        end time, 0 < T <= 1e9 (default 4)\n"
+    "  --nout K        output intervals (K+1 times k*tmax/K), 1 <= K <= 100000 (default 40)\n"
+    "  --seed S        random seed, 0 <= S <= 9223372036854775807 (default 1)\n"
+    "  --threads T     OpenMP threads, 0 = OpenMP default, 0 <= T <= 1024 (default 0);\n"
+    "                  results are bitwise identical for any T\n"
+    "  --delta D       Delta in units of Delta: 1 = the model, 0 = switched off\n"
+    "                  (validation), 0 <= D <= 1e6 (default 1)\n"
+    "  --rescale       rescale each trajectory so that T(0) = T0 exactly (default:\n"
+    "                  <T(0)> = T0 and the initial state keeps its exact shape)\n"
+    "  --hist          also write |c| histograms at the output times\n"
+    "  --hist-bins B   histogram bins, 1 <= B <= 100000 (default 60)\n"
+    "  --hist-cmax C   histogram range 0 <= |c| <= C, 0 < C <= 1000 (default 6)\n"
+    "  --out DIR       output folder (default out/dsmc)\n"
+    "  --json          print a JSON summary on stdout\n"
+    "  --quiet         no progress line on stderr\n"
+    "  --help          this text\n\n"
+    "Files written into DIR:\n"
+    "  dsmc.tsv        t, T, T_se, Delta_star, a2, a2_se, a3, a3_se, coll_per_particle,\n"
+    "                  coll_se, s, s_se  (a2, a3: pooled ratio estimators, delta-method\n"
+    "                  errors; s = int sqrt(2T) dt of (3.19); se = standard errors)\n"
+    "  dsmc_hist.tsv   (with --hist) t, c_lo, c_hi, pdf, pdf_se, pdf_gauss: density of\n"
+    "                  |c| = |v - V|/sqrt(2 T_r), bin averages; pdf_gauss is the Maxwellian\n";
+
+typedef struct {
+  ks_dsmc_options o;
+  const char *init;
+  const char *out;
+  int json, quiet, hist;
+} dsmc_args;
+
+static int parse(int argc, char **argv, dsmc_args *a) {
+  for (int i = 1; i < argc; i++) {
+    const char *v;
+    int r, rc = 0;
+    long lv;
+    if (ks_cli_flag(argv, i, "--help") || ks_cli_flag(argv, i, "-h")) {
+      printf(help, ks_cli_model_help);
+      return -1;
+    }
+    if (ks_cli_model_option(argc, argv, &i, &a->o.model, &rc)) {
+      /* rc checked below */
+    } else if ((r = ks_cli_match(argc, argv, &i, "--T0", &v)) != 0) {
+      rc = r < 0 ? KS_EXIT_USAGE : ks_cli_double("--T0", v, 0.0, 1e12, KS_CLI_LO_OPEN, &a->o.T0);
+    } else if ((r = ks_cli_match(argc, argv, &i, "--init", &v)) != 0) {
+      if (r < 0) rc = KS_EXIT_USAGE;
+      else a->init = v;
+    } else if ((r = ks_cli_match(argc, argv, &i, "--particles", &v)) != 0) {
+      rc = r < 0 ? KS_EXIT_USAGE : ks_cli_long("--particles", v, 2, 10000000L, &a->o.particles);
+    } else if ((r = ks_cli_match(argc, argv, &i, "--runs", &v)) != 0) {
+      rc = r < 0 ? KS_EXIT_USAGE : ks_cli_long("--runs", v, 2, 1000000000L, &a->o.runs);
+    } else if ((r = ks_cli_match(argc, argv, &i, "--tmax", &v)) != 0) {
+      rc = r < 0 ? KS_EXIT_USAGE : ks_cli_double("--tmax", v, 0.0, 1e9, KS_CLI_LO_OPEN, &a->o.tmax);
+    } else if ((r = ks_cli_match(argc, argv, &i, "--nout", &v)) != 0) {
+      rc = r < 0 ? KS_EXIT_USAGE : ks_cli_int("--nout", v, 1, 100000, &a->o.nout);
+    } else if ((r = ks_cli_match(argc, argv, &i, "--seed", &v)) != 0) {
+      rc = r < 0 ? KS_EXIT_USAGE : ks_cli_long("--seed", v, 0, 9223372036854775807L, &lv);
+      if (!rc) a->o.seed = (uint64_t)lv;
+    } else if ((r = ks_cli_match(argc, argv, &i, "--threads", &v)) != 0) {
+      rc = r < 0 ? KS_EXIT_USAGE : ks_cli_int("--threads", v, 0, 1024, &a->o.threads);
+    } else if ((r = ks_cli_match(argc, argv, &i, "--delta", &v)) != 0) {
+      rc = r < 0 ? KS_EXIT_USAGE : ks_cli_double("--delta", v, 0.0, 1e6, KS_CLI_CLOSED, &a->o.delta);
+    } else if ((r = ks_cli_match(argc, argv, &i, "--hist-bins", &v)) != 0) {
+      rc = r < 0 ? KS_EXIT_USAGE : ks_cli_int("--hist-bins", v, 1, 100000, &a->o.hist_bins);
+    } else if ((r = ks_cli_match(argc, argv, &i, "--hist-cmax", &v)) != 0) {
+      rc = r < 0 ? KS_EXIT_USAGE
+                 : ks_cli_double("--hist-cmax", v, 0.0, 1000.0, KS_CLI_LO_OPEN, &a->o.hist_cmax);
+    } else if ((r = ks_cli_match(argc, argv, &i, "--out", &v)) != 0) {
+      if (r < 0) rc = KS_EXIT_USAGE;
+      else if (!*v) {
+        ks_cli_error("option --out: empty folder name");
+        rc = KS_EXIT_USAGE;
+      } else a->out = v;
+    } else if (ks_cli_flag(argv, i, "--rescale")) {
+      a->o.rescale_T0 = 1;
+    } else if (ks_cli_flag(argv, i, "--hist")) {
+      a->hist = 1;
+    } else if (ks_cli_flag(argv, i, "--json")) {
+      a->json = 1;
+    } else if (ks_cli_flag(argv, i, "--quiet")) {
+      a->quiet = 1;
+    } else {
+      return ks_cli_unknown("dsmc", argv[i]);
+    }
+    if (rc) return rc;
+  }
+  char msg[256];
+  if (ks_init_parse(a->init, a->o.model.dim, &a->o.init, msg, sizeof msg) != KS_OK) {
+    ks_cli_error("option --init: '%s': %s", a->init, msg);
+    return KS_EXIT_USAGE;
+  }
+  if (a->o.init.kind == KS_INIT_FILE) {
+    ks_cli_error("option --init: '%s': DSMC supports gauss, square, bigauss:TX,TY[,TZ]", a->init);
+    return KS_EXIT_USAGE;
+  }
+  if (!a->hist) a->o.hist_bins = 0;
+  return KS_EXIT_OK;
+}
+
+typedef struct {
+  double start, last;
+  int quiet, printed;
+} progress_state;
+
+static double now_s(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+static void progress(long done, long total, void *user) {
+  progress_state *p = user;
+  const double t = now_s();
+  if (p->quiet || (done < total && t - p->last < 2.0)) return;
+  if (done == total && !p->printed) return; /* short run: stay silent */
+  p->last = t;
+  p->printed = 1;
+  const double el = t - p->start, left = done > 0 ? el * (total - done) / done : 0.0;
+  fprintf(stderr, "\rdsmc: %ld/%ld trajectories (%.1f%%), %.1f s elapsed, ~%.0f s left   ", done,
+          total, 100.0 * done / total, el, left);
+  if (done == total) fputc('\n', stderr);
+  fflush(stderr);
+}
+
+static json_object *num(double x) { return json_object_new_double(x); }
+
+static int write_main(const char *path, const char *meta, const ks_dsmc_results *r) {
+  static const char *const cols[] = {"t",  "T",  "T_se",  "Delta_star", "a2", "a2_se",
+                                     "a3", "a3_se", "coll_per_particle", "coll_se", "s", "s_se"};
+  ks_tsv *f = NULL;
+  int rc = ks_tsv_open(&f, path, 12, cols, meta);
+  for (int k = 0; !rc && k < r->nt; k++) {
+    const double row[12] = {r->t[k],  r->T[k],     r->T_se[k],  r->delta_star[k],
+                            r->a2[k], r->a2_se[k], r->a3[k],    r->a3_se[k],
+                            r->coll[k], r->coll_se[k], r->s[k], r->s_se[k]};
+    rc = ks_tsv_row(f, row);
+  }
+  if (!rc) rc = ks_tsv_finish(f, NULL);
+  ks_tsv_free(&f);
+  return rc;
+}
+
+static int write_hist(const char *path, const char *meta, int dim, const ks_dsmc_results *r) {
+  static const char *const cols[] = {"t", "c_lo", "c_hi", "pdf", "pdf_se", "pdf_gauss"};
+  ks_tsv *f = NULL;
+  int rc = ks_tsv_open(&f, path, 6, cols, meta);
+  const int nb = r->hist_bins;
+  const double w = r->hist_cmax / nb;
+  for (int k = 0; !rc && k < r->nt; k++)
+    for (int b = 0; !rc && b < nb; b++) {
+      const double lo = b * w, hi = (b + 1) * w;
+      /* Maxwellian: P(|c| < x) = P(d/2, x^2) (regularised incomplete gamma) */
+      const double pg = (gsl_sf_gamma_inc_P(0.5 * dim, hi * hi) -
+                         gsl_sf_gamma_inc_P(0.5 * dim, lo * lo)) / w;
+      const double row[6] = {r->t[k], lo, hi, r->hist[(size_t)k * nb + b],
+                             r->hist_se[(size_t)k * nb + b], pg};
+      rc = ks_tsv_row(f, row);
+    }
+  if (!rc) rc = ks_tsv_finish(f, NULL);
+  ks_tsv_free(&f);
+  return rc;
+}
+
 int ks_cmd_dsmc(int argc, char **argv) {
-  (void)argc;
-  (void)argv;
-  ks_cli_error("the 'dsmc' command is not implemented yet");
-  return KS_EXIT_FAIL;
+  dsmc_args a;
+  memset(&a, 0, sizeof a);
+  a.o = ks_dsmc_options_default();
+  a.o.hist_bins = 60;
+  a.init = "gauss";
+  a.out = "out/dsmc";
+  int rc = parse(argc, argv, &a);
+  if (rc < 0) return KS_EXIT_OK;
+  if (rc) return rc;
+
+  char path_main[4096], path_hist[4096];
+  if (ks_path_join(path_main, sizeof path_main, a.out, "dsmc.tsv") != KS_OK ||
+      ks_path_join(path_hist, sizeof path_hist, a.out, "dsmc_hist.tsv") != KS_OK) {
+    ks_cli_error("option --out: folder name too long");
+    return KS_EXIT_USAGE;
+  }
+  char msg[256];
+  ks_dsmc *h = NULL;
+  int st = ks_dsmc_create(&a.o, &h, msg, sizeof msg);
+  if (st == KS_EINVAL) {
+    ks_cli_error("dsmc: %s", msg);
+    return KS_EXIT_USAGE;
+  }
+  if (st) {
+    ks_cli_error("dsmc: %s", ks_strerror(st));
+    return KS_EXIT_FAIL;
+  }
+  /* All input is valid: create the output folder. */
+  if ((rc = ks_cli_make_outdir(a.out))) {
+    ks_dsmc_free(&h);
+    return rc;
+  }
+
+  progress_state ps = {now_s(), now_s(), a.quiet, 0};
+  const ks_dsmc_results *r = NULL;
+  st = ks_dsmc_run(h, &r, progress, &ps);
+  if (st) {
+    ks_cli_error("dsmc: run failed: %s", ks_strerror(st));
+    ks_dsmc_free(&h);
+    return KS_EXIT_FAIL;
+  }
+
+  /* metadata: command line, seed, version, options */
+  char cmd[2048] = "command: kinsolve";
+  for (int i = 0; i < argc; i++) {
+    strncat(cmd, " ", sizeof cmd - strlen(cmd) - 1);
+    strncat(cmd, argv[i], sizeof cmd - strlen(cmd) - 1);
+  }
+  char meta[4096];
+  snprintf(meta, sizeof meta,
+           "%s\n"
+           "kinsolve %s; DSMC of the Delta model (paper Sec. IV), exact continuous-time sampling\n"
+           "seed %llu; dim %d; alpha %.17g; ge %.17g; delta %.17g; T0 %.17g; init %s; rescale %d\n"
+           "particles %ld; runs %ld; tmax %.17g; nout %d; threads %d (output independent of threads)\n"
+           "units: m = Delta = 1, T in m Delta^2, t in l/Delta; Delta_star = 1/sqrt(2T); s = int sqrt(2T) dt\n"
+           "collisions %.0f; candidates %.0f; wall %.3f s",
+           cmd, ks_version(), (unsigned long long)a.o.seed, a.o.model.dim, a.o.model.alpha,
+           a.o.model.ge, a.o.delta, a.o.T0, a.init, a.o.rescale_T0, a.o.particles, a.o.runs,
+           a.o.tmax, a.o.nout, r->threads, r->collisions, r->candidates, r->wall_seconds);
+  st = write_main(path_main, meta, r);
+  if (!st && a.hist) st = write_hist(path_hist, meta, a.o.model.dim, r);
+  if (st) {
+    ks_cli_error("dsmc: cannot write output in '%s': %s", a.out, ks_strerror(st));
+    ks_dsmc_free(&h);
+    return KS_EXIT_FAIL;
+  }
+
+  if (a.json) {
+    json_object *o = json_object_new_object();
+    const int e = r->nt - 1;
+    json_object_object_add(o, "command", json_object_new_string("dsmc"));
+    json_object_object_add(o, "version", json_object_new_string(ks_version()));
+    json_object_object_add(o, "seed", json_object_new_int64((int64_t)a.o.seed));
+    json_object_object_add(o, "dim", json_object_new_int(a.o.model.dim));
+    json_object_object_add(o, "alpha", num(a.o.model.alpha));
+    json_object_object_add(o, "ge", num(a.o.model.ge));
+    json_object_object_add(o, "delta", num(a.o.delta));
+    json_object_object_add(o, "T0", num(a.o.T0));
+    json_object_object_add(o, "init", json_object_new_string(a.init));
+    json_object_object_add(o, "particles", json_object_new_int64(a.o.particles));
+    json_object_object_add(o, "runs", json_object_new_int64(a.o.runs));
+    json_object_object_add(o, "tmax", num(a.o.tmax));
+    json_object_object_add(o, "nout", json_object_new_int(a.o.nout));
+    json_object_object_add(o, "threads", json_object_new_int(r->threads));
+    json_object_object_add(o, "collisions", num(r->collisions));
+    json_object_object_add(o, "candidates", num(r->candidates));
+    json_object_object_add(o, "wall_seconds", num(r->wall_seconds));
+    json_object_object_add(o, "collisions_per_second",
+                           num(r->wall_seconds > 0 ? r->collisions / r->wall_seconds : 0.0));
+    json_object *fin = json_object_new_object();
+    json_object_object_add(fin, "t", num(r->t[e]));
+    json_object_object_add(fin, "T", num(r->T[e]));
+    json_object_object_add(fin, "T_se", num(r->T_se[e]));
+    json_object_object_add(fin, "Delta_star", num(r->delta_star[e]));
+    json_object_object_add(fin, "a2", num(r->a2[e]));
+    json_object_object_add(fin, "a2_se", num(r->a2_se[e]));
+    json_object_object_add(fin, "a3", num(r->a3[e]));
+    json_object_object_add(fin, "a3_se", num(r->a3_se[e]));
+    json_object_object_add(fin, "coll_per_particle", num(r->coll[e]));
+    json_object_object_add(fin, "s", num(r->s[e]));
+    json_object_object_add(o, "final", fin);
+    json_object_object_add(o, "tsv", json_object_new_string(path_main));
+    if (a.hist) json_object_object_add(o, "hist_tsv", json_object_new_string(path_hist));
+    ks_cli_print_json(o);
+  }
+  ks_dsmc_free(&h);
+  return KS_EXIT_OK;
 }
