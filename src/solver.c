@@ -146,6 +146,12 @@ static void drift(ks_solver *S, const double *phi, double *D) {
   memcpy(D, S->fr, np * sizeof(double));
 }
 
+int ks_solver_drift(ks_solver *S, const double *phi, double *D) {
+  if (!S || !phi || !D) return KS_EINVAL;
+  drift(S, phi, D);
+  return KS_OK;
+}
+
 /* phi <- filtered phi (per-axis exponential filter sig0). */
 static void filter_data(ks_solver *S, double *phi) {
   const int n = S->g.n, d = S->g.dim, nh = n / 2 + 1;
@@ -218,7 +224,18 @@ static int psolve(sunrealtype s, N_Vector y, N_Vector fy, N_Vector r, N_Vector z
   ks_solver *S = ud;
   const double *R = N_VGetArrayPointer(r);
   double *Z = N_VGetArrayPointer(z);
-  for (size_t i = 0; i < S->np; i++) Z[i] = R[i] / (1.0 + gamma * S->nu[i]);
+  /* diagonal solve, then restore the mass of r (the Newton matrix conserves
+     mass, so must its approximate inverse, or GMRES corrections leak mass) */
+  double mr = 0, mz = 0, mw = 0;
+  for (size_t i = 0; i < S->np; i++) {
+    double w = 1.0 / (1.0 + gamma * S->nu[i]);
+    Z[i] = R[i] * w;
+    mr += R[i];
+    mz += Z[i];
+    mw += w;
+  }
+  double beta = (mr - mz) / mw;
+  for (size_t i = 0; i < S->np; i++) Z[i] += beta / (1.0 + gamma * S->nu[i]);
   Z[S->np] = R[S->np];
   Z[S->np + 1] = R[S->np + 1];
   return 0;

@@ -94,6 +94,8 @@ int ks_solver_get_state(ks_solver *s, ks_solver_state *st);
 /* Current phi (n^d values). */
 const double *ks_solver_phi(const ks_solver *s);
 const ks_grid *ks_solver_grid(const ks_solver *s);
+/* The drift term div_c(c phi) exactly as the integrator uses it (filtered). */
+int ks_solver_drift(ks_solver *s, const double *phi, double *D);
 
 /* Why an advance returned. */
 typedef enum {
