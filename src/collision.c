@@ -1,2 +1,683 @@
-/* collision.c — placeholder until the module lands. */
-typedef int ks_collision_placeholder;
+/* collision.c — fast Fourier-spectral evaluation of the Boltzmann collision
+ * term n*J_B[phi] (eq. 3.7) for the Delta collision rule (2.1)-(2.2), hard
+ * disks/spheres (and a Maxwell validation kernel), d = 2, 3.
+ *
+ * Weak form with psi = exp(-i k.c) on the periodic box [-L, L)^d:
+ *   J_k = sum_{l+m=k} G(l,m) f_l f_m,
+ *   G(l,m) = int dn int_{cyl} dg theta(g.n) B e^{-i m.g} [e^{i (k.n)(a g.n + D)} - 1],
+ * a = (1+alpha)/2, b = (1-alpha)/2, D = Delta*.  The g-integral is truncated to
+ * a cylinder per direction, g = r n + g_perp, 0 < r <= R, |g_perp| <= R
+ * (the same set for gain and loss).  The gain phase is
+ *   e^{i D l.n} e^{i D m.n} e^{i r [a l.n - b m.n]},
+ * and with a low-rank expansion of the r-coupling (exact rank 1 for alpha = 1,
+ * an SVD of e^{-i b r y} on Gauss-Legendre nodes in r otherwise; for the
+ * Maxwell kernel an SVD of r/|g| on the (r, |g_perp|) grid) every term is
+ * a product A_p(l.n) W_p(m) of one l- and one m-factor.  The gain is then
+ *   sum_n w_n sum_p u_np(c) v_np(c),  u_np = IFFT[A_p e^{i D l.n} f_l], v_np likewise,
+ * evaluated exactly at the grid points (real c2r transforms); the loss is
+ * phi(c) (K * phi)(c) with K_m = sum_n w_n sum_p conj(A_p) W_p, i.e. the gain
+ * factors at k = 0, so mass is conserved by construction.  A least-squares
+ * correction weighted with |phi| then restores mass and momentum to
+ * round-off (it removes the low-rank error in the momentum).
+ *
+ * Domain rule (phi supported in |c| <= S): with R = 2S every colliding pair
+ * has g inside the cylinder; the cylinders lie in the ball |g| <= sqrt(2) R,
+ * so a pair can reach a periodic image only if 2L < sqrt(2) R + 2S, i.e.
+ * L >= (1+sqrt 2) S = (1+sqrt 2) R/2 prevents aliasing; the computed gain is
+ * then the periodisation of the true truncated gain, whose support
+ * (about sqrt(2) S + Delta*) lies inside the box for moderate Delta*.
+ * Default R = 2L/(1+sqrt 2).  For a Gaussian all neglected weights are
+ * ~ exp(-2 S^2).  Directions: d = 2 trapezoidal rule in angle; d = 3
+ * Gauss-Legendre in cos(theta) x uniform azimuth (exactly symmetric under
+ * reflections x, y, z and 90-degree rotations about z). */
+#include "kinsolve/ks_collision.h"
+
+#include <complex.h>
+#include <fftw3.h>
+#include <gsl/gsl_integration.h>
+#include <gsl/gsl_linalg.h>
+#include <gsl/gsl_sf_bessel.h>
+#include <math.h>
+#include <omp.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#define KS_MAXTHR 64
+
+struct ks_collision {
+  ks_grid g;
+  ks_model m;
+  ks_collision_options o;
+  int d, n, nl, nthr, ndir, rank;
+  size_t ntot, nh;
+  double ku, R, Rp, a, b, svd_tol;
+  double *dir, *dw, *cax;
+  fftw_complex *A, *W;   /* [ndir][rank][nh] */
+  double *lossk;         /* [nh] */
+  double *rin, *lossr;   /* [ntot] */
+  fftw_complex *F, *S0;  /* [nh] */
+  fftw_complex *G[KS_MAXTHR], *S[KS_MAXTHR], *ph[KS_MAXTHR];
+  double *u[KS_MAXTHR], *v[KS_MAXTHR], *acc[KS_MAXTHR];
+  fftw_plan p_r2c, p_c2r, p_c2r1;
+  int ffts;
+  double t_fft;
+};
+
+static double now_sec(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+/* Signed wavenumber index of position j on an axis of length n. */
+static int kidx(int j, int n) { return j < n / 2 ? j : j - n; }
+
+void ks_collision_options_default(const ks_grid *g, ks_collision_options *o) {
+  memset(o, 0, sizeof *o);
+  int d = g ? g->dim : 2;
+  o->n_dirs = d == 3 ? 128 : 64;
+  o->n_rank = 0; /* from the SVD tolerance */
+  o->R = 0.0;
+  o->threads = 1;
+  o->fftw_flags = FFTW_MEASURE;
+  o->conservative = 1;
+  o->n_radial = 0;
+}
+
+/* int_0^R r e^{i kap r} dr. */
+static double complex rint_exp(double kap, double R) {
+  double y = kap * R;
+  if (fabs(y) < 0.5) {
+    double complex s = 0, t = 1; /* t = (i y)^j / j! */
+    for (int j = 0; j < 30; j++) {
+      s += t / (j + 2);
+      t *= I * y / (j + 1);
+    }
+    return R * R * s;
+  }
+  double complex e = cexp(I * y);
+  return -I * R * e / kap + (e - 1.0) / (kap * kap);
+}
+
+/* Fourier transform of the indicator of |g_perp| <= Rp in d-1 dims. */
+static double fperp(int d, double q, double Rp) {
+  double y = q * Rp;
+  if (d == 2) return fabs(y) < 1e-4 ? 2 * Rp * (1 - y * y / 6) : 2 * sin(y) / q;
+  return fabs(y) < 1e-4 ? M_PI * Rp * Rp * (1 - y * y / 8)
+                        : 2 * M_PI * Rp * gsl_sf_bessel_J1(y) / q;
+}
+
+static int make_dirs(ks_collision *op, int want) {
+  if (op->d == 2) {
+    int M = ((want < 4 ? 4 : want) + 3) / 4 * 4;
+    op->ndir = M;
+    op->dir = calloc((size_t)3 * M, sizeof(double));
+    op->dw = calloc((size_t)M, sizeof(double));
+    if (!op->dir || !op->dw) return KS_ENOMEM;
+    for (int i = 0; i < M; i++) {
+      double t = 2 * M_PI * i / M;
+      op->dir[3 * i] = cos(t);
+      op->dir[3 * i + 1] = sin(t);
+      op->dw[i] = 2 * M_PI / M;
+    }
+    /* exact values on the axes keep the rotation symmetry exact */
+    for (int i = 0; i < 3 * M; i++)
+      if (fabs(op->dir[i]) < 1e-15) op->dir[i] = 0.0;
+    return KS_OK;
+  }
+  int nt = (int)lround(sqrt(want / 2.0));
+  if (nt < 2) nt = 2;
+  int nphi = (2 * nt + 3) / 4 * 4;
+  int M = nt * nphi;
+  op->ndir = M;
+  op->dir = calloc((size_t)3 * M, sizeof(double));
+  op->dw = calloc((size_t)M, sizeof(double));
+  gsl_integration_glfixed_table *t = gsl_integration_glfixed_table_alloc((size_t)nt);
+  if (!op->dir || !op->dw || !t) {
+    if (t) gsl_integration_glfixed_table_free(t);
+    return KS_ENOMEM;
+  }
+  int k = 0;
+  for (int i = 0; i < nt; i++) {
+    double z, w;
+    gsl_integration_glfixed_point(-1, 1, (size_t)i, &z, &w, t);
+    double s = sqrt(fmax(0.0, 1 - z * z));
+    for (int j = 0; j < nphi; j++, k++) {
+      double ph = 2 * M_PI * j / nphi;
+      double cx = cos(ph), sy = sin(ph);
+      if (j % (nphi / 4) == 0) { /* exact axis values */
+        int q = j / (nphi / 4);
+        cx = q == 0 ? 1 : q == 2 ? -1 : 0;
+        sy = q == 1 ? 1 : q == 3 ? -1 : 0;
+      }
+      op->dir[3 * k] = s * cx;
+      op->dir[3 * k + 1] = s * sy;
+      op->dir[3 * k + 2] = z;
+      op->dw[k] = w * 2 * M_PI / nphi;
+    }
+  }
+  gsl_integration_glfixed_table_free(t);
+  return KS_OK;
+}
+
+/* Low-rank factors: A_p(x) = sum_q ca[q][p] e^{i sa r_q x} (l-side) and
+ * W_p = F_perp * sum_q cw[q][p] e^{-i b r_q x} (hard) or sum_t cw[t][p] h_t(q)
+ * (Maxwell).  Computed once at create. */
+typedef struct lr_fac {
+  int kind; /* 0 = hard alpha=1 analytic, 1 = hard SVD, 2 = Maxwell SVD */
+  int Q, T, P;
+  double *r, *s, *ca, *cw; /* ca[q*P+p], cw[q*P+p] */
+} lr_fac;
+
+static void lr_free(lr_fac *f) {
+  free(f->r);
+  free(f->s);
+  free(f->ca);
+  free(f->cw);
+}
+
+static int gl_nodes(int n, double lo, double hi, double *x, double *w) {
+  gsl_integration_glfixed_table *t = gsl_integration_glfixed_table_alloc((size_t)n);
+  if (!t) return KS_ENOMEM;
+  for (int i = 0; i < n; i++) gsl_integration_glfixed_point(lo, hi, (size_t)i, &x[i], &w[i], t);
+  gsl_integration_glfixed_table_free(t);
+  return KS_OK;
+}
+
+static int choose_rank(const gsl_vector *S, int maxr, int want, double tol) {
+  int P = 1;
+  if (want > 0) P = want;
+  else
+    while (P < maxr && gsl_vector_get(S, (size_t)P) > tol * gsl_vector_get(S, 0)) P++;
+  return P > maxr ? maxr : P;
+}
+
+static int lr_build(ks_collision *op, lr_fac *f) {
+  memset(f, 0, sizeof *f);
+  const double kmax = op->ku * (op->n / 2);
+  const double X = sqrt((double)op->d) * kmax;
+  if (op->m.kernel == KS_KERNEL_HARD && op->b == 0.0) {
+    f->kind = 0;
+    f->P = 1;
+    return KS_OK;
+  }
+  int rc = KS_OK;
+  gsl_matrix *Am = NULL, *V = NULL;
+  gsl_vector *Sv = NULL, *work = NULL;
+  double *wq = NULL, *wt = NULL;
+  if (op->m.kernel == KS_KERNEL_HARD) {
+    f->kind = 1;
+    int Q = (int)ceil(0.5 * op->a * op->R * X) + 24;
+    if (op->o.n_radial > 0) Q = op->o.n_radial;
+    if (Q < 16) Q = 16;
+    if (Q > 400) Q = 400;
+    double Y = fmin(X, 12.0);
+    int Ny = (int)ceil(4 * op->b * op->R * Y / M_PI) + Q;
+    f->Q = Q;
+    f->r = malloc(sizeof(double) * Q);
+    wq = malloc(sizeof(double) * Q);
+    Am = gsl_matrix_alloc((size_t)(2 * Ny), (size_t)Q);
+    V = gsl_matrix_alloc((size_t)Q, (size_t)Q);
+    Sv = gsl_vector_alloc((size_t)Q);
+    if (!f->r || !wq || !Am || !V || !Sv) { rc = KS_ENOMEM; goto out; }
+    if ((rc = gl_nodes(Q, 0, op->R, f->r, wq))) goto out;
+    for (int s = 0; s < Ny; s++) {
+      double y = Y * s / (Ny - 1);
+      for (int q = 0; q < Q; q++) {
+        double D = sqrt(wq[q] * f->r[q]);
+        gsl_matrix_set(Am, (size_t)s, (size_t)q, D * cos(op->b * f->r[q] * y));
+        gsl_matrix_set(Am, (size_t)(Ny + s), (size_t)q, D * sin(op->b * f->r[q] * y));
+      }
+    }
+    work = gsl_vector_alloc((size_t)Q);
+    if (!work || gsl_linalg_SV_decomp(Am, V, Sv, work)) { rc = KS_ENUMERIC; goto out; }
+    int P = choose_rank(Sv, Q, op->o.n_rank, op->svd_tol);
+    f->P = P;
+    f->ca = malloc(sizeof(double) * Q * P);
+    f->cw = malloc(sizeof(double) * Q * P);
+    if (!f->ca || !f->cw) { rc = KS_ENOMEM; goto out; }
+    for (int q = 0; q < Q; q++)
+      for (int p = 0; p < P; p++) {
+        double D = sqrt(wq[q] * f->r[q]);
+        f->ca[q * P + p] = f->cw[q * P + p] = D * gsl_matrix_get(V, (size_t)q, (size_t)p);
+      }
+  } else {
+    f->kind = 2;
+    int Q = op->o.n_radial > 0 ? op->o.n_radial : (int)ceil(0.5 * op->R * X) + 48;
+    if (Q < 16) Q = 16;
+    if (Q > 400) Q = 400;
+    int T = Q;
+    f->Q = Q;
+    f->T = T;
+    f->r = malloc(sizeof(double) * Q);
+    f->s = malloc(sizeof(double) * T);
+    wq = malloc(sizeof(double) * Q);
+    wt = malloc(sizeof(double) * T);
+    Am = gsl_matrix_alloc((size_t)Q, (size_t)T);
+    V = gsl_matrix_alloc((size_t)T, (size_t)T);
+    Sv = gsl_vector_alloc((size_t)T);
+    if (!f->r || !f->s || !wq || !wt || !Am || !V || !Sv) { rc = KS_ENOMEM; goto out; }
+    if ((rc = gl_nodes(Q, 0, op->R, f->r, wq)) || (rc = gl_nodes(T, 0, op->Rp, f->s, wt)))
+      goto out;
+    for (int t = 0; t < T; t++)
+      if (op->d == 3) wt[t] *= 2 * M_PI * f->s[t];
+    for (int q = 0; q < Q; q++)
+      for (int t = 0; t < T; t++) {
+        double r = f->r[q], s = f->s[t];
+        gsl_matrix_set(Am, (size_t)q, (size_t)t, sqrt(wq[q] * wt[t]) * r / sqrt(r * r + s * s));
+      }
+    work = gsl_vector_alloc((size_t)T);
+    if (!work || gsl_linalg_SV_decomp(Am, V, Sv, work)) { rc = KS_ENUMERIC; goto out; }
+    int P = choose_rank(Sv, T, op->o.n_rank, op->svd_tol);
+    f->P = P;
+    f->ca = malloc(sizeof(double) * Q * P);
+    f->cw = malloc(sizeof(double) * T * P);
+    if (!f->ca || !f->cw) { rc = KS_ENOMEM; goto out; }
+    for (int p = 0; p < P; p++) {
+      double sp = sqrt(gsl_vector_get(Sv, (size_t)p));
+      for (int q = 0; q < Q; q++) f->ca[q * P + p] = sqrt(wq[q]) * gsl_matrix_get(Am, (size_t)q, (size_t)p) * sp;
+      for (int t = 0; t < T; t++) f->cw[t * P + p] = sqrt(wt[t]) * gsl_matrix_get(V, (size_t)t, (size_t)p) * sp;
+    }
+  }
+out:
+  free(wq);
+  free(wt);
+  if (Am) gsl_matrix_free(Am);
+  if (V) gsl_matrix_free(V);
+  if (Sv) gsl_vector_free(Sv);
+  if (work) gsl_vector_free(work);
+  return rc;
+}
+
+/* Fills the tables A, W for direction i (thread-safe; scratch from the caller). */
+static void fill_tables(ks_collision *op, const lr_fac *f, int i, double complex *ea,
+                        double complex *eb) {
+  const int d = op->d, n = op->n, nl = op->nl, P = f->P;
+  const double *nv = op->dir + 3 * i;
+  const size_t nh = op->nh;
+  double complex *A = (double complex *)op->A + (size_t)i * P * nh;
+  double complex *W = (double complex *)op->W + (size_t)i * P * nh;
+  const int Q = f->Q;
+  /* per-axis exponentials: ea[(q*d+ax)*n + j] = e^{i sa r_q k_j n_ax} */
+  if (f->kind != 0)
+    for (int q = 0; q < Q; q++)
+      for (int ax = 0; ax < d; ax++)
+        for (int j = 0; j < n; j++) {
+          double kx = op->ku * kidx(j, n) * nv[ax];
+          double sa = f->kind == 1 ? op->a : 1.0;
+          ea[((size_t)q * d + ax) * n + j] = cexp(I * sa * f->r[q] * kx);
+          eb[((size_t)q * d + ax) * n + j] = cexp(-I * op->b * f->r[q] * kx);
+        }
+  for (size_t idx = 0; idx < nh; idx++) {
+    int jl = (int)(idx % (size_t)nl), rest = (int)(idx / (size_t)nl);
+    int j[3];
+    if (d == 2) { j[0] = rest; j[1] = jl; }
+    else { j[0] = rest / n; j[1] = rest % n; j[2] = jl; }
+    int nyq = 0;
+    double k[3] = {0, 0, 0};
+    for (int ax = 0; ax < d; ax++) {
+      if (j[ax] == n / 2) nyq = 1;
+      k[ax] = op->ku * kidx(j[ax], n);
+    }
+    if (nyq) {
+      for (int p = 0; p < P; p++) A[(size_t)p * nh + idx] = W[(size_t)p * nh + idx] = 0;
+      continue;
+    }
+    double x = k[0] * nv[0] + k[1] * nv[1] + k[2] * nv[2];
+    double qp;
+    if (d == 2) qp = -k[0] * nv[1] + k[1] * nv[0];
+    else {
+      double e0 = k[0] - x * nv[0], e1 = k[1] - x * nv[1], e2 = k[2] - x * nv[2];
+      qp = sqrt(e0 * e0 + e1 * e1 + e2 * e2);
+    }
+    if (f->kind == 0) {
+      A[idx] = rint_exp(x, op->R);
+      W[idx] = fperp(d, qp, op->Rp);
+      continue;
+    }
+    double complex sa[512], sw[512];
+    for (int p = 0; p < P; p++) sa[p] = sw[p] = 0;
+    for (int q = 0; q < Q; q++) {
+      double complex e = 1, e2 = 1;
+      for (int ax = 0; ax < d; ax++) {
+        e *= ea[((size_t)q * d + ax) * n + j[ax]];
+        if (f->kind == 1) e2 *= eb[((size_t)q * d + ax) * n + j[ax]];
+      }
+      const double *c = f->ca + (size_t)q * P;
+      for (int p = 0; p < P; p++) sa[p] += c[p] * e;
+      if (f->kind == 1) {
+        const double *cw = f->cw + (size_t)q * P;
+        for (int p = 0; p < P; p++) sw[p] += cw[p] * e2;
+      }
+    }
+    if (f->kind == 1) {
+      double fp = fperp(d, qp, op->Rp);
+      for (int p = 0; p < P; p++) sw[p] *= fp;
+    } else {
+      for (int t = 0; t < f->T; t++) {
+        double h = d == 2 ? 2 * cos(qp * f->s[t]) : gsl_sf_bessel_J0(qp * f->s[t]);
+        const double *cw = f->cw + (size_t)t * P;
+        for (int p = 0; p < P; p++) sw[p] += cw[p] * h;
+      }
+    }
+    for (int p = 0; p < P; p++) {
+      A[(size_t)p * nh + idx] = sa[p];
+      W[(size_t)p * nh + idx] = sw[p];
+    }
+  }
+}
+
+void ks_collision_free(ks_collision **pop) {
+  if (!pop || !*pop) return;
+  ks_collision *op = *pop;
+  if (op->p_r2c) fftw_destroy_plan(op->p_r2c);
+  if (op->p_c2r) fftw_destroy_plan(op->p_c2r);
+  if (op->p_c2r1) fftw_destroy_plan(op->p_c2r1);
+  fftw_free(op->A);
+  fftw_free(op->W);
+  fftw_free(op->lossk);
+  fftw_free(op->rin);
+  fftw_free(op->lossr);
+  fftw_free(op->F);
+  fftw_free(op->S0);
+  for (int t = 0; t < KS_MAXTHR; t++) {
+    fftw_free(op->G[t]);
+    fftw_free(op->S[t]);
+    fftw_free(op->ph[t]);
+    fftw_free(op->u[t]);
+    fftw_free(op->v[t]);
+    fftw_free(op->acc[t]);
+  }
+  free(op->dir);
+  free(op->dw);
+  free(op->cax);
+  free(op);
+  *pop = NULL;
+}
+
+void ks_collision_get_options(const ks_collision *op, ks_collision_options *o) {
+  *o = op->o;
+  o->n_dirs = op->ndir;
+  o->n_rank = op->rank;
+  o->R = op->R;
+  o->threads = op->nthr;
+}
+
+int ks_collision_fft_stats(const ks_collision *op, int *ffts, double *sec) {
+  if (!op) return KS_EINVAL;
+  if (ffts) *ffts = op->ffts;
+  if (sec) *sec = op->t_fft;
+  return KS_OK;
+}
+
+int ks_collision_create(const ks_grid *grid, const ks_model *model,
+                        const ks_collision_options *opt, ks_collision **out) {
+  if (!out) return KS_EINVAL;
+  *out = NULL;
+  if (ks_grid_check(grid) != KS_OK || !model || ks_model_check(model, NULL, 0) != KS_OK)
+    return KS_EINVAL;
+  if (model->dim != grid->dim) return KS_EINVAL;
+  if (model->kernel == KS_KERNEL_MAXWELL && model->alpha != 1.0) return KS_EUNSUPPORTED;
+  ks_collision_options def;
+  ks_collision_options_default(grid, &def);
+  ks_collision_options o = opt ? *opt : def;
+  if (o.n_dirs <= 0) o.n_dirs = def.n_dirs;
+  if (o.threads <= 0) o.threads = 1;
+  if (o.threads > KS_MAXTHR) return KS_EINVAL;
+  if (o.fftw_flags == 0) o.fftw_flags = FFTW_MEASURE;
+  if (o.conservative == 0) o.conservative = 1;
+  if (o.n_rank < 0 || o.n_rank > 500 || o.n_dirs > 100000 || o.n_radial < 0) return KS_EINVAL;
+  if (!isfinite(o.R) || o.R > 2 * grid->L) return KS_EINVAL;
+
+  ks_collision *op = calloc(1, sizeof *op);
+  if (!op) return KS_ENOMEM;
+  op->g = *grid;
+  op->m = *model;
+  op->o = o;
+  op->d = grid->dim;
+  op->n = grid->n;
+  op->nl = grid->n / 2 + 1;
+  op->nthr = o.threads;
+  op->ntot = ks_grid_size(grid);
+  op->nh = op->ntot / (size_t)op->n * (size_t)op->nl;
+  op->ku = M_PI / grid->L;
+  op->R = o.R > 0 ? o.R : 2 * grid->L / (1 + M_SQRT2);
+  op->Rp = op->R;
+  op->a = 0.5 * (1 + model->alpha);
+  op->b = 0.5 * (1 - model->alpha);
+  op->svd_tol = o.lr_tol > 0 ? o.lr_tol : 1e-10;
+  int rc = make_dirs(op, o.n_dirs);
+  if (rc) goto fail;
+  op->cax = malloc(sizeof(double) * op->n);
+  if (!op->cax) { rc = KS_ENOMEM; goto fail; }
+  for (int j = 0; j < op->n; j++) op->cax[j] = ks_grid_coord(grid, j);
+
+  lr_fac f;
+  if ((rc = lr_build(op, &f))) { lr_free(&f); goto fail; }
+  if (f.P > 512) { lr_free(&f); rc = KS_EINVAL; goto fail; }
+  op->rank = f.P;
+  const size_t nh = op->nh, ntot = op->ntot;
+  const size_t tsz = (size_t)op->ndir * f.P * nh;
+  op->A = fftw_alloc_complex(tsz);
+  op->W = fftw_alloc_complex(tsz);
+  op->lossk = fftw_alloc_real(nh);
+  op->rin = fftw_alloc_real(ntot);
+  op->lossr = fftw_alloc_real(ntot);
+  op->F = fftw_alloc_complex(nh);
+  op->S0 = fftw_alloc_complex(nh);
+  if (!op->A || !op->W || !op->lossk || !op->rin || !op->lossr || !op->F || !op->S0) {
+    lr_free(&f);
+    rc = KS_ENOMEM;
+    goto fail;
+  }
+  for (int t = 0; t < op->nthr; t++) {
+    op->G[t] = fftw_alloc_complex(nh);
+    op->S[t] = fftw_alloc_complex(nh);
+    op->ph[t] = fftw_alloc_complex((size_t)3 * op->n);
+    op->u[t] = fftw_alloc_real(ntot);
+    op->v[t] = fftw_alloc_real(ntot);
+    op->acc[t] = fftw_alloc_real(ntot);
+    if (!op->G[t] || !op->S[t] || !op->ph[t] || !op->u[t] || !op->v[t] || !op->acc[t]) {
+      lr_free(&f);
+      rc = KS_ENOMEM;
+      goto fail;
+    }
+  }
+  /* tables, in parallel over directions */
+  {
+    int err = 0;
+    size_t esz = f.kind ? (size_t)f.Q * op->d * op->n : 1;
+#pragma omp parallel num_threads(op->nthr)
+    {
+      double complex *ea = malloc(sizeof(double complex) * esz);
+      double complex *eb = malloc(sizeof(double complex) * esz);
+      if (!ea || !eb) {
+#pragma omp atomic write
+        err = 1;
+      } else {
+#pragma omp for schedule(dynamic)
+        for (int i = 0; i < op->ndir; i++) fill_tables(op, &f, i, ea, eb);
+      }
+      free(ea);
+      free(eb);
+    }
+    lr_free(&f);
+    if (err) { rc = KS_ENOMEM; goto fail; }
+  }
+  /* loss multiplier = gain factors at k = 0 */
+  {
+    const double complex *A = (const double complex *)op->A, *W = (const double complex *)op->W;
+    for (size_t idx = 0; idx < nh; idx++) {
+      double s = 0;
+      for (int i = 0; i < op->ndir; i++)
+        for (int p = 0; p < op->rank; p++) {
+          size_t o2 = ((size_t)i * op->rank + p) * nh + idx;
+          s += op->dw[i] * creal(conj(A[o2]) * W[o2]);
+        }
+      op->lossk[idx] = s;
+    }
+  }
+  /* FFTW plans, all from this thread */
+  {
+    int dims[3] = {op->n, op->n, op->n};
+    unsigned fl = o.fftw_flags;
+    if (op->nthr > 1) {
+      fftw_make_planner_thread_safe();
+      if (!fftw_init_threads()) { rc = KS_EUNSUPPORTED; goto fail; }
+    }
+    if (op->nthr > 1) fftw_plan_with_nthreads(op->nthr);
+    op->p_r2c = fftw_plan_dft_r2c(op->d, dims, op->rin, op->F, fl);
+    op->p_c2r = fftw_plan_dft_c2r(op->d, dims, op->S0, op->lossr, fl);
+    if (op->nthr > 1) fftw_plan_with_nthreads(1);
+    op->p_c2r1 = fftw_plan_dft_c2r(op->d, dims, op->S[0], op->u[0], fl);
+    if (!op->p_r2c || !op->p_c2r || !op->p_c2r1) { rc = KS_ENUMERIC; goto fail; }
+  }
+  op->ffts = 2 + 2 * op->ndir * op->rank;
+  {
+    double tm[7];
+    for (int r = 0; r < 7; r++) {
+      memset(op->S[0], 0, sizeof(fftw_complex) * nh);
+      double t0 = now_sec();
+      fftw_execute_dft_c2r(op->p_c2r1, op->S[0], op->u[0]);
+      tm[r] = now_sec() - t0;
+    }
+    for (int i = 0; i < 7; i++)
+      for (int j = i + 1; j < 7; j++)
+        if (tm[j] < tm[i]) { double x = tm[i]; tm[i] = tm[j]; tm[j] = x; }
+    op->t_fft = tm[3];
+  }
+  *out = op;
+  return KS_OK;
+fail:
+  ks_collision_free(&op);
+  return rc;
+}
+
+/* Solves the (d+1) x (d+1) system M x = y in place (partial pivoting). */
+static int small_solve(int m, double M[4][4], double *y) {
+  for (int c = 0; c < m; c++) {
+    int p = c;
+    for (int r = c + 1; r < m; r++)
+      if (fabs(M[r][c]) > fabs(M[p][c])) p = r;
+    if (!(fabs(M[p][c]) > 0)) return KS_ENUMERIC;
+    if (p != c) {
+      for (int k = 0; k < m; k++) { double t = M[c][k]; M[c][k] = M[p][k]; M[p][k] = t; }
+      double t = y[c]; y[c] = y[p]; y[p] = t;
+    }
+    for (int r = c + 1; r < m; r++) {
+      double fct = M[r][c] / M[c][c];
+      for (int k = c; k < m; k++) M[r][k] -= fct * M[c][k];
+      y[r] -= fct * y[c];
+    }
+  }
+  for (int c = m - 1; c >= 0; c--) {
+    for (int k = c + 1; k < m; k++) y[c] -= M[c][k] * y[k];
+    y[c] /= M[c][c];
+  }
+  return KS_OK;
+}
+
+static void coords_of(const ks_collision *op, size_t idx, double *c) {
+  const int n = op->n;
+  c[0] = c[1] = c[2] = 0;
+  for (int ax = op->d - 1; ax >= 0; ax--) {
+    c[ax] = op->cax[idx % (size_t)n];
+    idx /= (size_t)n;
+  }
+}
+
+/* Mass + momentum correction J += |phi| (l0 + l.c), least squares. */
+static int conserve(const ks_collision *op, const double *phi, double *J) {
+  const int m = op->d + 1;
+  double M[4][4] = {{0}}, y[4] = {0};
+  for (size_t idx = 0; idx < op->ntot; idx++) {
+    double c[3], e[4];
+    coords_of(op, idx, c);
+    e[0] = 1;
+    for (int ax = 0; ax < op->d; ax++) e[ax + 1] = c[ax];
+    double w = fabs(phi[idx]);
+    for (int a = 0; a < m; a++) {
+      y[a] -= J[idx] * e[a];
+      for (int b = 0; b < m; b++) M[a][b] += w * e[a] * e[b];
+    }
+  }
+  int rc = small_solve(m, M, y);
+  if (rc) return rc;
+  for (size_t idx = 0; idx < op->ntot; idx++) {
+    double c[3];
+    coords_of(op, idx, c);
+    double s = y[0];
+    for (int ax = 0; ax < op->d; ax++) s += y[ax + 1] * c[ax];
+    J[idx] += fabs(phi[idx]) * s;
+  }
+  return KS_OK;
+}
+
+int ks_collision_apply(ks_collision *op, const double *phi, double D, double *J) {
+  if (!op || !phi || !J || !(D >= 0.0) || !isfinite(D)) return KS_EINVAL;
+  const size_t nh = op->nh, ntot = op->ntot;
+  const int d = op->d, n = op->n, nl = op->nl, P = op->rank, T = op->nthr;
+  const double scale = 1.0 / (double)ntot;
+  memcpy(op->rin, phi, sizeof(double) * ntot);
+  fftw_execute_dft_r2c(op->p_r2c, op->rin, op->F);
+  double complex *F = (double complex *)op->F;
+  for (size_t i = 0; i < nh; i++) F[i] *= scale;
+  /* loss */
+  {
+    double complex *S0 = (double complex *)op->S0;
+    for (size_t i = 0; i < nh; i++) S0[i] = op->lossk[i] * F[i];
+    fftw_execute_dft_c2r(op->p_c2r, op->S0, op->lossr);
+  }
+  const double complex *A = (const double complex *)op->A, *W = (const double complex *)op->W;
+#pragma omp parallel num_threads(T)
+  {
+    int t = omp_get_thread_num();
+    double complex *G = (double complex *)op->G[t], *S = (double complex *)op->S[t];
+    double complex *ph = (double complex *)op->ph[t];
+    double *u = op->u[t], *v = op->v[t], *acc = op->acc[t];
+    memset(acc, 0, sizeof(double) * ntot);
+#pragma omp for schedule(static)
+    for (int i = 0; i < op->ndir; i++) {
+      const double *nv = op->dir + 3 * i;
+      const double complex *Gs = F;
+      if (D != 0.0) {
+        for (int ax = 0; ax < d; ax++)
+          for (int j = 0; j < n; j++) ph[ax * n + j] = cexp(I * D * op->ku * kidx(j, n) * nv[ax]);
+        if (d == 2) {
+          for (int j0 = 0; j0 < n; j0++)
+            for (int j1 = 0; j1 < nl; j1++) {
+              size_t k = (size_t)j0 * nl + j1;
+              G[k] = F[k] * ph[j0] * ph[n + j1];
+            }
+        } else {
+          for (int j0 = 0; j0 < n; j0++)
+            for (int j1 = 0; j1 < n; j1++) {
+              double complex p01 = ph[j0] * ph[n + j1];
+              size_t k0 = ((size_t)j0 * n + j1) * nl;
+              for (int j2 = 0; j2 < nl; j2++) G[k0 + j2] = F[k0 + j2] * p01 * ph[2 * n + j2];
+            }
+        }
+        Gs = G;
+      }
+      for (int p = 0; p < P; p++) {
+        const double complex *Ap = A + ((size_t)i * P + p) * nh;
+        const double complex *Wp = W + ((size_t)i * P + p) * nh;
+        for (size_t k = 0; k < nh; k++) S[k] = Ap[k] * Gs[k];
+        fftw_execute_dft_c2r(op->p_c2r1, (fftw_complex *)S, u);
+        for (size_t k = 0; k < nh; k++) S[k] = Wp[k] * Gs[k];
+        fftw_execute_dft_c2r(op->p_c2r1, (fftw_complex *)S, v);
+        const double w = op->dw[i];
+        for (size_t k = 0; k < ntot; k++) acc[k] += w * u[k] * v[k];
+      }
+    }
+  }
+  const double ge = op->m.ge;
+  for (size_t k = 0; k < ntot; k++) {
+    double s = 0;
+    for (int t = 0; t < T; t++) s += op->acc[t][k];
+    J[k] = ge * (s - phi[k] * op->lossr[k]);
+  }
+  if (op->o.conservative > 0) return conserve(op, phi, J);
+  return KS_OK;
+}

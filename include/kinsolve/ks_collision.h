@@ -52,7 +52,10 @@ typedef struct ks_collision_options {
   unsigned fftw_flags; /* planner flags; 0 = FFTW_MEASURE */
   int conservative;    /* 1 (default): mass+momentum least-squares correction;
                           -1: off (0 = default) */
-  int n_radial;        /* radial nodes for the Maxwell kernel; 0 = auto */
+  int n_radial;        /* Gauss-Legendre nodes in r (and |g_perp|) behind the
+                          low-rank factors; 0 = auto */
+  double lr_tol;       /* relative singular-value cut of the low-rank
+                          expansion when n_rank = 0; 0 = auto (1e-10) */
 } ks_collision_options;
 
 void ks_collision_options_default(const ks_grid *g, ks_collision_options *o);
