@@ -1,0 +1,99 @@
+/* ks_scene.h — scenes: one run configuration (model, initial states, which
+ * modules run, what they output, figures, tolerances), from a key = value
+ * file or a built-in paper figure, and the runner that carries it out with
+ * the three independent modules side by side.
+ *
+ * File format: one "key = value" per line; '#' starts a comment; blank
+ * lines are ignored; unknown keys, repeated single-valued keys and bad
+ * values are errors reported as "FILE:LINE: key 'k': ...valid range...".
+ * ks_scene_keys_help() lists every key with its range and default. */
+#ifndef KS_SCENE_H
+#define KS_SCENE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "kinsolve/ks_model.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define KS_SCENE_MAX_STATES 16
+#define KS_SCENE_PATH_MAX 1024
+
+/* modules */
+#define KS_SCENE_SOLVER 1u
+#define KS_SCENE_SONINE 2u
+#define KS_SCENE_DSMC 4u
+/* observables beyond T(t) (always computed) */
+#define KS_OBS_A2 1u
+#define KS_OBS_A3 2u
+#define KS_OBS_SNAPSHOTS 4u
+#define KS_OBS_HIST 8u
+/* Sonine closures */
+#define KS_SONINE_HYDRO_BIT 1u
+#define KS_SONINE_A2ZERO_BIT 2u
+#define KS_SONINE_KINETIC_BIT 4u
+
+typedef enum {
+  KS_FIG_NONE = 0,
+  KS_FIG_TEMPERATURE = 1, /* T(t): Figs. 2 and 3 */
+  KS_FIG_A2_DELTA = 2     /* a2 against Delta*: Figs. 1 and 4 */
+} ks_scene_figure;
+
+typedef struct ks_scene_state {
+  ks_init init;
+  char init_spec[64]; /* as written, e.g. "bigauss:1.5,0.5" */
+  double T0;
+} ks_scene_state;
+
+typedef struct ks_scene {
+  char name[64];
+  ks_model model;
+  int n_states;
+  ks_scene_state states[KS_SCENE_MAX_STATES];
+  double tmax;         /* output times t_k = k tmax/(nout-1), k < nout */
+  int nout;
+  unsigned modules;    /* KS_SCENE_* bits */
+  unsigned observables;
+  unsigned closures;   /* KS_SONINE_*_BIT */
+  /* solver */
+  int grid;
+  double L;            /* 0: the solver's default rule */
+  double rtol, atol;
+  int threads;         /* 0: all cores */
+  /* DSMC */
+  long particles, runs;
+  uint64_t seed;
+  int hist_bins;
+  /* figure */
+  ks_scene_figure figure;
+  int logy;
+  double xrange[2], yrange[2]; /* lo == hi: automatic */
+  int translate_sonine;        /* Fig. 4: Sonine curve shifted onto the DSMC steady point */
+  /* comparison */
+  double sigma;        /* pass if |solver - DSMC| <= sigma * se + solver bound */
+  char out[KS_SCENE_PATH_MAX];
+} ks_scene;
+
+/* Defaults of every key (ks_scene_keys_help shows them). */
+void ks_scene_defaults(ks_scene *sc);
+/* Built-in scenes: "default", "fig1", "fig2", "fig3", "fig4". */
+int ks_scene_builtin(const char *name, ks_scene *sc);
+/* Names of the built-in scenes, NULL-terminated. */
+const char *const *ks_scene_builtin_names(void);
+/* Parses text (origin names it in messages).  On error msg holds
+ * "ORIGIN:LINE: ..." and KS_EINVAL is returned. */
+int ks_scene_parse(const char *text, const char *origin, ks_scene *sc, char *msg, size_t msglen);
+int ks_scene_parse_file(const char *path, ks_scene *sc, char *msg, size_t msglen);
+/* Canonical key = value text of a scene (parses back to the same scene).
+ * Returns the length that was needed (like snprintf). */
+int ks_scene_format(const ks_scene *sc, char *buf, size_t len);
+/* One line per key: name, range, default, meaning. */
+const char *ks_scene_keys_help(void);
+
+#ifdef __cplusplus
+}
+#endif
+#endif
