@@ -140,3 +140,16 @@ int ks_init_parse(const char *spec, int dim, ks_init *out, char *msg, size_t msg
   *out = r;
   return KS_OK;
 }
+
+double ks_init_a2(const ks_init *in, int dim) {
+  switch (in->kind) {
+  case KS_INIT_GAUSS: return 0.0;
+  case KS_INIT_SQUARE: return -6.0 / (5.0 * (dim + 2.0));
+  case KS_INIT_BIGAUSS: {
+    double q = 0.0;
+    for (int i = 0; i < dim; i++) q += in->temp[i] * in->temp[i];
+    return (2.0 * q + dim * dim) / (dim * (dim + 2.0)) - 1.0;
+  }
+  default: return NAN;
+  }
+}

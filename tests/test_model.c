@@ -113,6 +113,29 @@ int main(void) {
   for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++)
     KS_CHECK(ks_init_parse(bad[k], 2, &in, msg, sizeof msg) == KS_EINVAL, "'%s' must be refused", bad[k]);
 
+  /* Exact a2 of the initial states against 1D quadrature of their moments. */
+  for (int d = 2; d <= 3; d++) {
+    ks_init sq = {KS_INIT_SQUARE, {1, 1, 1}, ""};
+    /* uniform on [-a, a]: <x^2> = a^2/3, <x^4> = a^4/5, a^2 = 3/2 */
+    const double a = ks_init_square_halfwidth(), x2 = a * a / 3, x4 = pow(a, 4) / 5;
+    const double c4 = d * x4 + d * (d - 1) * x2 * x2;
+    snprintf(what, sizeof what, "d=%d square <c^2> = d/2", d);
+    KS_CHECK_CLOSE(what, d * x2, 0.5 * d, 1e-15);
+    snprintf(what, sizeof what, "d=%d a2 of square", d);
+    KS_CHECK_CLOSE(what, ks_init_a2(&sq, d), ks_a2_from_raw(d, d * x2, c4), 1e-15);
+    ks_init bg;
+    ks_init_parse("bigauss:3,1", d, &bg, what, sizeof what);
+    double m2 = 0, m4 = 0;
+    for (int i = 0; i < d; i++) {
+      m2 += bg.temp[i] / 2;
+      m4 += 3 * bg.temp[i] * bg.temp[i] / 4;
+      for (int j = 0; j < d; j++)
+        if (j != i) m4 += bg.temp[i] * bg.temp[j] / 4;
+    }
+    snprintf(what, sizeof what, "d=%d a2 of bigauss:3,1", d);
+    KS_CHECK_CLOSE(what, ks_init_a2(&bg, d), ks_a2_from_raw(d, m2, m4), 1e-15);
+  }
+
   /* Atomic TSV: invisible until finished, NaN refused, discard on free. */
   char dir[] = "ks_test_io_XXXXXX";
   KS_CHECK(mkdtemp(dir) != NULL, "mkdtemp");

@@ -109,6 +109,9 @@ typedef struct ks_init {
 /* Parses "gauss", "square", "bigauss:TX,TY[,TZ]" or "file:PATH" for
  * dimension dim; rescales bigauss temperatures to sum to dim. */
 int ks_init_parse(const char *spec, int dim, ks_init *out, char *msg, size_t msglen);
+/* Exact a2 (3.11) of an initial state: 0 (gauss), -6/(5(d+2)) (square),
+ * (2 sum T_i^2 + d^2)/(d(d+2)) - 1 (bigauss); NaN for file:. */
+double ks_init_a2(const ks_init *init, int dim);
 /* Half-width of the square state: sqrt(3/2). */
 double ks_init_square_halfwidth(void);
 
