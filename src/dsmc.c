@@ -193,6 +193,7 @@ ks_dsmc_options ks_dsmc_options_default(void) {
   o.rescale_T0 = 0;
   o.hist_bins = 0;
   o.hist_cmax = 6.0;
+  o.majorant_factor = 1.0;
   return o;
 }
 
@@ -218,6 +219,8 @@ static int check_options(const ks_dsmc_options *o, char *msg, size_t len) {
   else if (o->hist_bins < 0 || o->hist_bins > 100000) why = "hist_bins must be in 0 .. 100000";
   else if (o->hist_bins > 0 && !(o->hist_cmax > 0.0 && o->hist_cmax <= 1e3))
     why = "hist_cmax must satisfy 0 < cmax <= 1000";
+  else if (!(o->majorant_factor >= 1.0 && o->majorant_factor <= 100.0))
+    why = "majorant_factor must satisfy 1 <= factor <= 100";
   if (why) {
     if (msg && len) snprintf(msg, len, "%s", why);
     return KS_EINVAL;
@@ -379,6 +382,7 @@ static int run_trajectory(const ks_dsmc *h, workspace *w, long traj, double *rec
   const long N = o->particles;
   const double alpha = o->model.alpha, delta = o->delta, ge = o->model.ge;
   const int hard = o->model.kernel == KS_KERNEL_HARD;
+  const double mfac = o->majorant_factor;
   double *v = w->v;
   rng_seed(w, o->seed, traj);
 
@@ -422,7 +426,7 @@ static int run_trajectory(const ks_dsmc *h, workspace *w, long traj, double *rec
   for (int ko = 1; ko < h->nt; ko++) {
     const double t_end = h->tk[ko];
     while (t < t_end) {
-      const double G = hard ? s1 + s2 : 1.0;
+      const double G = hard ? mfac * (s1 + s2) : 1.0;
       const double G2 = G * G, lam = rate_per_G * G;
       if (!(lam > 0.0)) {
         s += (t_end - t) * sqrt(fmax(0.0, e2T * E));

@@ -83,10 +83,14 @@ typedef struct ks_dsmc_options {
                        stays exactly Gaussian (pooled a2(0) = 0 exactly) */
   int hist_bins;    /* 0 = no histograms; else bins of |c| on [0, hist_cmax] */
   double hist_cmax;
+  double majorant_factor; /* 1 .. 100 (default 1): G is multiplied by it; any
+                             value gives the same process (thinning), only
+                             slower — used to test that exactness */
 } ks_dsmc_options;
 
 /* Defaults: d = 2, alpha = 0.8, ge = 1, delta = 1, N = 1000, R = 5000,
- * seed 1, tmax 4, nout 40, gauss, T0 = 200, no histograms (cmax 6). */
+ * seed 1, tmax 4, nout 40, gauss, T0 = 200, no histograms (cmax 6),
+ * majorant_factor 1. */
 ks_dsmc_options ks_dsmc_options_default(void);
 
 typedef struct ks_dsmc_results {
