@@ -18,7 +18,10 @@
  * phi(c) (K * phi)(c) with K_m = sum_n w_n sum_p conj(A_p) W_p, i.e. the gain
  * factors at k = 0, so mass is conserved by construction.  A least-squares
  * correction weighted with |phi| then restores mass and momentum to
- * round-off (it removes the low-rank error in the momentum).
+ * round-off (it removes the low-rank error in the momentum).  The
+ * correction also sets J = 0 on the periodic seam planes c_i = -L (where a
+ * valid domain has J ~ 0): there the coordinate c_i = -L is not covariant
+ * under reflections, and this keeps J exactly reflection-symmetric.
  *
  * Domain rule (phi supported in |c| <= S): with R = 2S every colliding pair
  * has g inside the cylinder; the cylinders lie in the ball |g| <= sqrt(2) R,
@@ -42,6 +45,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <stdio.h>
 
 #define KS_MAXTHR 64
 
@@ -57,7 +61,7 @@ struct ks_collision {
   double *lossk;         /* [nh] */
   double *rin, *lossr;   /* [ntot] */
   fftw_complex *F, *S0;  /* [nh] */
-  fftw_complex *G[KS_MAXTHR], *S[KS_MAXTHR], *ph[KS_MAXTHR];
+  fftw_complex *G[KS_MAXTHR], *S[KS_MAXTHR], *S2[KS_MAXTHR], *ph[KS_MAXTHR];
   double *u[KS_MAXTHR], *v[KS_MAXTHR], *acc[KS_MAXTHR];
   fftw_plan p_r2c, p_c2r, p_c2r1;
   int ffts;
@@ -384,6 +388,7 @@ void ks_collision_free(ks_collision **pop) {
   for (int t = 0; t < KS_MAXTHR; t++) {
     fftw_free(op->G[t]);
     fftw_free(op->S[t]);
+    fftw_free(op->S2[t]);
     fftw_free(op->ph[t]);
     fftw_free(op->u[t]);
     fftw_free(op->v[t]);
@@ -474,11 +479,12 @@ int ks_collision_create(const ks_grid *grid, const ks_model *model,
   for (int t = 0; t < op->nthr; t++) {
     op->G[t] = fftw_alloc_complex(nh);
     op->S[t] = fftw_alloc_complex(nh);
+    op->S2[t] = fftw_alloc_complex(nh);
     op->ph[t] = fftw_alloc_complex((size_t)3 * op->n);
     op->u[t] = fftw_alloc_real(ntot);
     op->v[t] = fftw_alloc_real(ntot);
     op->acc[t] = fftw_alloc_real(ntot);
-    if (!op->G[t] || !op->S[t] || !op->ph[t] || !op->u[t] || !op->v[t] || !op->acc[t]) {
+    if (!op->G[t] || !op->S[t] || !op->S2[t] || !op->ph[t] || !op->u[t] || !op->v[t] || !op->acc[t]) {
       lr_free(&f);
       rc = KS_ENOMEM;
       goto fail;
@@ -596,7 +602,14 @@ static int conserve(const ks_collision *op, const double *phi, double *J) {
     coords_of(op, idx, c);
     e[0] = 1;
     for (int ax = 0; ax < op->d; ax++) e[ax + 1] = c[ax];
-    double w = fabs(phi[idx]);
+    int seam = 0;
+    {
+      size_t r = idx;
+      for (int ax = 0; ax < op->d; ax++, r /= (size_t)op->n)
+        if (r % (size_t)op->n == 0) seam = 1;
+    }
+    if (seam) J[idx] = 0.0; /* periodic seam c = -L: see header comment */
+    double w = seam ? 0.0 : fabs(phi[idx]);
     for (int a = 0; a < m; a++) {
       y[a] -= J[idx] * e[a];
       for (int b = 0; b < m; b++) M[a][b] += w * e[a] * e[b];
@@ -609,7 +622,8 @@ static int conserve(const ks_collision *op, const double *phi, double *J) {
     coords_of(op, idx, c);
     double s = y[0];
     for (int ax = 0; ax < op->d; ax++) s += y[ax + 1] * c[ax];
-    J[idx] += fabs(phi[idx]) * s;
+    if (c[0] != op->cax[0] && c[1] != op->cax[0] && (op->d == 2 || c[2] != op->cax[0]))
+      J[idx] += fabs(phi[idx]) * s;
   }
   return KS_OK;
 }
@@ -634,6 +648,7 @@ int ks_collision_apply(ks_collision *op, const double *phi, double D, double *J)
   {
     int t = omp_get_thread_num();
     double complex *G = (double complex *)op->G[t], *S = (double complex *)op->S[t];
+    double complex *S2 = (double complex *)op->S2[t];
     double complex *ph = (double complex *)op->ph[t];
     double *u = op->u[t], *v = op->v[t], *acc = op->acc[t];
     memset(acc, 0, sizeof(double) * ntot);
@@ -644,30 +659,42 @@ int ks_collision_apply(ks_collision *op, const double *phi, double D, double *J)
       if (D != 0.0) {
         for (int ax = 0; ax < d; ax++)
           for (int j = 0; j < n; j++) ph[ax * n + j] = cexp(I * D * op->ku * kidx(j, n) * nv[ax]);
-        if (d == 2) {
-          for (int j0 = 0; j0 < n; j0++)
-            for (int j1 = 0; j1 < nl; j1++) {
-              size_t k = (size_t)j0 * nl + j1;
-              G[k] = F[k] * ph[j0] * ph[n + j1];
-            }
-        } else {
-          for (int j0 = 0; j0 < n; j0++)
-            for (int j1 = 0; j1 < n; j1++) {
-              double complex p01 = ph[j0] * ph[n + j1];
-              size_t k0 = ((size_t)j0 * n + j1) * nl;
-              for (int j2 = 0; j2 < nl; j2++) G[k0 + j2] = F[k0 + j2] * p01 * ph[2 * n + j2];
-            }
+        const double *restrict f2 = (const double *)F;
+        double *restrict gg = (double *)G;
+        const double *ph2 = (const double *)ph;
+        const int last = d - 1, rows = (int)(nh / (size_t)nl);
+        for (int row = 0; row < rows; row++) {
+          int j0 = d == 2 ? row : row / n, j1 = row % n;
+          double complex pr = ph[j0];
+          if (d == 3) pr *= ph[n + j1];
+          const double prr = creal(pr), pri = cimag(pr);
+          const double *pl = ph2 + 2 * (size_t)last * n;
+          const size_t k0 = (size_t)row * nl;
+          for (int jl = 0; jl < nl; jl++) {
+            double tr = prr * pl[2 * jl] - pri * pl[2 * jl + 1];
+            double ti = prr * pl[2 * jl + 1] + pri * pl[2 * jl];
+            double fr = f2[2 * (k0 + jl)], fi = f2[2 * (k0 + jl) + 1];
+            gg[2 * (k0 + jl)] = fr * tr - fi * ti;
+            gg[2 * (k0 + jl) + 1] = fr * ti + fi * tr;
+          }
         }
         Gs = G;
       }
+      const double w = op->dw[i];
+      const double *restrict g2 = (const double *)Gs;
+      double *restrict s1 = (double *)S, *restrict s2 = (double *)S2;
       for (int p = 0; p < P; p++) {
-        const double complex *Ap = A + ((size_t)i * P + p) * nh;
-        const double complex *Wp = W + ((size_t)i * P + p) * nh;
-        for (size_t k = 0; k < nh; k++) S[k] = Ap[k] * Gs[k];
-        fftw_execute_dft_c2r(op->p_c2r1, (fftw_complex *)S, u);
-        for (size_t k = 0; k < nh; k++) S[k] = Wp[k] * Gs[k];
-        fftw_execute_dft_c2r(op->p_c2r1, (fftw_complex *)S, v);
-        const double w = op->dw[i];
+        const double *restrict a2 = (const double *)(A + ((size_t)i * P + p) * nh);
+        const double *restrict w2 = (const double *)(W + ((size_t)i * P + p) * nh);
+        for (size_t k = 0; k < 2 * nh; k += 2) {
+          double gr = g2[k], gi = g2[k + 1];
+          s1[k] = a2[k] * gr - a2[k + 1] * gi;
+          s1[k + 1] = a2[k] * gi + a2[k + 1] * gr;
+          s2[k] = w2[k] * gr - w2[k + 1] * gi;
+          s2[k + 1] = w2[k] * gi + w2[k + 1] * gr;
+        }
+        fftw_execute_dft_c2r(op->p_c2r1, (fftw_complex *)s1, u);
+        fftw_execute_dft_c2r(op->p_c2r1, (fftw_complex *)s2, v);
         for (size_t k = 0; k < ntot; k++) acc[k] += w * u[k] * v[k];
       }
     }
