@@ -264,8 +264,13 @@ int ks_dsmc_create(const ks_dsmc_options *opt, ks_dsmc **out, char *msg, size_t 
   h->nt = opt->nout + 1;
   h->nthreads = opt->threads > 0 ? opt->threads : omp_get_max_threads();
   if (h->nthreads < 1) h->nthreads = 1;
-  long b = 4000000L / ((long)h->nt * NQ);
+  /* trajectories per block: bounded record memory, progress reported about
+   * every 4e5 particle-trajectories, at least 8 per thread (load balance) */
+  long b = 400000L / opt->particles;
   if (b > 256) b = 256;
+  if (b < 8L * h->nthreads) b = 8L * h->nthreads;
+  const long bmem = 4000000L / ((long)h->nt * NQ);
+  if (b > bmem) b = bmem;
   if (b < h->nthreads) b = h->nthreads;
   if (b > opt->runs) b = opt->runs;
   h->block = (int)b;

@@ -9,11 +9,15 @@
  *    Gaussian, <|g_12|> = sqrt(N/(N-1)) sqrt(2T) sqrt(2) G((d+1)/2)/G(d/2) and
  *    <sqrt(2 T_r)> = sqrt(2T) sqrt(2/k) G((k+1)/2)/G(k/2), k = (N-1) d, so
  *    coll(t)/s(t) = g_e beta_d <|g_12|>/<sqrt(2 T_r)> exactly (beta_2 = 2,
- *    beta_3 = pi); checked within 3 combined standard errors, with g_e != 1. */
+ *    beta_3 = pi); checked within 3 combined standard errors, with g_e != 1;
+ *  - the |c| histogram at tmax follows the Maxwellian bin probabilities
+ *    P(d/2, c_hi^2) - P(d/2, c_lo^2): chi^2 per bin (Poisson variances, bins
+ *    with >= 20 expected counts) below 1.9, about the 99.9% point for ~40 bins. */
 #include "kinsolve/ks_dsmc.h"
 #include "ks_test.h"
 
 #include <gsl/gsl_errno.h>
+#include <gsl/gsl_sf_gamma.h>
 #include <math.h>
 
 static void run(int d, double ge) {
@@ -29,6 +33,8 @@ static void run(int d, double ge) {
   o.nout = 10;
   o.seed = 20260;
   o.threads = 2;
+  o.hist_bins = 50;
+  o.hist_cmax = 4.0;
   ks_dsmc *h = NULL;
   char msg[256] = "";
   int rc = ks_dsmc_create(&o, &h, msg, sizeof msg);
@@ -63,6 +69,20 @@ static void run(int d, double ge) {
   const int e = r->nt - 1;
   KS_CHECK_CLOSE("coll/s at tmax vs g_e beta <|g|>/<v0> (3 se)", r->coll[e] / r->s[e], K,
                  3 * (r->coll_se[e] + K * r->s_se[e]) / r->s[e]);
+  const double w = o.hist_cmax / o.hist_bins, norm = N * o.runs * w;
+  double chi2 = 0;
+  int nbin = 0;
+  for (int b = 0; b < o.hist_bins; b++) {
+    const double lo = b * w, hi = lo + w;
+    const double pe = gsl_sf_gamma_inc_P(0.5 * d, hi * hi) - gsl_sf_gamma_inc_P(0.5 * d, lo * lo);
+    const double expect = pe * N * o.runs, got = r->hist[(size_t)e * o.hist_bins + b] * norm;
+    if (expect < 20) continue;
+    chi2 += (got - expect) * (got - expect) / expect;
+    nbin++;
+  }
+  printf("  histogram at tmax: chi2/bins = %.3f over %d bins\n", chi2 / nbin, nbin);
+  KS_CHECK(nbin >= 30 && chi2 / nbin < 1.9, "histogram vs Maxwellian: chi2/bins = %g (%d bins)",
+           chi2 / nbin, nbin);
   ks_dsmc_free(&h);
   KS_CHECK(h == NULL, "free must reset the handle");
 }
