@@ -38,6 +38,7 @@ static const char help[] =
     "  --hist-bins B   histogram bins, 1 <= B <= 100000 (default 60)\n"
     "  --hist-cmax C   histogram range 0 <= |c| <= C, 0 < C <= 1000 (default 6)\n"
     "  --out DIR       output folder (default out/dsmc)\n"
+    "  --plot          also draw dsmc_T.png, dsmc_a2.png (and dsmc_hist.png) with gnuplot\n"
     "  --json          print a JSON summary on stdout\n"
     "  --quiet         no progress line on stderr\n"
     "  --help          this text\n\n"
@@ -52,7 +53,7 @@ typedef struct {
   ks_dsmc_options o;
   const char *init;
   const char *out;
-  int json, quiet, hist;
+  int json, quiet, hist, plot;
 } dsmc_args;
 
 static int parse(int argc, char **argv, dsmc_args *a) {
@@ -103,6 +104,8 @@ static int parse(int argc, char **argv, dsmc_args *a) {
       a->hist = 1;
     } else if (ks_cli_flag(argv, i, "--json")) {
       a->json = 1;
+    } else if (ks_cli_flag(argv, i, "--plot")) {
+      a->plot = 1;
     } else if (ks_cli_flag(argv, i, "--quiet")) {
       a->quiet = 1;
     } else {
@@ -187,6 +190,48 @@ static int write_hist(const char *path, const char *meta, int dim, const ks_dsmc
   return rc;
 }
 
+/* Figures (gnuplot): T(t), a2(Delta*) (cf. paper Figs. 2 and 4), |c| tails. */
+static int plot_all(const char *dir, const char *tsv, const char *hist_tsv,
+                    const ks_dsmc_options *o, const ks_dsmc_results *r) {
+  char png[4096], script[8192];
+  int rc = ks_path_join(png, sizeof png, dir, "dsmc_T.png");
+  if (rc) return rc;
+  snprintf(script, sizeof script,
+           "set title 'DSMC T(t), d = %d, α = %g, N = %ld, R = %ld'\n"
+           "set xlabel 't  [ℓ/Δ]'\nset ylabel 'T / mΔ²'\nset logscale y\nset grid\n"
+           "set key top right box opaque\n"
+           "plot '%s' using 1:2:(3*$3) with yerrorbars pt 7 ps 0.6 lc rgb 'black' "
+           "title 'DSMC (bars: 3 se)'\n",
+           o->model.dim, o->model.alpha, o->particles, o->runs, tsv);
+  rc = ks_plot_png(png, 900, 640, script);
+  if (rc) return rc;
+  if ((rc = ks_path_join(png, sizeof png, dir, "dsmc_a2.png"))) return rc;
+  snprintf(script, sizeof script,
+           "set title 'DSMC a₂ versus Δ*, d = %d, α = %g (cf. paper Fig. 4)'\n"
+           "set xlabel 'Δ* = 1/√(2T)'\nset ylabel 'a₂ (pooled)'\nset grid\n"
+           "set key bottom left box opaque\n"
+           "plot '%s' using 4:5:(3*$6) with yerrorbars pt 7 ps 0.6 lc rgb 'blue' "
+           "title 'DSMC (bars: 3 se)'\n",
+           o->model.dim, o->model.alpha, tsv);
+  rc = ks_plot_png(png, 900, 640, script);
+  if (rc || !hist_tsv) return rc;
+  if ((rc = ks_path_join(png, sizeof png, dir, "dsmc_hist.png"))) return rc;
+  const double t0 = r->t[0], t1 = r->t[r->nt / 2], t2 = r->t[r->nt - 1];
+  snprintf(script, sizeof script,
+           "set title 'DSMC density of |c|, d = %d, α = %g'\n"
+           "set xlabel '|c| = |v - V| / √(2T)'\nset ylabel 'pdf'\nset logscale y\nset grid\n"
+           "set key top right box opaque\nset yrange [%g:2]\n"
+           "f(t, x) = (abs($1 - t) < 1e-12 && x > 0) ? x : 1/0\n"
+           "plot '%s' using (($2+$3)/2):(f(%.17g, $4)) with points pt 7 ps 0.6 title 't = %g', \\\n"
+           "     '' using (($2+$3)/2):(f(%.17g, $4)) with points pt 5 ps 0.6 title 't = %g', \\\n"
+           "     '' using (($2+$3)/2):(f(%.17g, $4)) with points pt 9 ps 0.7 title 't = %g', \\\n"
+           "     '' using (($2+$3)/2):(f(%.17g, $6)) with lines lw 2 lc rgb 'black' title 'Maxwellian'\n",
+           o->model.dim, o->model.alpha,
+           0.3 * r->hist_bins / (r->hist_cmax * (double)r->particles * (double)r->runs), hist_tsv,
+           t0, t0, t1, t1, t2, t2, t0);
+  return ks_plot_png(png, 900, 640, script);
+}
+
 int ks_cmd_dsmc(int argc, char **argv) {
   dsmc_args a;
   memset(&a, 0, sizeof a);
@@ -253,6 +298,13 @@ int ks_cmd_dsmc(int argc, char **argv) {
     ks_cli_error("dsmc: cannot write output in '%s': %s", a.out, ks_strerror(st));
     ks_dsmc_free(&h);
     return KS_EXIT_FAIL;
+  }
+  if (a.plot) {
+    const int p = plot_all(a.out, path_main, a.hist ? path_hist : NULL, &a.o, r);
+    if (p == KS_EUNSUPPORTED)
+      fprintf(stderr, "kinsolve: warning: gnuplot not installed, figures not drawn\n");
+    else if (p)
+      fprintf(stderr, "kinsolve: warning: figures not drawn: %s\n", ks_strerror(p));
   }
 
   if (a.json) {
