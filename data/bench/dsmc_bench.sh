@@ -1,8 +1,8 @@
 #!/bin/sh
 # DSMC benchmark (issue 5): accepted collisions per second and wall time.
 # Usage: data/bench/dsmc_bench.sh path/to/kinsolve [out.tsv] [repeats]
-# Writes one row per run (default out: data/bench/dsmc_bench.tsv next to
-# this script).  The 1-minute load average before each run is recorded: the
+# Appends one row per run to out (default: dsmc_bench.tsv next to this
+# script; the header is written when the file is new).  The 1-minute load average before each run is recorded: the
 # machine may be shared, so compare rows with similar load.
 set -eu
 bin=$1
@@ -30,5 +30,5 @@ while [ "$i" -lt "$rep" ]; do
   run d3_T0_200 3 1000 1000 200 4 2
   i=$((i + 1))
 done
-mv "$tmp" "$out"
-cat "$out"
+if [ -s "$out" ]; then tail -n +2 "$tmp" >> "$out"; else cp "$tmp" "$out"; fi
+cat "$tmp"
