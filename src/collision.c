@@ -53,16 +53,16 @@ struct ks_collision {
   ks_grid g;
   ks_model m;
   ks_collision_options o;
-  int d, n, nl, nthr, ndir, rank;
+  int d, n, nl, nthr, ndir, npair, rank;
   size_t ntot, nh;
   double ku, R, Rp, a, b, svd_tol;
   double *dir, *dw, *cax;
-  fftw_complex *A, *W;   /* [ndir][rank][nh] */
+  fftw_complex *A, *W;   /* [npair][rank][nh]; direction i + npair = -(direction i) */
   double *lossk;         /* [nh] */
   double *rin, *lossr;   /* [ntot] */
   fftw_complex *F, *S0;  /* [nh] */
-  fftw_complex *G[KS_MAXTHR], *S[KS_MAXTHR], *S2[KS_MAXTHR], *ph[KS_MAXTHR];
-  double *u[KS_MAXTHR], *v[KS_MAXTHR], *acc[KS_MAXTHR];
+  fftw_complex *G[KS_MAXTHR][2], *S[KS_MAXTHR][4], *ph[KS_MAXTHR];
+  double *u[KS_MAXTHR][4], *acc[KS_MAXTHR];
   fftw_plan p_r2c, p_c2r, p_c2r1;
   int ffts;
   double t_fft;
@@ -80,13 +80,14 @@ static int kidx(int j, int n) { return j < n / 2 ? j : j - n; }
 void ks_collision_options_default(const ks_grid *g, ks_collision_options *o) {
   memset(o, 0, sizeof *o);
   int d = g ? g->dim : 2;
-  o->n_dirs = d == 3 ? 128 : 64;
+  o->n_dirs = d == 3 ? 72 : 16;
   o->n_rank = 0; /* from the SVD tolerance */
   o->R = 0.0;
   o->threads = 1;
   o->fftw_flags = FFTW_MEASURE;
   o->conservative = 1;
   o->n_radial = 0;
+  o->lr_tol = d == 3 ? 1e-6 : 1e-7;
 }
 
 /* int_0^R r e^{i kap r} dr. */
@@ -112,56 +113,60 @@ static double fperp(int d, double q, double Rp) {
                         : 2 * M_PI * Rp * gsl_sf_bessel_J1(y) / q;
 }
 
+/* Direction sets with exact antipodes: dir[i + npair] = -dir[i]. */
 static int make_dirs(ks_collision *op, int want) {
-  if (op->d == 2) {
-    int M = ((want < 4 ? 4 : want) + 3) / 4 * 4;
-    op->ndir = M;
-    op->dir = calloc((size_t)3 * M, sizeof(double));
-    op->dw = calloc((size_t)M, sizeof(double));
-    if (!op->dir || !op->dw) return KS_ENOMEM;
-    for (int i = 0; i < M; i++) {
-      double t = 2 * M_PI * i / M;
-      op->dir[3 * i] = cos(t);
-      op->dir[3 * i + 1] = sin(t);
-      op->dw[i] = 2 * M_PI / M;
-    }
-    /* exact values on the axes keep the rotation symmetry exact */
-    for (int i = 0; i < 3 * M; i++)
-      if (fabs(op->dir[i]) < 1e-15) op->dir[i] = 0.0;
-    return KS_OK;
+  int M, nt = 0, nphi = 0;
+  if (op->d == 2) M = ((want < 4 ? 4 : want) + 3) / 4 * 4;
+  else {
+    nt = (int)lround(sqrt(want / 2.0));
+    if (nt < 2) nt = 2;
+    nphi = (2 * nt + 3) / 4 * 4;
+    M = nt * nphi;
   }
-  int nt = (int)lround(sqrt(want / 2.0));
-  if (nt < 2) nt = 2;
-  int nphi = (2 * nt + 3) / 4 * 4;
-  int M = nt * nphi;
   op->ndir = M;
+  op->npair = M / 2;
   op->dir = calloc((size_t)3 * M, sizeof(double));
   op->dw = calloc((size_t)M, sizeof(double));
-  gsl_integration_glfixed_table *t = gsl_integration_glfixed_table_alloc((size_t)nt);
-  if (!op->dir || !op->dw || !t) {
-    if (t) gsl_integration_glfixed_table_free(t);
-    return KS_ENOMEM;
-  }
+  if (!op->dir || !op->dw) return KS_ENOMEM;
   int k = 0;
-  for (int i = 0; i < nt; i++) {
-    double z, w;
-    gsl_integration_glfixed_point(-1, 1, (size_t)i, &z, &w, t);
-    double s = sqrt(fmax(0.0, 1 - z * z));
-    for (int j = 0; j < nphi; j++, k++) {
-      double ph = 2 * M_PI * j / nphi;
-      double cx = cos(ph), sy = sin(ph);
-      if (j % (nphi / 4) == 0) { /* exact axis values */
-        int q = j / (nphi / 4);
-        cx = q == 0 ? 1 : q == 2 ? -1 : 0;
-        sy = q == 1 ? 1 : q == 3 ? -1 : 0;
-      }
-      op->dir[3 * k] = s * cx;
-      op->dir[3 * k + 1] = s * sy;
-      op->dir[3 * k + 2] = z;
-      op->dw[k] = w * 2 * M_PI / nphi;
+  if (op->d == 2) {
+    for (int i = 0; i < M / 2; i++, k++) {
+      double t = 2 * M_PI * i / M, cx = cos(t), sy = sin(t);
+      if (i % (M / 4) == 0) { cx = i == 0 ? 1 : 0; sy = i == 0 ? 0 : 1; }
+      op->dir[3 * k] = cx;
+      op->dir[3 * k + 1] = sy;
+      op->dw[k] = 2 * M_PI / M;
     }
+  } else {
+    gsl_integration_glfixed_table *t = gsl_integration_glfixed_table_alloc((size_t)nt);
+    if (!t) return KS_ENOMEM;
+    for (int i = 0; i < nt; i++) {
+      double z, w;
+      gsl_integration_glfixed_point(-1, 1, (size_t)i, &z, &w, t);
+      if (fabs(z) < 1e-14) z = 0.0;
+      double s = sqrt(fmax(0.0, 1 - z * z));
+      for (int j = 0; j < nphi; j++) {
+        if (z > 0 || (z == 0 && j >= nphi / 2)) continue; /* antipodes below */
+        double ph = 2 * M_PI * j / nphi, cx = cos(ph), sy = sin(ph);
+        if (j % (nphi / 4) == 0) { /* exact axis values */
+          int q = j / (nphi / 4);
+          cx = q == 0 ? 1 : q == 2 ? -1 : 0;
+          sy = q == 1 ? 1 : q == 3 ? -1 : 0;
+        }
+        op->dir[3 * k] = s * cx;
+        op->dir[3 * k + 1] = s * sy;
+        op->dir[3 * k + 2] = z;
+        op->dw[k] = w * 2 * M_PI / nphi;
+        k++;
+      }
+    }
+    gsl_integration_glfixed_table_free(t);
   }
-  gsl_integration_glfixed_table_free(t);
+  if (k != M / 2) return KS_EINVAL;
+  for (int i = 0; i < M / 2; i++) {
+    for (int ax = 0; ax < 3; ax++) op->dir[3 * (i + M / 2) + ax] = -op->dir[3 * i + ax];
+    op->dw[i + M / 2] = op->dw[i];
+  }
   return KS_OK;
 }
 
@@ -386,12 +391,12 @@ void ks_collision_free(ks_collision **pop) {
   fftw_free(op->F);
   fftw_free(op->S0);
   for (int t = 0; t < KS_MAXTHR; t++) {
-    fftw_free(op->G[t]);
-    fftw_free(op->S[t]);
-    fftw_free(op->S2[t]);
+    for (int k = 0; k < 4; k++) {
+      if (k < 2) fftw_free(op->G[t][k]);
+      fftw_free(op->S[t][k]);
+      fftw_free(op->u[t][k]);
+    }
     fftw_free(op->ph[t]);
-    fftw_free(op->u[t]);
-    fftw_free(op->v[t]);
     fftw_free(op->acc[t]);
   }
   free(op->dir);
@@ -451,7 +456,7 @@ int ks_collision_create(const ks_grid *grid, const ks_model *model,
   op->Rp = op->R;
   op->a = 0.5 * (1 + model->alpha);
   op->b = 0.5 * (1 - model->alpha);
-  op->svd_tol = o.lr_tol > 0 ? o.lr_tol : 1e-10;
+  op->svd_tol = o.lr_tol > 0 ? o.lr_tol : def.lr_tol;
   int rc = make_dirs(op, o.n_dirs);
   if (rc) goto fail;
   op->cax = malloc(sizeof(double) * op->n);
@@ -463,7 +468,7 @@ int ks_collision_create(const ks_grid *grid, const ks_model *model,
   if (f.P > 512) { lr_free(&f); rc = KS_EINVAL; goto fail; }
   op->rank = f.P;
   const size_t nh = op->nh, ntot = op->ntot;
-  const size_t tsz = (size_t)op->ndir * f.P * nh;
+  const size_t tsz = (size_t)op->npair * f.P * nh;
   op->A = fftw_alloc_complex(tsz);
   op->W = fftw_alloc_complex(tsz);
   op->lossk = fftw_alloc_real(nh);
@@ -477,14 +482,15 @@ int ks_collision_create(const ks_grid *grid, const ks_model *model,
     goto fail;
   }
   for (int t = 0; t < op->nthr; t++) {
-    op->G[t] = fftw_alloc_complex(nh);
-    op->S[t] = fftw_alloc_complex(nh);
-    op->S2[t] = fftw_alloc_complex(nh);
-    op->ph[t] = fftw_alloc_complex((size_t)3 * op->n);
-    op->u[t] = fftw_alloc_real(ntot);
-    op->v[t] = fftw_alloc_real(ntot);
-    op->acc[t] = fftw_alloc_real(ntot);
-    if (!op->G[t] || !op->S[t] || !op->S2[t] || !op->ph[t] || !op->u[t] || !op->v[t] || !op->acc[t]) {
+    int bad = 0;
+    for (int k = 0; k < 4; k++) {
+      if (k < 2) bad |= !(op->G[t][k] = fftw_alloc_complex(nh));
+      bad |= !(op->S[t][k] = fftw_alloc_complex(nh));
+      bad |= !(op->u[t][k] = fftw_alloc_real(ntot));
+    }
+    bad |= !(op->ph[t] = fftw_alloc_complex((size_t)3 * op->n));
+    bad |= !(op->acc[t] = fftw_alloc_real(ntot));
+    if (bad) {
       lr_free(&f);
       rc = KS_ENOMEM;
       goto fail;
@@ -503,7 +509,7 @@ int ks_collision_create(const ks_grid *grid, const ks_model *model,
         err = 1;
       } else {
 #pragma omp for schedule(dynamic)
-        for (int i = 0; i < op->ndir; i++) fill_tables(op, &f, i, ea, eb);
+        for (int i = 0; i < op->npair; i++) fill_tables(op, &f, i, ea, eb);
       }
       free(ea);
       free(eb);
@@ -516,10 +522,10 @@ int ks_collision_create(const ks_grid *grid, const ks_model *model,
     const double complex *A = (const double complex *)op->A, *W = (const double complex *)op->W;
     for (size_t idx = 0; idx < nh; idx++) {
       double s = 0;
-      for (int i = 0; i < op->ndir; i++)
+      for (int i = 0; i < op->npair; i++) /* n and -n give the same real part */
         for (int p = 0; p < op->rank; p++) {
           size_t o2 = ((size_t)i * op->rank + p) * nh + idx;
-          s += op->dw[i] * creal(conj(A[o2]) * W[o2]);
+          s += 2 * op->dw[i] * creal(conj(A[o2]) * W[o2]);
         }
       op->lossk[idx] = s;
     }
@@ -536,16 +542,16 @@ int ks_collision_create(const ks_grid *grid, const ks_model *model,
     op->p_r2c = fftw_plan_dft_r2c(op->d, dims, op->rin, op->F, fl);
     op->p_c2r = fftw_plan_dft_c2r(op->d, dims, op->S0, op->lossr, fl);
     if (op->nthr > 1) fftw_plan_with_nthreads(1);
-    op->p_c2r1 = fftw_plan_dft_c2r(op->d, dims, op->S[0], op->u[0], fl);
+    op->p_c2r1 = fftw_plan_dft_c2r(op->d, dims, op->S[0][0], op->u[0][0], fl);
     if (!op->p_r2c || !op->p_c2r || !op->p_c2r1) { rc = KS_ENUMERIC; goto fail; }
   }
-  op->ffts = 2 + 2 * op->ndir * op->rank;
+  op->ffts = 2 + 4 * op->npair * op->rank;
   {
     double tm[7];
     for (int r = 0; r < 7; r++) {
-      memset(op->S[0], 0, sizeof(fftw_complex) * nh);
+      memset(op->S[0][0], 0, sizeof(fftw_complex) * nh);
       double t0 = now_sec();
-      fftw_execute_dft_c2r(op->p_c2r1, op->S[0], op->u[0]);
+      fftw_execute_dft_c2r(op->p_c2r1, op->S[0][0], op->u[0][0]);
       tm[r] = now_sec() - t0;
     }
     for (int i = 0; i < 7; i++)
@@ -647,55 +653,65 @@ int ks_collision_apply(ks_collision *op, const double *phi, double D, double *J)
 #pragma omp parallel num_threads(T)
   {
     int t = omp_get_thread_num();
-    double complex *G = (double complex *)op->G[t], *S = (double complex *)op->S[t];
-    double complex *S2 = (double complex *)op->S2[t];
     double complex *ph = (double complex *)op->ph[t];
-    double *u = op->u[t], *v = op->v[t], *acc = op->acc[t];
+    double *restrict acc = op->acc[t];
+    double *restrict u1 = op->u[t][0], *restrict v1 = op->u[t][1];
+    double *restrict u2 = op->u[t][2], *restrict v2 = op->u[t][3];
+    double *restrict s1 = (double *)op->S[t][0], *restrict s2 = (double *)op->S[t][1];
+    double *restrict s3 = (double *)op->S[t][2], *restrict s4 = (double *)op->S[t][3];
     memset(acc, 0, sizeof(double) * ntot);
 #pragma omp for schedule(static)
-    for (int i = 0; i < op->ndir; i++) {
+    for (int i = 0; i < op->npair; i++) {
+      /* G+ = e^{i D l.n} f_l for n, G- = conj phase for -n */
       const double *nv = op->dir + 3 * i;
-      const double complex *Gs = F;
+      const double *gp = (const double *)F, *gm = (const double *)F;
       if (D != 0.0) {
         for (int ax = 0; ax < d; ax++)
           for (int j = 0; j < n; j++) ph[ax * n + j] = cexp(I * D * op->ku * kidx(j, n) * nv[ax]);
         const double *restrict f2 = (const double *)F;
-        double *restrict gg = (double *)G;
-        const double *ph2 = (const double *)ph;
-        const int last = d - 1, rows = (int)(nh / (size_t)nl);
+        double *restrict ga = (double *)op->G[t][0], *restrict gb = (double *)op->G[t][1];
+        const double *pl = (const double *)ph + 2 * (size_t)(d - 1) * n;
+        const int rows = (int)(nh / (size_t)nl);
         for (int row = 0; row < rows; row++) {
           int j0 = d == 2 ? row : row / n, j1 = row % n;
           double complex pr = ph[j0];
           if (d == 3) pr *= ph[n + j1];
           const double prr = creal(pr), pri = cimag(pr);
-          const double *pl = ph2 + 2 * (size_t)last * n;
-          const size_t k0 = (size_t)row * nl;
+          const size_t k0 = 2 * (size_t)row * nl;
           for (int jl = 0; jl < nl; jl++) {
             double tr = prr * pl[2 * jl] - pri * pl[2 * jl + 1];
             double ti = prr * pl[2 * jl + 1] + pri * pl[2 * jl];
-            double fr = f2[2 * (k0 + jl)], fi = f2[2 * (k0 + jl) + 1];
-            gg[2 * (k0 + jl)] = fr * tr - fi * ti;
-            gg[2 * (k0 + jl) + 1] = fr * ti + fi * tr;
+            double fr = f2[k0 + 2 * jl], fi = f2[k0 + 2 * jl + 1];
+            ga[k0 + 2 * jl] = fr * tr - fi * ti;
+            ga[k0 + 2 * jl + 1] = fr * ti + fi * tr;
+            gb[k0 + 2 * jl] = fr * tr + fi * ti;
+            gb[k0 + 2 * jl + 1] = fi * tr - fr * ti;
           }
         }
-        Gs = G;
+        gp = ga;
+        gm = gb;
       }
       const double w = op->dw[i];
-      const double *restrict g2 = (const double *)Gs;
-      double *restrict s1 = (double *)S, *restrict s2 = (double *)S2;
       for (int p = 0; p < P; p++) {
         const double *restrict a2 = (const double *)(A + ((size_t)i * P + p) * nh);
         const double *restrict w2 = (const double *)(W + ((size_t)i * P + p) * nh);
         for (size_t k = 0; k < 2 * nh; k += 2) {
-          double gr = g2[k], gi = g2[k + 1];
-          s1[k] = a2[k] * gr - a2[k + 1] * gi;
-          s1[k + 1] = a2[k] * gi + a2[k + 1] * gr;
-          s2[k] = w2[k] * gr - w2[k + 1] * gi;
-          s2[k + 1] = w2[k] * gi + w2[k + 1] * gr;
+          const double ar = a2[k], ai = a2[k + 1], wr = w2[k], wi = w2[k + 1];
+          const double pr = gp[k], pi = gp[k + 1], mr = gm[k], mi = gm[k + 1];
+          s1[k] = ar * pr - ai * pi; /* A G+ */
+          s1[k + 1] = ar * pi + ai * pr;
+          s2[k] = wr * pr - wi * pi; /* W G+ */
+          s2[k + 1] = wr * pi + wi * pr;
+          s3[k] = ar * mr + ai * mi; /* conj(A) G- */
+          s3[k + 1] = ar * mi - ai * mr;
+          s4[k] = wr * mr + wi * mi; /* conj(W) G- */
+          s4[k + 1] = wr * mi - wi * mr;
         }
-        fftw_execute_dft_c2r(op->p_c2r1, (fftw_complex *)s1, u);
-        fftw_execute_dft_c2r(op->p_c2r1, (fftw_complex *)s2, v);
-        for (size_t k = 0; k < ntot; k++) acc[k] += w * u[k] * v[k];
+        fftw_execute_dft_c2r(op->p_c2r1, (fftw_complex *)s1, u1);
+        fftw_execute_dft_c2r(op->p_c2r1, (fftw_complex *)s2, v1);
+        fftw_execute_dft_c2r(op->p_c2r1, (fftw_complex *)s3, u2);
+        fftw_execute_dft_c2r(op->p_c2r1, (fftw_complex *)s4, v2);
+        for (size_t k = 0; k < ntot; k++) acc[k] += w * (u1[k] * v1[k] + u2[k] * v2[k]);
       }
     }
   }

@@ -23,6 +23,8 @@ int ks_grid_check(const ks_grid *g) {
   return KS_OK;
 }
 
+double ks_grid_default_L(int dim, int n) { return (dim == 3 ? 1.28 : 1.15) * sqrt((double)n); }
+
 double ks_grid_coord(const ks_grid *g, int j) { return -g->L + j * (2.0 * g->L / g->n); }
 
 int ks_grid_fill_init(const ks_grid *g, const ks_init *init, double *phi) {

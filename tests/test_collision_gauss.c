@@ -30,7 +30,7 @@ int main(int argc, char **argv) {
   double tol = argc > 3 ? atof(argv[3]) : 1e-7;
   double L = argc > 4 ? atof(argv[4]) : 0;
   int dirs = argc > 5 ? atoi(argv[5]) : 0;
-  ks_grid g = {d, N, L > 0 ? L : (d == 2 ? 9.0 : 6.0)};
+  ks_grid g = {d, N, L > 0 ? L : ks_grid_default_L(d, N)};
   ks_init init = {.kind = KS_INIT_GAUSS};
   size_t tot = ks_grid_size(&g);
   double *phi = malloc(sizeof(double) * tot), *J = malloc(sizeof(double) * tot);
