@@ -5,3 +5,18 @@ ks_add_test(test_collision_props2 test_collision_props.c quick 2 64)
 ks_add_test(test_collision_props3 test_collision_props.c quick 3 32)
 ks_add_test(test_collision_gauss3 test_collision_gauss.c quick 3 32 1e-4)
 ks_add_test(test_collision_conv2 test_collision_conv.c quick 2 0.3)
+# CLI: strict input checking and the exact Gaussian comparison (error <= 1e-8).
+add_test(NAME cli_operator_bad_grid COMMAND ${KS_CLI} operator --grid 7)
+set_tests_properties(cli_operator_bad_grid PROPERTIES LABELS quick WILL_FAIL TRUE)
+add_test(NAME cli_operator_bad_delta COMMAND ${KS_CLI} operator --delta-star 10.5)
+set_tests_properties(cli_operator_bad_delta PROPERTIES LABELS quick WILL_FAIL TRUE)
+add_test(NAME cli_operator_gauss COMMAND ${KS_CLI} operator --grid 64 --alpha 0.5
+         --delta-star 0.5 --estimate --repeat 1 --json)
+set_tests_properties(cli_operator_gauss PROPERTIES LABELS quick
+  PASS_REGULAR_EXPRESSION "\"M4_error\":[0-9.]+e-(0[89]|1[0-9])")
+add_test(NAME cli_operator_bench_quick COMMAND ${KS_CLI} operator --bench --bench-quick
+         --out ${CMAKE_CURRENT_BINARY_DIR}/operator_bench_quick)
+set_tests_properties(cli_operator_bench_quick PROPERTIES LABELS long)
+# Slower variants: d = 3 BKW (Maxwell kernel) and d = 3 convergence.
+ks_add_test(test_collision_bkw3 test_collision_bkw.c long 3 32 1e-3 7.25)
+ks_add_test(test_collision_conv3 test_collision_conv.c long 3 0.2)

@@ -1,9 +1,479 @@
-/* cmd_operator.c — placeholder: the 'operator' command is not implemented yet. */
+/* cmd_operator.c — `kinsolve operator`: applies the spectral collision
+ * operator n*J_B[phi] (eq. 3.7, ks_collision.h) to an initial state and
+ * prints its moments; for the Gaussian also the exact values M2 =
+ * -(d/2) zeta*(3.14) and M4 = pref d B0/8 (Appendix A3).  `--bench` runs the
+ * run-time/error benchmark and writes a TSV and a PNG. */
 #include "cli.h"
 
+#include "kinsolve/ks_collision.h"
+#include "kinsolve/ks_io.h"
+
+#include <fftw3.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+static const char help[] =
+    "Usage: kinsolve operator [OPTIONS]\n\n"
+    "Applies the fast Fourier-spectral collision operator n*J_B[phi] of eq. (3.7)\n"
+    "(Delta collision rule, scaled units, unit mass) on an N^d grid on [-L, L)^d and\n"
+    "prints M2 = int c^2 J, M4 = int c^4 J, Mxx = int c_x^2 J, mass = int J,\n"
+    "momentum = |int c J| and the median time per application.  For --init gauss\n"
+    "also the exact values M2 = -(d/2) zeta*(alpha, Delta*, a2=0) of (3.14) and\n"
+    "M4 = pref d B0/8 of Appendix (A3), and the errors (relative; absolute where the\n"
+    "exact value is 0).\n\n"
+    "%s"
+    "Other options:\n"
+    "  --grid N          points per axis, even, 8 <= N <= 512 (default 64)\n"
+    "  --delta-star D    Delta* = Delta/v0, 0 <= D <= 10 (default 0.15)\n"
+    "  --init S          gauss | square | bigauss:TX,TY[,TZ] (default gauss)\n"
+    "  --L X             box half-width, 0 < X <= 100 (default 1.15 sqrt(N) for d = 2,\n"
+    "                    1.28 sqrt(N) for d = 3)\n"
+    "  --R X             collision-cylinder radius, 0 < X <= 2L (default 2L/(1+sqrt 2))\n"
+    "  --dirs K          directions on the sphere, 4 <= K <= 4096 (default 16 for d = 2,\n"
+    "                    72 for d = 3; rounded to the quadrature's sizes)\n"
+    "  --rank P          terms of the low-rank r-expansion, 0 <= P <= 200 (0 = from\n"
+    "                    --lr-tol; alpha = 1 hard spheres always use 1)\n"
+    "  --lr-tol T        singular-value cut of the low-rank expansion, 0 < T < 1\n"
+    "                    (default 1e-7 for d = 2, 1e-6 for d = 3)\n"
+    "  --kernel K        hard | maxwell (Maxwell: rate theta(g.n)(g.n)/|g|, needs\n"
+    "                    alpha = 1; validation only) (default hard)\n"
+    "  --no-correction   skip the mass/momentum least-squares correction\n"
+    "  --threads T       OpenMP + FFTW threads, 1 <= T <= 64 (default 1)\n"
+    "  --repeat R        timed applications, 1 <= R <= 100000 (default 5)\n"
+    "  --estimate        FFTW_ESTIMATE planning instead of FFTW_MEASURE\n"
+    "  --json            print a JSON summary on stdout\n"
+    "  --bench           run the benchmark instead (d = 2: N = 32, 64, 128; d = 3:\n"
+    "                    N = 16, 32; several quadrature sizes; one thread unless\n"
+    "                    --threads) and write into --out DIR:\n"
+    "                      operator_bench.tsv  dim, N, L, alpha, dirs, rank, ms_median,\n"
+    "                        cpu_ms_median, fft_bound_ms, ffts, err_moments (max over\n"
+    "                        Delta* = 0, 0.15, 0.5 of the Gaussian M2, M4 errors),\n"
+    "                        err_pointwise (max|J - J_ref|/max phi at Delta* = 0.5)\n"
+    "                      operator_bench.png  error against run time\n"
+    "  --bench-quick     with --bench: a reduced set (for tests)\n"
+    "  --out DIR         output folder for --bench\n"
+    "  --help            this text\n";
+
+typedef struct {
+  ks_model model;
+  int grid, threads, repeat, dirs, rank, json, bench, quick, nocorr, estimate;
+  double delta, L, R, lr_tol;
+  const char *init, *out, *kernel;
+} op_args;
+
+static double now_s(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+static double cpu_s(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+static int cmp_dbl(const void *a, const void *b) {
+  double x = *(const double *)a, y = *(const double *)b;
+  return (x > y) - (x < y);
+}
+
+static double median(double *v, int n) {
+  qsort(v, (size_t)n, sizeof(double), cmp_dbl);
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+/* Exact Gaussian moments of n*J_B: (3.14) and (A3). */
+static void gauss_exact(int d, double al, double D, double *M2, double *M4) {
+  double pref = ks_zeta_prefactor(d), D2 = D * D;
+  double zeta = pref * (0.5 * (1 - al * al) - al * sqrt(M_PI / 2) * D - D2);
+  double B0 = sqrt(2 * M_PI) * (1 + 2 * d + 3 * al * al + 4 * D2) * al * D - 3 + 4 * D2 * D2 +
+              al * al + 2 * pow(al, 4) - 2 * d * (1 - al * al - 2 * D2) + 2 * D2 * (1 + 6 * al * al);
+  *M2 = -0.5 * d * zeta;
+  *M4 = pref * d * B0 / 8;
+}
+
+static double rel_err(double got, double want) {
+  return fabs(want) > 1e-12 ? fabs(got - want) / fabs(want) : fabs(got - want);
+}
+
+static int parse(int argc, char **argv, op_args *a) {
+  for (int i = 1; i < argc; i++) {
+    const char *v;
+    int r, rc = 0;
+    if (ks_cli_flag(argv, i, "--help") || ks_cli_flag(argv, i, "-h")) {
+      printf(help, ks_cli_model_help);
+      return -1;
+    }
+    if (ks_cli_model_option(argc, argv, &i, &a->model, &rc)) {
+    } else if ((r = ks_cli_match(argc, argv, &i, "--grid", &v)) != 0) {
+      rc = r < 0 ? KS_EXIT_USAGE : ks_cli_int("--grid", v, 8, 512, &a->grid);
+      if (!rc && a->grid % 2) {
+        ks_cli_error("option --grid: '%s': N must be even, 8 <= N <= 512", v);
+        rc = KS_EXIT_USAGE;
+      }
+    } else if ((r = ks_cli_match(argc, argv, &i, "--delta-star", &v)) != 0) {
+      rc = r < 0 ? KS_EXIT_USAGE : ks_cli_double("--delta-star", v, 0.0, 10.0, KS_CLI_CLOSED, &a->delta);
+    } else if ((r = ks_cli_match(argc, argv, &i, "--init", &v)) != 0) {
+      if (r < 0) rc = KS_EXIT_USAGE;
+      else a->init = v;
+    } else if ((r = ks_cli_match(argc, argv, &i, "--L", &v)) != 0) {
+      rc = r < 0 ? KS_EXIT_USAGE : ks_cli_double("--L", v, 0.0, 100.0, KS_CLI_LO_OPEN, &a->L);
+    } else if ((r = ks_cli_match(argc, argv, &i, "--R", &v)) != 0) {
+      rc = r < 0 ? KS_EXIT_USAGE : ks_cli_double("--R", v, 0.0, 200.0, KS_CLI_LO_OPEN, &a->R);
+    } else if ((r = ks_cli_match(argc, argv, &i, "--dirs", &v)) != 0) {
+      rc = r < 0 ? KS_EXIT_USAGE : ks_cli_int("--dirs", v, 4, 4096, &a->dirs);
+    } else if ((r = ks_cli_match(argc, argv, &i, "--rank", &v)) != 0) {
+      rc = r < 0 ? KS_EXIT_USAGE : ks_cli_int("--rank", v, 0, 200, &a->rank);
+    } else if ((r = ks_cli_match(argc, argv, &i, "--lr-tol", &v)) != 0) {
+      rc = r < 0 ? KS_EXIT_USAGE
+                 : ks_cli_double("--lr-tol", v, 0.0, 1.0, KS_CLI_LO_OPEN | KS_CLI_HI_OPEN, &a->lr_tol);
+    } else if ((r = ks_cli_match(argc, argv, &i, "--kernel", &v)) != 0) {
+      if (r < 0) rc = KS_EXIT_USAGE;
+      else {
+        static const char *const ch[] = {"hard", "maxwell", NULL};
+        int k;
+        rc = ks_cli_choice("--kernel", v, ch, &k);
+        if (!rc) a->model.kernel = k ? KS_KERNEL_MAXWELL : KS_KERNEL_HARD;
+      }
+    } else if ((r = ks_cli_match(argc, argv, &i, "--threads", &v)) != 0) {
+      rc = r < 0 ? KS_EXIT_USAGE : ks_cli_int("--threads", v, 1, 64, &a->threads);
+    } else if ((r = ks_cli_match(argc, argv, &i, "--repeat", &v)) != 0) {
+      rc = r < 0 ? KS_EXIT_USAGE : ks_cli_int("--repeat", v, 1, 100000, &a->repeat);
+    } else if ((r = ks_cli_match(argc, argv, &i, "--out", &v)) != 0) {
+      if (r < 0) rc = KS_EXIT_USAGE;
+      else if (!*v) {
+        ks_cli_error("option --out: empty folder name");
+        rc = KS_EXIT_USAGE;
+      } else a->out = v;
+    } else if (ks_cli_flag(argv, i, "--no-correction")) {
+      a->nocorr = 1;
+    } else if (ks_cli_flag(argv, i, "--estimate")) {
+      a->estimate = 1;
+    } else if (ks_cli_flag(argv, i, "--json")) {
+      a->json = 1;
+    } else if (ks_cli_flag(argv, i, "--bench")) {
+      a->bench = 1;
+    } else if (ks_cli_flag(argv, i, "--bench-quick")) {
+      a->quick = 1;
+    } else {
+      return ks_cli_unknown("operator", argv[i]);
+    }
+    if (rc) return rc;
+  }
+  if (a->model.kernel == KS_KERNEL_MAXWELL && a->model.alpha != 1.0) {
+    ks_cli_error("option --kernel maxwell: needs --alpha 1 (got %g)", a->model.alpha);
+    return KS_EXIT_USAGE;
+  }
+  if (a->bench && !a->out) {
+    ks_cli_error("option --bench: needs --out DIR");
+    return KS_EXIT_USAGE;
+  }
+  if (a->quick && !a->bench) {
+    ks_cli_error("option --bench-quick: only with --bench");
+    return KS_EXIT_USAGE;
+  }
+  if (a->L <= 0) a->L = ks_grid_default_L(a->model.dim, a->grid);
+  if (a->R > 2 * a->L) {
+    ks_cli_error("option --R: '%g': 0 < R <= 2L = %g", a->R, 2 * a->L);
+    return KS_EXIT_USAGE;
+  }
+  return KS_EXIT_OK;
+}
+
+/* One operator on one state: moments + timing. */
+typedef struct {
+  ks_grid_moments mo;
+  double ms, cpu_ms, fft_ms;
+  int ffts;
+  ks_collision_options used;
+} op_result;
+
+static int run_one(const ks_grid *g, const ks_model *m, const ks_collision_options *o,
+                   const double *phi, double D, int repeat, double *J, op_result *res,
+                   ks_collision **keep) {
+  ks_collision *op = NULL;
+  int rc = ks_collision_create(g, m, o, &op);
+  if (rc) return rc;
+  double *tw = malloc(sizeof(double) * (size_t)repeat), *tc = malloc(sizeof(double) * (size_t)repeat);
+  if (!tw || !tc) {
+    free(tw);
+    free(tc);
+    ks_collision_free(&op);
+    return KS_ENOMEM;
+  }
+  for (int r = 0; r < repeat && !rc; r++) {
+    double t0 = now_s(), c0 = cpu_s();
+    rc = ks_collision_apply(op, phi, D, J);
+    tw[r] = 1e3 * (now_s() - t0);
+    tc[r] = 1e3 * (cpu_s() - c0);
+  }
+  if (!rc) {
+    res->ms = median(tw, repeat);
+    res->cpu_ms = median(tc, repeat);
+    ks_grid_moments_of(g, J, &res->mo);
+    double sf;
+    ks_collision_fft_stats(op, &res->ffts, &sf);
+    res->fft_ms = 1e3 * sf * res->ffts;
+    ks_collision_get_options(op, &res->used);
+  }
+  free(tw);
+  free(tc);
+  if (keep && !rc) *keep = op;
+  else ks_collision_free(&op);
+  return rc;
+}
+
+static int bench(const op_args *a) {
+  char path[4096], png[4096], comment[512];
+  if (ks_cli_make_outdir(a->out)) return KS_EXIT_FAIL;
+  if (ks_path_join(path, sizeof path, a->out, "operator_bench.tsv") ||
+      ks_path_join(png, sizeof png, a->out, "operator_bench.png")) {
+    ks_cli_error("option --out: path too long");
+    return KS_EXIT_USAGE;
+  }
+  static const char *const cols[] = {"dim", "N", "L", "alpha", "dirs", "rank", "lr_tol",
+                                     "ms_median", "cpu_ms_median", "fft_bound_ms", "ffts",
+                                     "err_moments", "err_pointwise"};
+  double load[3] = {0, 0, 0};
+  FILE *lf = fopen("/proc/loadavg", "r");
+  if (lf) {
+    if (fscanf(lf, "%lf %lf %lf", &load[0], &load[1], &load[2]) != 3) load[0] = -1;
+    fclose(lf);
+  }
+  snprintf(comment, sizeof comment,
+           "kinsolve operator --bench: threads %d, repeats %d (medians), FFTW_MEASURE, "
+           "load average at start %.2f %.2f %.2f\n"
+           "err_moments: max over Delta* in {0,0.15,0.5} of rel. errors of M2, M4 (3.14, A3); "
+           "err_pointwise: max|J-J_ref|/max phi at Delta*=0.5, J_ref = same grid, dense quadrature",
+           a->threads, a->repeat, load[0], load[1], load[2]);
+  ks_tsv *t = NULL;
+  if (ks_tsv_open(&t, path, 13, cols, comment)) {
+    ks_cli_error("cannot write %s", path);
+    return KS_EXIT_FAIL;
+  }
+  const double Ds[3] = {0.0, 0.15, 0.5};
+  const double als[3] = {1.0, 0.8, 0.5};
+  const int d2N[3] = {32, 64, 128}, d3N[2] = {16, 32};
+  const int d2dirs[4] = {8, 16, 24, 32}, d3dirs[3] = {32, 72, 128};
+  const double tols2[3] = {1e-5, 1e-7, 1e-9}, tols3[2] = {1e-4, 1e-6};
+  int rc = 0;
+  for (int d = 2; d <= 3 && !rc; d++) {
+    int nN = d == 2 ? (a->quick ? 1 : 3) : (a->quick ? 1 : 2);
+    for (int iN = 0; iN < nN && !rc; iN++) {
+      int N = d == 2 ? d2N[a->quick ? 0 : iN] : d3N[a->quick ? 0 : iN];
+      ks_grid g = {d, N, ks_grid_default_L(d, N)};
+      size_t tot = ks_grid_size(&g);
+      double *phi = malloc(8 * tot), *J = malloc(8 * tot), *Jr = malloc(8 * tot);
+      ks_init init = {.kind = KS_INIT_GAUSS};
+      if (!phi || !J || !Jr || ks_grid_fill_init(&g, &init, phi)) rc = KS_ENOMEM;
+      double pmax = 0;
+      for (size_t k = 0; k < tot && !rc; k++) pmax = fmax(pmax, phi[k]);
+      for (int ia = 0; ia < 3 && !rc; ia++) {
+        if (d == 3 && ia == 1) continue;
+        ks_model m = ks_model_default();
+        m.dim = d;
+        m.alpha = als[ia];
+        /* reference: dense directions, tight low-rank cut */
+        ks_collision_options o;
+        ks_collision_options_default(&g, &o);
+        o.fftw_flags = FFTW_ESTIMATE;
+        o.threads = a->threads;
+        o.n_dirs = d == 2 ? 64 : 200;
+        o.lr_tol = d == 2 ? 1e-12 : 1e-9;
+        op_result res;
+        if (a->quick) o.n_dirs = d == 2 ? 32 : 72;
+        rc = run_one(&g, &m, &o, phi, 0.5, 1, Jr, &res, NULL);
+        int nd = d == 2 ? 4 : 3, nt = m.alpha < 1 ? (d == 2 ? 3 : 2) : 1;
+        if (a->quick) nd = 2, nt = 1;
+        for (int id = 0; id < nd && !rc; id++)
+          for (int it = 0; it < nt && !rc; it++) {
+            ks_collision_options_default(&g, &o);
+            o.threads = a->threads;
+            o.n_dirs = d == 2 ? d2dirs[id] : d3dirs[id];
+            if (m.alpha < 1) o.lr_tol = d == 2 ? tols2[it] : tols3[it];
+            ks_collision *op = NULL;
+            rc = run_one(&g, &m, &o, phi, 0.5, a->repeat, J, &res, &op);
+            if (rc) break;
+            double ep = 0;
+            for (size_t k = 0; k < tot; k++) ep = fmax(ep, fabs(J[k] - Jr[k]));
+            ep /= pmax;
+            double em = 0;
+            for (int iD = 0; iD < 3 && !rc; iD++) {
+              rc = ks_collision_apply(op, phi, Ds[iD], J);
+              ks_grid_moments mo;
+              ks_grid_moments_of(&g, J, &mo);
+              double M2, M4;
+              gauss_exact(d, m.alpha, Ds[iD], &M2, &M4);
+              em = fmax(em, fmax(rel_err(mo.m2, M2), rel_err(mo.m4, M4)));
+            }
+            ks_collision_free(&op);
+            double row[13] = {d, N, g.L, m.alpha, res.used.n_dirs, res.used.n_rank,
+                              m.alpha < 1 ? o.lr_tol : 0, res.ms, res.cpu_ms, res.fft_ms,
+                              res.ffts, em, ep};
+            fprintf(stderr, "bench: d=%d N=%d alpha=%.1f dirs=%d rank=%d: %.3f ms (FFT bound %.3f) "
+                    "err_mom %.2e err_pt %.2e\n", d, N, m.alpha, res.used.n_dirs,
+                    res.used.n_rank, res.ms, res.fft_ms, em, ep);
+            if (!rc) rc = ks_tsv_row(t, row);
+          }
+      }
+      free(phi);
+      free(J);
+      free(Jr);
+    }
+  }
+  if (rc) {
+    ks_cli_error("benchmark failed: %s", ks_strerror(rc));
+    ks_tsv_finish(t, ks_strerror(rc));
+    ks_tsv_free(&t);
+    return KS_EXIT_FAIL;
+  }
+  if (ks_tsv_finish(t, NULL)) {
+    ks_tsv_free(&t);
+    ks_cli_error("cannot write %s", path);
+    return KS_EXIT_FAIL;
+  }
+  ks_tsv_free(&t);
+  char script[12288];
+  snprintf(script, sizeof script,
+           "set multiplot layout 1,2 title 'kinsolve spectral collision operator (1 thread, medians; machine under load)'\n"
+           "set logscale xy\nset grid\nset key bottom left font ',9'\n"
+           "set xlabel 'ms per apply'\nset format y '1e%%L'\n"
+           "f = '%s'\n"
+           "do for [col in '12 13'] {\n"
+           "  c = int(col)\n"
+           "  set ylabel (c == 12 ? 'Gaussian moment error (M2, M4)' : 'pointwise error / max phi')\n"
+           "  plot f u ($1==2&&$2==32?$8:1/0):(column(c)>1e-16?column(c):1e-16) w p pt 6 t 'd=2 N=32', \\\n"
+           "       f u ($1==2&&$2==64?$8:1/0):(column(c)>1e-16?column(c):1e-16) w p pt 7 t 'd=2 N=64', \\\n"
+           "       f u ($1==2&&$2==128?$8:1/0):(column(c)>1e-16?column(c):1e-16) w p pt 5 t 'd=2 N=128', \\\n"
+           "       f u ($1==3&&$2==16?$8:1/0):(column(c)>1e-16?column(c):1e-16) w p pt 8 t 'd=3 N=16', \\\n"
+           "       f u ($1==3&&$2==32?$8:1/0):(column(c)>1e-16?column(c):1e-16) w p pt 9 t 'd=3 N=32'\n"
+           "}\nunset multiplot\n",
+           path);
+  int prc = ks_plot_png(png, 1400, 600, script);
+  if (prc == KS_EUNSUPPORTED) fprintf(stderr, "kinsolve: warning: gnuplot not installed, no PNG\n");
+  else if (prc) {
+    ks_cli_error("gnuplot failed for %s", png);
+    return KS_EXIT_FAIL;
+  }
+  if (a->json) {
+    json_object *j = json_object_new_object();
+    json_object_object_add(j, "tsv", json_object_new_string(path));
+    json_object_object_add(j, "png", json_object_new_string(png));
+    ks_cli_print_json(j);
+  }
+  return KS_EXIT_OK;
+}
+
 int ks_cmd_operator(int argc, char **argv) {
-  (void)argc;
-  (void)argv;
-  ks_cli_error("the 'operator' command is not implemented yet");
-  return KS_EXIT_FAIL;
+  op_args a;
+  memset(&a, 0, sizeof a);
+  a.model = ks_model_default();
+  a.grid = 64;
+  a.threads = 1;
+  a.repeat = 5;
+  a.delta = 0.15;
+  a.init = "gauss";
+  int rc = parse(argc, argv, &a);
+  if (rc < 0) return KS_EXIT_OK;
+  if (rc) return rc;
+  char msg[256];
+  ks_init init;
+  if (ks_init_parse(a.init, a.model.dim, &init, msg, sizeof msg) != KS_OK) {
+    ks_cli_error("option --init: '%s': %s", a.init, msg);
+    return KS_EXIT_USAGE;
+  }
+  if (init.kind == KS_INIT_FILE) {
+    ks_cli_error("option --init: '%s': the operator command supports gauss, square, "
+                 "bigauss:TX,TY[,TZ]", a.init);
+    return KS_EXIT_USAGE;
+  }
+  if (a.bench) {
+    if (a.repeat < 5) a.repeat = 7;
+    return bench(&a);
+  }
+  ks_grid g = {a.model.dim, a.grid, a.L};
+  ks_collision_options o;
+  ks_collision_options_default(&g, &o);
+  if (a.dirs) o.n_dirs = a.dirs;
+  o.n_rank = a.rank;
+  if (a.lr_tol > 0) o.lr_tol = a.lr_tol;
+  o.R = a.R;
+  o.threads = a.threads;
+  o.conservative = a.nocorr ? -1 : 1;
+  o.fftw_flags = a.estimate ? FFTW_ESTIMATE : FFTW_MEASURE;
+  size_t tot = ks_grid_size(&g);
+  double *phi = malloc(sizeof(double) * tot), *J = malloc(sizeof(double) * tot);
+  if (!phi || !J || ks_grid_fill_init(&g, &init, phi)) {
+    free(phi);
+    free(J);
+    ks_cli_error("cannot set up the initial state");
+    return KS_EXIT_FAIL;
+  }
+  op_result res;
+  rc = run_one(&g, &a.model, &o, phi, a.delta, a.repeat, J, &res, NULL);
+  free(phi);
+  free(J);
+  if (rc) {
+    ks_cli_error("collision operator failed: %s", ks_strerror(rc));
+    return KS_EXIT_FAIL;
+  }
+  const double *p = res.mo.mom;
+  double mom = sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+  int exact = init.kind == KS_INIT_GAUSS && a.model.kernel == KS_KERNEL_HARD;
+  double M2 = 0, M4 = 0;
+  if (exact) {
+    gauss_exact(a.model.dim, a.model.alpha, a.delta, &M2, &M4);
+    M2 *= a.model.ge;
+    M4 *= a.model.ge;
+  }
+  if (a.json) {
+    json_object *j = json_object_new_object();
+    json_object_object_add(j, "dim", json_object_new_int(a.model.dim));
+    json_object_object_add(j, "grid", json_object_new_int(a.grid));
+    json_object_object_add(j, "L", ks_cli_json_num(a.L));
+    json_object_object_add(j, "R", ks_cli_json_num(res.used.R));
+    json_object_object_add(j, "alpha", ks_cli_json_num(a.model.alpha));
+    json_object_object_add(j, "delta_star", ks_cli_json_num(a.delta));
+    json_object_object_add(j, "kernel", json_object_new_string(
+                                            a.model.kernel == KS_KERNEL_HARD ? "hard" : "maxwell"));
+    json_object_object_add(j, "init", json_object_new_string(a.init));
+    json_object_object_add(j, "dirs", json_object_new_int(res.used.n_dirs));
+    json_object_object_add(j, "rank", json_object_new_int(res.used.n_rank));
+    json_object_object_add(j, "threads", json_object_new_int(a.threads));
+    json_object_object_add(j, "M2", ks_cli_json_num(res.mo.m2));
+    json_object_object_add(j, "M4", ks_cli_json_num(res.mo.m4));
+    json_object_object_add(j, "Mxx", ks_cli_json_num(res.mo.mxx));
+    json_object_object_add(j, "mass", ks_cli_json_num(res.mo.mass));
+    json_object_object_add(j, "momentum", ks_cli_json_num(mom));
+    json_object_object_add(j, "ms_per_apply", ks_cli_json_num(res.ms));
+    json_object_object_add(j, "cpu_ms_per_apply", ks_cli_json_num(res.cpu_ms));
+    json_object_object_add(j, "repeat", json_object_new_int(a.repeat));
+    json_object_object_add(j, "ffts_per_apply", json_object_new_int(res.ffts));
+    json_object_object_add(j, "fft_bound_ms", ks_cli_json_num(res.fft_ms));
+    if (exact) {
+      json_object_object_add(j, "M2_exact", ks_cli_json_num(M2));
+      json_object_object_add(j, "M4_exact", ks_cli_json_num(M4));
+      json_object_object_add(j, "Mxx_exact", ks_cli_json_num(M2 / a.model.dim));
+      json_object_object_add(j, "M2_error", ks_cli_json_num(rel_err(res.mo.m2, M2)));
+      json_object_object_add(j, "M4_error", ks_cli_json_num(rel_err(res.mo.m4, M4)));
+      json_object_object_add(j, "Mxx_error",
+                             ks_cli_json_num(rel_err(res.mo.mxx, M2 / a.model.dim)));
+    }
+    ks_cli_print_json(j);
+  } else {
+    printf("operator: d=%d N=%d L=%g R=%g alpha=%g Delta*=%g dirs=%d rank=%d\n", a.model.dim,
+           a.grid, a.L, res.used.R, a.model.alpha, a.delta, res.used.n_dirs, res.used.n_rank);
+    printf("M2 %.15g\nM4 %.15g\nMxx %.15g\nmass %.3g\nmomentum %.3g\n", res.mo.m2, res.mo.m4,
+           res.mo.mxx, res.mo.mass, mom);
+    if (exact)
+      printf("M2_exact %.15g (error %.3g)\nM4_exact %.15g (error %.3g)\n", M2,
+             rel_err(res.mo.m2, M2), M4, rel_err(res.mo.m4, M4));
+    printf("ms_per_apply %.4g (median of %d; FFT bound %.4g ms, %d FFTs)\n", res.ms, a.repeat,
+           res.fft_ms, res.ffts);
+  }
+  return KS_EXIT_OK;
 }
