@@ -76,6 +76,7 @@ void ks_solver_options_default(const ks_grid *g, ks_solver_options *o) {
   o->threads = 1;
   o->filter_order = 36;
   o->init_filter_order = 8;
+  o->drift_fix = 1;
   o->hcs = 0;
   o->steady_tol = 1e-9;
   o->s_max = 1e4;
@@ -100,6 +101,49 @@ void ks_solver_moments(const ks_solver *S, const double *phi, ks_grid_moments *m
 }
 
 /* ---- spectral drift ---- */
+
+/* Conservative fix: D += (b0 + b2 c^2 + sum_i b_i c_i) phi so that the
+ * grid moments of D are exactly those of div(c phi) on the continuum:
+ * int D = 0, int c_i D = -int c_i phi, int c^2 D = -2 int c^2 phi.  Then
+ * mass, momentum and <c^2> = d/2 are conserved by the discrete system to
+ * round-off (the spectral D meets them only to truncation accuracy when phi
+ * is not negligible at the box edge). */
+static void drift_fix(ks_solver *S, const double *phi, double *D) {
+  const size_t np = S->np;
+  const int d = S->g.dim, n = S->g.n;
+  double p0 = 0, p2 = 0, p4 = 0, d0 = 0, d2 = 0, pm[3] = {0, 0, 0}, pmm[3] = {0, 0, 0},
+         dm[3] = {0, 0, 0};
+  for (size_t i = 0; i < np; i++) {
+    double c2 = S->c2[i], f = phi[i];
+    p0 += f;
+    p2 += c2 * f;
+    p4 += c2 * c2 * f;
+    d0 += D[i];
+    d2 += c2 * D[i];
+    size_t q = i;
+    for (int b = d - 1; b >= 0; b--) {
+      double c = S->c1[q % (size_t)n];
+      q /= (size_t)n;
+      pm[b] += c * f;
+      pmm[b] += c * c * f;
+      dm[b] += c * D[i];
+    }
+  }
+  double r0 = -d0, r2 = -2 * p2 - d2, det = p0 * p4 - p2 * p2;
+  if (!(fabs(det) > 0)) return;
+  double b0 = (r0 * p4 - p2 * r2) / det, b2 = (p0 * r2 - p2 * r0) / det, bm[3] = {0, 0, 0};
+  for (int b = 0; b < d; b++)
+    if (pmm[b] > 0) bm[b] = (-pm[b] - dm[b]) / pmm[b];
+  for (size_t i = 0; i < np; i++) {
+    double corr = b0 + b2 * S->c2[i];
+    size_t q = i;
+    for (int b = d - 1; b >= 0; b--) {
+      corr += bm[b] * S->c1[q % (size_t)n];
+      q /= (size_t)n;
+    }
+    D[i] += corr * phi[i];
+  }
+}
 
 /* Index decomposition helpers for the r2c layout n x ... x (n/2+1). */
 static void drift(ks_solver *S, const double *phi, double *D) {
@@ -144,6 +188,7 @@ static void drift(ks_solver *S, const double *phi, double *D) {
   }
   fftw_execute(S->bwd);
   memcpy(D, S->fr, np * sizeof(double));
+  if (S->o.drift_fix) drift_fix(S, phi, D);
 }
 
 int ks_solver_drift(ks_solver *S, const double *phi, double *D) {

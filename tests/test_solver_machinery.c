@@ -125,6 +125,6 @@ int main(void) {
   run(2, 64, KS_SOLVER_ADAMS, 1.0, 1e-12, 1e-7);
   run(2, 64, KS_SOLVER_ADAMS, 50.0, 1e-12, 1e-7);
   run(2, 64, KS_SOLVER_BDF, 1.0, 1e-12, 1e-7);
-  run(3, 32, KS_SOLVER_ADAMS, 50.0, 1e-6, 2e-6);
+  run(3, 32, KS_SOLVER_ADAMS, 50.0, 3e-6, 2e-6);
   KS_TEST_DONE();
 }

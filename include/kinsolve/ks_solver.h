@@ -41,6 +41,8 @@ typedef struct ks_solver_options {
                           term, per axis; 0 = off (default 36) */
   int init_filter_order; /* filter applied to square/file initial data;
                           0 = none (default 8) */
+  int drift_fix;       /* 1 (default): correct the drift's grid moments of
+                          1, c, c^2 to their exact values (src/solver.c) */
   int hcs;             /* 1: no energy injection (Delta = 0): homogeneous
                           cooling; T in units of T(0), t in l/sqrt(T(0)/m) */
   double steady_tol;   /* stop when |dT/ds|/T = |zeta| < steady_tol (0 = off) */

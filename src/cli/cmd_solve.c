@@ -1,53 +1,592 @@
-/* cmd_solve.c — `kinsolve [solve]`: until the deterministic solver lands, it
- * says so plainly and shows the Sonine predictions for the requested scene. */
+/* cmd_solve.c — `kinsolve [solve]`: deterministic spectral solution of the
+ * scaled kinetic equation (3.5) (library: ks_solver.h) for one or more
+ * initial temperatures; TSVs, snapshots, temperature.png with the Sonine
+ * T(t) (ks_sonine_temperature) overlaid, a summary table on stderr and
+ * optionally JSON on stdout.  Default scene (paper Fig. 2): d = 2,
+ * alpha = 0.8, Gaussian initial states at T0 = 200 and 10, to steady state. */
 #include "cli.h"
 
+#include "kinsolve/ks_io.h"
+#include "kinsolve/ks_solver.h"
 #include "kinsolve/ks_sonine.h"
 
+#include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#define MAX_T0 16
+#define MAX_TIMES 4096
+
+static const char help[] =
+    "Usage: kinsolve [solve] [OPTIONS]\n\n"
+    "Integrates d phi/ds = J[phi; Delta*] - (zeta/2) div(c phi), d(Delta*)/ds = (zeta/2) Delta*,\n"
+    "dt/ds = Delta* (s of (3.19)) with CVODE on an N^d grid in c; T = 1/(2 Delta*^2).\n\n"
+    "Scene:\n"
+    "  --T0 LIST        initial temperatures, comma-separated, 1e-6..1e8 (default 200,10)\n"
+    "  --init SPEC      gauss | square | bigauss:TX,TY[,TZ] | file:PATH (default gauss)\n"
+    "  --hcs            no energy injection (Delta = 0): homogeneous cooling state,\n"
+    "                   T in units of T(0) (one run, T0 = 1); needs alpha < 1\n"
+    "Grid and operator:\n"
+    "  --grid N         points per axis, even, 8..512 (default 64 in 2D, 32 in 3D)\n"
+    "  --L L            half-width of the box [-L,L)^d, 2..100 (default: the operator's\n"
+    "                   rule ks_grid_default_L, 1.15 sqrt(N) in 2D, 1.28 sqrt(N) in 3D)\n"
+    "  --threads K      threads of the collision operator, 1..64 (default 1)\n"
+    "Integrator:\n"
+    "  --method M       adams (Adams + fixed point, default) | bdf (BDF + GMRES)\n"
+    "  --rtol R         relative tolerance, 1e-14..1e-2 (default 1e-8)\n"
+    "  --atol A         absolute tolerance on phi relative to max phi, 1e-18..1e-2 (default 1e-12)\n"
+    "  --filter P       exponential drift filter order (even, 0 = off, default 0)\n"
+    "  --init-filter P  filter order for square/file data (even, 0 = off, default 8)\n"
+    "  --max-steps K    CVODE steps per output interval, 1..1e9 (default 2e6)\n"
+    "Output times (default: every --ds in s until steady state):\n"
+    "  --tmax T         rows at --nout equally spaced physical times up to T (root finding)\n"
+    "  --nout K         number of rows with --tmax, 1..4096 (default 200)\n"
+    "  --times LIST     rows at these physical times (increasing)\n"
+    "  --ds D           row spacing in s without --tmax/--times, 1e-3..100 (default 0.5)\n"
+    "  --smax S         never integrate past s = S, 1e-3..1e6 (default 2000; 40 with --hcs)\n"
+    "  --steady-tol E   stop when |dT/ds|/T < E, 0..1 (default 1e-9; 0 = never)\n"
+    "  --snapshots LIST full-grid and angular-average snapshots at the first output row\n"
+    "                   at or after each of these physical times (a final one is always\n"
+    "                   written; the full-grid TSV is a valid --init file:PATH)\n"
+    "  --out DIR        output folder (default out)\n"
+    "  --no-plot        do not draw temperature.png\n"
+    "  --json           summary as JSON on stdout\n"
+    "  --verbose        integrator statistics on stderr\n";
+
+typedef struct {
+  double T0;
+  ks_solver_state fin;
+  double T_err, a2_err, lambda, lambda_err, wall;
+  int lam_used, stop, status;
+  ks_solver_stats stats;
+  char reason[600];
+  char tsv[1200];
+} run_result;
+
+static double now_s(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+static int row_of(const ks_solver_state *st, double *row) {
+  double v[12] = {st->t,        st->s,       st->T,       st->delta_star,
+                  st->a2,       st->a3,      st->zeta_star, st->mass_err,
+                  st->min_phi,  st->mom_err, st->m2_err,  st->neg_mass};
+  memcpy(row, v, sizeof v);
+  return 12;
+}
+
+static const char *const cols[] = {"t",       "s",         "T",       "Delta_star",
+                                   "a2",      "a3",        "zeta_star", "mass_err",
+                                   "min_phi", "mom_err",   "m2_err",  "neg_mass"};
+
+typedef struct {
+  ks_model m;
+  ks_grid g;
+  ks_solver_options so;
+  ks_init init;
+  double T0[MAX_T0];
+  int nT0;
+  double times[MAX_TIMES];
+  int ntimes;
+  double snaps[64];
+  int nsnaps;
+  double ds;
+  const char *out;
+  int json, verbose, plot;
+} solve_cfg;
+
+static int snapshot(ks_solver *S, const solve_cfg *c, int irun, const char *tag) {
+  char name[256], path[1300];
+  snprintf(name, sizeof name, "snapshot_%d_%s.tsv", irun, tag);
+  if (ks_path_join(path, sizeof path, c->out, name)) return KS_EINVAL;
+  int rc = ks_solver_write_snapshot(S, path);
+  if (rc) return rc;
+  snprintf(name, sizeof name, "radial_%d_%s.tsv", irun, tag);
+  if (ks_path_join(path, sizeof path, c->out, name)) return KS_EINVAL;
+  return ks_solver_write_radial(S, path, c->g.n / 2);
+}
+
+static int one_run(const solve_cfg *c, int irun, run_result *r) {
+  double t0 = now_s();
+  r->status = KS_OK;
+  char msg[600] = "";
+  ks_solver *S = NULL;
+  int rc = ks_solver_create(&c->g, &c->m, &c->so, &S);
+  if (rc) {
+    snprintf(r->reason, sizeof r->reason, "solver set-up failed (%s)", ks_strerror(rc));
+    return rc;
+  }
+  rc = ks_solver_init(S, &c->init, r->T0, msg, sizeof msg);
+  if (rc) {
+    snprintf(r->reason, sizeof r->reason, "initial state: %s", msg);
+    ks_solver_free(&S);
+    return rc;
+  }
+  char name[128], comment[600];
+  snprintf(name, sizeof name, "run_%d.tsv", irun);
+  ks_path_join(r->tsv, sizeof r->tsv, c->out, name);
+  snprintf(comment, sizeof comment,
+           "kinsolve solve: dim=%d alpha=%.17g ge=%.17g grid=%d L=%.17g T0=%.17g hcs=%d "
+           "method=%s rtol=%g atol=%g filter=%d\n"
+           "units: m = Delta = 1, t in l/Delta, s of (3.19); zeta_star = -dlnT/ds / g_e; "
+           "min_phi = min/max; mass_err = int phi - 1",
+           c->m.dim, c->m.alpha, c->m.ge, c->g.n, c->g.L, r->T0, c->so.hcs,
+           c->so.method == KS_SOLVER_BDF ? "bdf" : "adams", c->so.rtol, c->so.atol,
+           c->so.filter_order);
+  ks_tsv *tsv = NULL;
+  rc = ks_tsv_open(&tsv, r->tsv, 12, cols, comment);
+  if (rc) {
+    snprintf(r->reason, sizeof r->reason, "cannot write %s", r->tsv);
+    ks_solver_free(&S);
+    return rc;
+  }
+  int cap = 1024, nh = 0;
+  double *hs = malloc(cap * sizeof(double)), *hz = malloc(cap * sizeof(double));
+  double *ha = malloc(cap * sizeof(double));
+  ks_solver_state st;
+  double row[12];
+  int isnap = 0, k = 0;
+  const char *fail = NULL;
+  for (;;) {
+    rc = ks_solver_get_state(S, &st);
+    if (rc) {
+      fail = "state evaluation failed";
+      break;
+    }
+    row_of(&st, row);
+    if ((rc = ks_tsv_row(tsv, row)) != KS_OK) {
+      fail = "non-finite values in the state";
+      break;
+    }
+    if (nh == cap) {
+      cap *= 2;
+      hs = realloc(hs, cap * sizeof(double));
+      hz = realloc(hz, cap * sizeof(double));
+      ha = realloc(ha, cap * sizeof(double));
+    }
+    hs[nh] = st.s;
+    hz[nh] = st.zeta;
+    ha[nh++] = st.a2;
+    while (isnap < c->nsnaps && c->snaps[isnap] <= st.t * (1 + 1e-12)) {
+      char tag[32];
+      snprintf(tag, sizeof tag, "t%g", c->snaps[isnap]);
+      snapshot(S, c, irun, tag);
+      isnap++;
+    }
+    if (r->stop != KS_SOLVER_REACHED) break;
+    if (c->ntimes > 0 && k >= c->ntimes) break;
+    ks_solver_stop why;
+    int by_t = c->ntimes > 0;
+    double target = by_t ? c->times[k++] : st.s + c->ds;
+    rc = by_t ? ks_solver_advance_t(S, target, &why) : ks_solver_advance_s(S, target, &why);
+    if (rc) {
+      fail = ks_solver_error(S);
+      /* write the state at the last successful step */
+      if (ks_solver_get_state(S, &st) == KS_OK && row_of(&st, row) && st.s > hs[nh - 1])
+        ks_tsv_row(tsv, row);
+      break;
+    }
+    r->stop = why;
+  }
+  r->fin = st;
+  ks_solver_get_stats(S, &r->stats);
+  if (fail) {
+    snprintf(r->reason, sizeof r->reason, "%s", fail);
+    r->status = rc ? rc : KS_ENUMERIC;
+    ks_tsv_finish(tsv, r->reason);
+  } else {
+    const char *why = r->stop == KS_SOLVER_STEADY ? "# stopped: steady state (|zeta| < tol)"
+                      : r->stop == KS_SOLVER_SMAX ? "# stopped: s_max"
+                                                  : "# stopped: last output time";
+    ks_tsv_comment(tsv, why + 2);
+    rc = ks_tsv_finish(tsv, NULL);
+    if (rc) snprintf(r->reason, sizeof r->reason, "cannot publish %s", r->tsv);
+    r->status = rc;
+  }
+  ks_tsv_free(&tsv);
+  snapshot(S, c, irun, "final");
+  /* late-time decay of zeta ~ exp(-lambda s): window 1e-8 < |zeta| < 1e-3 */
+  r->lambda = NAN;
+  r->lambda_err = NAN;
+  if (!c->so.hcs &&
+      ks_solver_fit_decay(hs, hz, nh, fmax(1e-8, 30 * c->so.steady_tol), 1e-3, &r->lambda,
+                          &r->lambda_err, &r->lam_used) != KS_OK) {
+    r->lambda = NAN;
+  }
+  /* steady-state error estimates: remaining relaxation X(inf) - X ~ -X'/lambda */
+  r->T_err = NAN;
+  r->a2_err = NAN;
+  if (nh >= 2 && isfinite(r->lambda) && r->lambda > 0) {
+    r->T_err = fabs(st.zeta) * st.T / r->lambda;
+    double da2 = (ha[nh - 1] - ha[nh - 2]) / (hs[nh - 1] - hs[nh - 2]);
+    if (isfinite(da2)) r->a2_err = fabs(da2) / r->lambda;
+  }
+  free(hs);
+  free(hz);
+  free(ha);
+  ks_solver_free(&S);
+  r->wall = now_s() - t0;
+  return r->status;
+}
+
+/* Sonine T(t) at the run's rows; writes sonine_<i>.tsv.  Returns KS_OK or a
+ * status (the overlay is then omitted). */
+static int sonine_curve(const solve_cfg *c, int irun, const run_result *r, ks_sonine *son,
+                        double *tend) {
+  FILE *fp = fopen(r->tsv, "r");
+  if (!fp) return KS_EIO;
+  int cap = 1024, n = 0;
+  double *t = malloc(cap * sizeof(double));
+  char line[4096];
+  int header = 0;
+  while (fgets(line, sizeof line, fp)) {
+    if (line[0] == '#') continue;
+    if (!header) {
+      header = 1;
+      continue;
+    }
+    if (n == cap) t = realloc(t, (cap *= 2) * sizeof(double));
+    t[n++] = strtod(line, NULL);
+  }
+  fclose(fp);
+  if (n < 2) {
+    free(t);
+    return KS_EINVAL;
+  }
+  *tend = t[n - 1];
+  double *Th = malloc(n * sizeof(double)), *Tz = malloc(n * sizeof(double));
+  double *ah = malloc(n * sizeof(double));
+  int rc = ks_sonine_temperature(son, r->T0, KS_SONINE_A2_HYDRO, 0.0, t, n, Th, NULL, ah);
+  if (!rc) rc = ks_sonine_temperature(son, r->T0, KS_SONINE_A2_ZERO, 0.0, t, n, Tz, NULL, NULL);
+  if (!rc) {
+    char name[64], path[1300];
+    snprintf(name, sizeof name, "sonine_%d.tsv", irun);
+    ks_path_join(path, sizeof path, c->out, name);
+    const char *names[] = {"t", "T_sonine", "T_gauss", "a2bar_sonine"};
+    ks_tsv *ts = NULL;
+    rc = ks_tsv_open(&ts, path, 4, names, "Sonine theory (ks_sonine_temperature): T(t) with "
+                                           "abar2(Delta*) (Fig. 2) and with a2 = 0 (Fig. 3)");
+    for (int i = 0; i < n && !rc; i++) {
+      double v[4] = {t[i], Th[i], Tz[i], isfinite(ah[i]) ? ah[i] : 0.0};
+      rc = ks_tsv_row(ts, v);
+    }
+    if (!rc) rc = ks_tsv_finish(ts, NULL);
+    ks_tsv_free(&ts);
+  }
+  free(t);
+  free(Th);
+  free(Tz);
+  free(ah);
+  return rc;
+}
+
+static void plot(const solve_cfg *c, const run_result *res, const int *have_son) {
+  char script[16384], png[1300];
+  int len = 0;
+  len += snprintf(script + len, sizeof script - len,
+                  "set multiplot layout 2,1\nset grid\nset key outside right\n"
+                  "set xlabel 't  [l/Delta]'\nset ylabel 'T  [m Delta^2]'\nset logscale y\n"
+                  "set title 'kinsolve: d=%d, alpha=%g, N=%d (points: spectral solver, "
+                  "lines: Sonine)'\nplot ",
+                  c->m.dim, c->m.alpha, c->g.n);
+  for (int i = 0; i < c->nT0; i++) {
+    char p[1300], q[1300];
+    snprintf(p, sizeof p, "%s/run_%d.tsv", c->out, i);
+    snprintf(q, sizeof q, "%s/sonine_%d.tsv", c->out, i);
+    len += snprintf(script + len, sizeof script - len,
+                    "%s'%s' u 1:3 w lp pt 7 ps 0.4 lc %d t 'T0=%g'", i ? ", " : "", p, i + 1,
+                    res[i].T0);
+    if (have_son[i])
+      len += snprintf(script + len, sizeof script - len,
+                      ", '%s' u 1:2 w l lw 2 dt 2 lc %d t 'Sonine'", q, i + 1);
+  }
+  len += snprintf(script + len, sizeof script - len,
+                  "\nunset logscale y\nset ylabel 'a_2'\nset title ''\nplot ");
+  for (int i = 0; i < c->nT0; i++) {
+    char p[1300], q[1300];
+    snprintf(p, sizeof p, "%s/run_%d.tsv", c->out, i);
+    snprintf(q, sizeof q, "%s/sonine_%d.tsv", c->out, i);
+    len += snprintf(script + len, sizeof script - len,
+                    "%s'%s' u 1:5 w lp pt 7 ps 0.4 lc %d t 'T0=%g'", i ? ", " : "", p, i + 1,
+                    res[i].T0);
+    if (have_son[i])
+      len += snprintf(script + len, sizeof script - len,
+                      ", '%s' u 1:4 w l lw 2 dt 2 lc %d t 'abar2 Sonine'", q, i + 1);
+  }
+  snprintf(script + len, sizeof script - len, "\nunset multiplot\n");
+  ks_path_join(png, sizeof png, c->out, "temperature.png");
+  int rc = ks_plot_png(png, 1000, 900, script);
+  if (rc) fprintf(stderr, "kinsolve: warning: temperature.png not drawn (%s)\n", ks_strerror(rc));
+}
 
 int ks_cmd_solve(int argc, char **argv) {
-  ks_model m = ks_model_default();
-  int grid = 64, rc = 0;
-  double T0[8] = {200.0, 10.0};
-  int nT0 = 2;
+  solve_cfg c;
+  memset(&c, 0, sizeof c);
+  c.m = ks_model_default();
+  c.T0[0] = 200.0;
+  c.T0[1] = 10.0;
+  c.nT0 = 2;
+  c.ds = 0.5;
+  c.out = "out";
+  c.plot = 1;
+  int grid = 0, have_T0 = 0, hcs = 0, method = 0, nout = 200, have_smax = 0;
+  int filter = 0, init_filter = 8, threads = 1, have_tmax = 0;
+  long max_steps = 2000000;
+  double L = 0, rtol = 1e-8, atol = 1e-12, tmax = 0, smax = 2000, steady_tol = 1e-9;
+  const char *init = "gauss";
+  int rc = 0;
   for (int i = 1; i < argc; i++) {
     const char *v;
     int r;
-    if (ks_cli_flag(argv, i, "--help")) {
-      printf("Usage: kinsolve [solve] [--grid N] [--T0 LIST] [model options]\n\n%s",
-             ks_cli_model_help);
+    if (ks_cli_flag(argv, i, "--help") || ks_cli_flag(argv, i, "-h")) {
+      printf("%s\n%s", help, ks_cli_model_help);
       return KS_EXIT_OK;
     }
-    if (ks_cli_model_option(argc, argv, &i, &m, &rc)) {
-      if (rc) return rc;
-    } else if ((r = ks_cli_match(argc, argv, &i, "--grid", &v)) != 0) {
-      if (r < 0 || (rc = ks_cli_int("--grid", v, 8, 512, &grid))) return KS_EXIT_USAGE;
-    } else if ((r = ks_cli_match(argc, argv, &i, "--T0", &v)) != 0) {
-      if (r < 0 || (rc = ks_cli_double_list("--T0", v, 0.0, 1e8, KS_CLI_LO_OPEN, T0, 8, &nT0)))
-        return KS_EXIT_USAGE;
-    } else if ((r = ks_cli_match(argc, argv, &i, "--out", &v)) != 0) {
-      if (r < 0) return KS_EXIT_USAGE;
-    } else {
-      return ks_cli_unknown("solve", argv[i]);
+    if (ks_cli_model_option(argc, argv, &i, &c.m, &rc)) {
+      if (rc) return KS_EXIT_USAGE;
+      continue;
+    }
+#define OPT(name) ((r = ks_cli_match(argc, argv, &i, name, &v)) != 0 && (r > 0 || (rc = 2)))
+    if (ks_cli_flag(argv, i, "--json")) c.json = 1;
+    else if (ks_cli_flag(argv, i, "--verbose")) c.verbose = 1;
+    else if (ks_cli_flag(argv, i, "--hcs")) hcs = 1;
+    else if (ks_cli_flag(argv, i, "--no-plot")) c.plot = 0;
+    else if (OPT("--grid")) rc = rc ? rc : ks_cli_int("--grid", v, 8, 512, &grid);
+    else if (OPT("--L")) rc = rc ? rc : ks_cli_double("--L", v, 2, 100, KS_CLI_CLOSED, &L);
+    else if (OPT("--threads")) rc = rc ? rc : ks_cli_int("--threads", v, 1, 64, &threads);
+    else if (OPT("--T0")) {
+      rc = rc ? rc : ks_cli_double_list("--T0", v, 1e-6, 1e8, KS_CLI_CLOSED, c.T0, MAX_T0, &c.nT0);
+      have_T0 = 1;
+    } else if (OPT("--init")) init = v;
+    else if (OPT("--method")) {
+      static const char *const ms[] = {"adams", "bdf", NULL};
+      rc = rc ? rc : ks_cli_choice("--method", v, ms, &method);
+    } else if (OPT("--rtol")) rc = rc ? rc : ks_cli_double("--rtol", v, 1e-14, 1e-2, 0, &rtol);
+    else if (OPT("--atol")) rc = rc ? rc : ks_cli_double("--atol", v, 1e-18, 1e-2, 0, &atol);
+    else if (OPT("--filter")) rc = rc ? rc : ks_cli_int("--filter", v, 0, 256, &filter);
+    else if (OPT("--init-filter")) rc = rc ? rc : ks_cli_int("--init-filter", v, 0, 256, &init_filter);
+    else if (OPT("--max-steps")) rc = rc ? rc : ks_cli_long("--max-steps", v, 1, 1000000000L, &max_steps);
+    else if (OPT("--tmax")) {
+      rc = rc ? rc : ks_cli_double("--tmax", v, 0, 1e12, KS_CLI_LO_OPEN, &tmax);
+      have_tmax = 1;
+    } else if (OPT("--nout")) rc = rc ? rc : ks_cli_int("--nout", v, 1, MAX_TIMES, &nout);
+    else if (OPT("--times")) rc = rc ? rc : ks_cli_double_list("--times", v, 0, 1e12, KS_CLI_LO_OPEN, c.times, MAX_TIMES, &c.ntimes);
+    else if (OPT("--snapshots")) rc = rc ? rc : ks_cli_double_list("--snapshots", v, 0, 1e12, KS_CLI_LO_OPEN, c.snaps, 64, &c.nsnaps);
+    else if (OPT("--ds")) rc = rc ? rc : ks_cli_double("--ds", v, 1e-3, 100, 0, &c.ds);
+    else if (OPT("--smax")) {
+      rc = rc ? rc : ks_cli_double("--smax", v, 1e-3, 1e6, 0, &smax);
+      have_smax = 1;
+    } else if (OPT("--steady-tol")) rc = rc ? rc : ks_cli_double("--steady-tol", v, 0, 1, 0, &steady_tol);
+    else if (OPT("--out")) c.out = v;
+    else return ks_cli_unknown("solve", argv[i]);
+#undef OPT
+    if (rc) return KS_EXIT_USAGE;
+  }
+  /* cross-checks, all before anything is created */
+  if ((filter % 2) || (init_filter % 2)) {
+    ks_cli_error("options --filter/--init-filter: orders must be even (got %d, %d)", filter,
+                 init_filter);
+    return KS_EXIT_USAGE;
+  }
+  if (grid == 0) grid = c.m.dim == 3 ? 32 : 64;
+  if (L == 0) L = ks_grid_default_L(c.m.dim, grid);
+  if (grid % 2) {
+    ks_cli_error("option --grid: value %d must be even; valid range: 8 <= value <= 512", grid);
+    return KS_EXIT_USAGE;
+  }
+  if (have_tmax && c.ntimes) {
+    ks_cli_error("options --tmax and --times exclude each other");
+    return KS_EXIT_USAGE;
+  }
+  for (int k = 1; k < c.ntimes; k++)
+    if (!(c.times[k] > c.times[k - 1])) {
+      ks_cli_error("option --times: values must increase (%g after %g)", c.times[k],
+                   c.times[k - 1]);
+      return KS_EXIT_USAGE;
+    }
+  for (int k = 1; k < c.nsnaps; k++)
+    if (!(c.snaps[k] > c.snaps[k - 1])) {
+      ks_cli_error("option --snapshots: values must increase");
+      return KS_EXIT_USAGE;
+    }
+  if (hcs) {
+    if (!(c.m.alpha < 1)) {
+      ks_cli_error("option --hcs needs --alpha < 1 (got %g)", c.m.alpha);
+      return KS_EXIT_USAGE;
+    }
+    if (have_T0) {
+      ks_cli_error("option --hcs: temperatures are in units of T(0); do not give --T0");
+      return KS_EXIT_USAGE;
+    }
+    c.T0[0] = 1.0;
+    c.nT0 = 1;
+    if (!have_smax) smax = 40;
+  }
+  if (have_tmax) {
+    c.ntimes = nout;
+    for (int k = 0; k < nout; k++) c.times[k] = tmax * (k + 1) / nout;
+  }
+  char msg[512];
+  if (ks_init_parse(init, c.m.dim, &c.init, msg, sizeof msg) != KS_OK) {
+    ks_cli_error("option --init: %s", msg);
+    return KS_EXIT_USAGE;
+  }
+  if (c.init.kind == KS_INIT_FILE) {
+    FILE *fp = fopen(c.init.path, "r");
+    if (!fp) {
+      ks_cli_error("option --init: cannot read '%s'", c.init.path);
+      return KS_EXIT_USAGE;
+    }
+    fclose(fp);
+  }
+  c.g.dim = c.m.dim;
+  c.g.n = grid;
+  c.g.L = L;
+  if (ks_grid_check(&c.g) != KS_OK) {
+    ks_cli_error("options --grid/--L: invalid grid N=%d L=%g", grid, L);
+    return KS_EXIT_USAGE;
+  }
+  ks_solver_options_default(&c.g, &c.so);
+  c.so.method = method ? KS_SOLVER_BDF : KS_SOLVER_ADAMS;
+  c.so.rtol = rtol;
+  c.so.atol = atol;
+  c.so.max_steps = max_steps;
+  c.so.threads = threads;
+  c.so.filter_order = filter;
+  c.so.init_filter_order = init_filter;
+  c.so.hcs = hcs;
+  c.so.steady_tol = (c.ntimes || hcs) ? 0.0 : steady_tol;
+  c.so.s_max = smax;
+  if (c.init.kind == KS_INIT_FILE) {
+    /* validate the file on the grid before creating anything */
+    double *phi = malloc(ks_grid_size(&c.g) * sizeof(double));
+    int lr = phi ? ks_solver_load_tsv(&c.g, c.init.path, phi, msg, sizeof msg) : KS_ENOMEM;
+    free(phi);
+    if (lr) {
+      ks_cli_error("option --init: %s", msg);
+      return KS_EXIT_USAGE;
     }
   }
-  fprintf(stderr, "kinsolve: the deterministic spectral solver does not exist yet; nothing was "
-                  "solved on a %d^%d grid.\nSonine predictions (paper Sec. III) for this scene:\n",
-          grid, m.dim);
-  ks_sonine *s = NULL;
-  if (ks_sonine_create(&m, &s)) return KS_EXIT_FAIL;
-  ks_sonine_steady st;
-  ks_sonine_steady_state(s, &st);
-  fprintf(stderr, "  d = %d, alpha = %g: T_st = %.8g, Delta*_st = %.8g, a2_st = %.6g, lambda = %.6g\n",
-          m.dim, m.alpha, st.T_st, st.delta_star_st, st.a2_st, st.lambda);
-  const double t[5] = {0.0, 0.5, 1.0, 2.0, 4.0};
-  for (int k = 0; k < nT0; k++) {
-    double T[5];
-    ks_sonine_temperature(s, T0[k], KS_SONINE_A2_HYDRO, 0.0, t, 5, T, NULL, NULL);
-    fprintf(stderr, "  T0 = %g: T(t = 0, 0.5, 1, 2, 4) = %.6g %.6g %.6g %.6g %.6g\n", T0[k], T[0],
-            T[1], T[2], T[3], T[4]);
+  if (ks_cli_make_outdir(c.out)) return KS_EXIT_FAIL;
+
+  ks_sonine *son = NULL;
+  ks_sonine_steady sst;
+  int have_sst = 0;
+  if (!hcs && c.m.kernel == KS_KERNEL_HARD && ks_sonine_create(&c.m, &son) == KS_OK &&
+      ks_sonine_steady_state(son, &sst) == KS_OK)
+    have_sst = 1;
+  run_result res[MAX_T0];
+  int have_son[MAX_T0] = {0};
+  int failed = 0;
+  memset(res, 0, sizeof res);
+  for (int i = 0; i < c.nT0; i++) {
+    res[i].T0 = c.T0[i];
+    if (c.verbose)
+      fprintf(stderr, "kinsolve: run %d: T0 = %g on %d^%d, L = %g ...\n", i, c.T0[i], grid,
+              c.m.dim, L);
+    int r = one_run(&c, i, &res[i]);
+    if (r) {
+      failed = 1;
+      ks_cli_error("run T0 = %g: %s (rows written so far kept in %s)", c.T0[i], res[i].reason,
+                   res[i].tsv);
+    }
+    if (son && !hcs && !r) {
+      double tend;
+      have_son[i] = sonine_curve(&c, i, &res[i], son, &tend) == KS_OK;
+    }
+    if (c.verbose) {
+      const ks_solver_stats *s = &res[i].stats;
+      fprintf(stderr,
+              "  CVODE: steps %ld, rhs evals %ld, collision evals %ld, nonlinear iters %ld "
+              "(conv. fails %ld), error-test fails %ld, linear iters %ld, prec. solves %ld, "
+              "roots %ld, last step %.3g, last order %d; wall %.3f s\n",
+              s->steps, s->rhs_evals, s->collision_evals, s->nonlin_iters, s->nonlin_fails,
+              s->err_fails, s->lin_iters, s->prec_solves, s->roots, s->last_step, s->last_order,
+              res[i].wall);
+    }
   }
-  ks_sonine_free(&s);
-  return KS_EXIT_FAIL;
+  if (c.plot) plot(&c, res, have_son);
+
+  /* summary */
+  fprintf(stderr, "\nkinsolve solve: d=%d alpha=%g ge=%g N=%d L=%g %s rtol=%g%s\n", c.m.dim,
+          c.m.alpha, c.m.ge, grid, L, method ? "bdf" : "adams", rtol, hcs ? " (HCS)" : "");
+  fprintf(stderr, "%10s %14s %10s %10s %12s %10s %10s %10s %10s %7s %8s %8s\n", "T0",
+          hcs ? "T/T0 (end)" : "T_st", "+-", "Delta*_st", "a2_st", "+-", "a3_st", "lambda_fit",
+          "+-", "stop", "rhs", "wall_s");
+  for (int i = 0; i < c.nT0; i++) {
+    const run_result *r = &res[i];
+    fprintf(stderr, "%10g %14.9g %10.2g %10.7f %12.8f %10.2g %10.6f %10.6f %10.2g %7s %8ld %8.2f\n",
+            r->T0, r->fin.T, r->T_err, r->fin.delta_star, r->fin.a2, r->a2_err, r->fin.a3,
+            r->lambda, r->lambda_err,
+            r->status ? "FAILED" : r->stop == KS_SOLVER_STEADY ? "steady"
+                                   : r->stop == KS_SOLVER_SMAX ? "s_max" : "t_end",
+            r->stats.rhs_evals, r->wall);
+  }
+  if (have_sst)
+    fprintf(stderr,
+            "Sonine: T_st = %.9g (a2 = 0: %.9g), Delta*_st = %.7f, a2_st = %.8f; lambda (3.22) = "
+            "%.6f, lambda Gaussian (3.24) = %.6f\n",
+            sst.T_st, sst.T_st_gauss, sst.delta_star_st, sst.a2_st, sst.lambda, sst.lambda_gauss);
+  if (hcs && son) {
+    ks_sonine_steady hs;
+    if (ks_sonine_steady_state(son, &hs) == KS_OK)
+      fprintf(stderr, "HCS a2: solver %.8f, van Noije-Ernst (Sonine, Delta* -> 0) %.8f\n",
+              res[0].fin.a2, hs.a2_hcs);
+  }
+  fprintf(stderr, "outputs in %s/\n", c.out);
+  if (c.json) {
+    json_object *o = json_object_new_object();
+    json_object *arr = json_object_new_array();
+    for (int i = 0; i < c.nT0; i++) {
+      const run_result *r = &res[i];
+      json_object *j = json_object_new_object();
+#define JD(k, x) json_object_object_add(j, k, isfinite(x) ? json_object_new_double(x) : NULL)
+      JD("T0", r->T0);
+      JD("T_st", r->fin.T);
+      JD("T_st_err", r->T_err);
+      JD("Delta_star_st", r->fin.delta_star);
+      JD("a2_st", r->fin.a2);
+      JD("a2_st_err", r->a2_err);
+      JD("a3_st", r->fin.a3);
+      JD("zeta_star_end", r->fin.zeta_star);
+      JD("lambda_fit", r->lambda);
+      JD("lambda_fit_err", r->lambda_err);
+      JD("s_end", r->fin.s);
+      JD("t_end", r->fin.t);
+      JD("mass_err", r->fin.mass_err);
+      JD("min_phi", r->fin.min_phi);
+      JD("wall_s", r->wall);
+#undef JD
+      json_object_object_add(j, "rhs_evals", json_object_new_int64(r->stats.rhs_evals));
+      json_object_object_add(j, "steps", json_object_new_int64(r->stats.steps));
+      json_object_object_add(j, "stop", json_object_new_string(
+          r->status ? "failed" : r->stop == KS_SOLVER_STEADY ? "steady"
+                                 : r->stop == KS_SOLVER_SMAX ? "s_max" : "t_end"));
+      if (r->status) json_object_object_add(j, "error", json_object_new_string(r->reason));
+      json_object_array_add(arr, j);
+    }
+    json_object_object_add(o, "runs", arr);
+    json_object_object_add(o, "dim", json_object_new_int(c.m.dim));
+    json_object_object_add(o, "alpha", json_object_new_double(c.m.alpha));
+    json_object_object_add(o, "grid", json_object_new_int(grid));
+    json_object_object_add(o, "L", json_object_new_double(L));
+    if (have_sst) {
+      json_object_object_add(o, "sonine_T_st", json_object_new_double(sst.T_st));
+      json_object_object_add(o, "sonine_a2_st", json_object_new_double(sst.a2_st));
+      json_object_object_add(o, "lambda_3_22", json_object_new_double(sst.lambda));
+      json_object_object_add(o, "lambda_3_24", json_object_new_double(sst.lambda_gauss));
+    }
+    if (hcs && son) {
+      ks_sonine_steady hs;
+      if (ks_sonine_steady_state(son, &hs) == KS_OK)
+        json_object_object_add(o, "a2_hcs_sonine", json_object_new_double(hs.a2_hcs));
+    }
+    ks_cli_print_json(o);
+  }
+  ks_sonine_free(&son);
+  return failed ? KS_EXIT_FAIL : KS_EXIT_OK;
 }

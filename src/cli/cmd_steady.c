@@ -1,9 +1,180 @@
-/* cmd_steady.c — placeholder: the 'steady' command is not implemented yet. */
+/* cmd_steady.c — `kinsolve steady`: the steady state zeta*(alpha, Delta*_st)
+ * = 0 (3.15) of the scaled kinetic equation (3.5) solved directly with
+ * KINSOL Newton-Krylov (ks_steady_solve), starting from a Gaussian at the
+ * Sonine T_st advanced briefly by CVODE.  Optionally checks it against a
+ * long-time integration (--check).  Writes steady.tsv (full grid) and
+ * steady_radial.tsv into --out; summary on stderr, --json on stdout. */
 #include "cli.h"
 
+#include "kinsolve/ks_io.h"
+#include "kinsolve/ks_solver.h"
+#include "kinsolve/ks_sonine.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#include <time.h>
+
+static const char help[] =
+    "Usage: kinsolve steady [OPTIONS]\n\n"
+    "Solves J[phi; Delta*] = 0 with unit mass, zero momentum and <c^2> = d/2 for (phi, Delta*)\n"
+    "by KINSOL Newton-Krylov (GMRES, matrix-free); reports T_st, Delta*_st, a2_st, a3_st.\n\n"
+    "  --grid N        points per axis, even, 8..512 (default 64 in 2D, 32 in 3D)\n"
+    "  --L L           half-width of the box, 2..100 (default ks_grid_default_L(d, N))\n"
+    "  --threads K     threads of the collision operator, 1..64 (default 1)\n"
+    "  --T0 T          temperature of the Gaussian start, 1e-3..1e8 (default: Sonine T_st)\n"
+    "  --pre-s S       CVODE integration before Newton, 0..1000 (default 10)\n"
+    "  --tol E         KINSOL residual tolerance, 1e-15..1e-3 (default 1e-11)\n"
+    "  --check         also integrate to |zeta| < 1e-10 and compare\n"
+    "  --out DIR       output folder (default out)\n"
+    "  --json          summary as JSON on stdout\n";
+
+static double now_s(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
 int ks_cmd_steady(int argc, char **argv) {
-  (void)argc;
-  (void)argv;
-  ks_cli_error("the 'steady' command is not implemented yet");
-  return KS_EXIT_FAIL;
+  ks_model m = ks_model_default();
+  int grid = 0, threads = 1, json = 0, check = 0, rc = 0;
+  double L = 0, T0 = 0, pre_s = 10, tol = 1e-11;
+  const char *out = "out";
+  for (int i = 1; i < argc; i++) {
+    const char *v;
+    int r;
+    if (ks_cli_flag(argv, i, "--help") || ks_cli_flag(argv, i, "-h")) {
+      printf("%s\n%s", help, ks_cli_model_help);
+      return KS_EXIT_OK;
+    }
+    if (ks_cli_model_option(argc, argv, &i, &m, &rc)) {
+      if (rc) return KS_EXIT_USAGE;
+      continue;
+    }
+#define OPT(name) ((r = ks_cli_match(argc, argv, &i, name, &v)) != 0 && (r > 0 || (rc = 2)))
+    if (ks_cli_flag(argv, i, "--json")) json = 1;
+    else if (ks_cli_flag(argv, i, "--check")) check = 1;
+    else if (OPT("--grid")) rc = rc ? rc : ks_cli_int("--grid", v, 8, 512, &grid);
+    else if (OPT("--L")) rc = rc ? rc : ks_cli_double("--L", v, 2, 100, 0, &L);
+    else if (OPT("--threads")) rc = rc ? rc : ks_cli_int("--threads", v, 1, 64, &threads);
+    else if (OPT("--T0")) rc = rc ? rc : ks_cli_double("--T0", v, 1e-3, 1e8, 0, &T0);
+    else if (OPT("--pre-s")) rc = rc ? rc : ks_cli_double("--pre-s", v, 0, 1000, 0, &pre_s);
+    else if (OPT("--tol")) rc = rc ? rc : ks_cli_double("--tol", v, 1e-15, 1e-3, 0, &tol);
+    else if (OPT("--out")) out = v;
+    else return ks_cli_unknown("steady", argv[i]);
+#undef OPT
+    if (rc) return KS_EXIT_USAGE;
+  }
+  if (!(m.alpha < 1)) {
+    ks_cli_error("option --alpha: the steady state needs alpha < 1 (got %g; T_st = inf)",
+                 m.alpha);
+    return KS_EXIT_USAGE;
+  }
+  if (grid == 0) grid = m.dim == 3 ? 32 : 64;
+  if (L == 0) L = ks_grid_default_L(m.dim, grid);
+  if (grid % 2) {
+    ks_cli_error("option --grid: value %d must be even; valid range: 8 <= value <= 512", grid);
+    return KS_EXIT_USAGE;
+  }
+  ks_sonine *son = NULL;
+  ks_sonine_steady sst;
+  int have_sst = ks_sonine_create(&m, &son) == KS_OK && ks_sonine_steady_state(son, &sst) == KS_OK;
+  if (T0 == 0) T0 = have_sst ? sst.T_st : 20.0;
+  if (ks_cli_make_outdir(out)) {
+    ks_sonine_free(&son);
+    return KS_EXIT_FAIL;
+  }
+  double w0 = now_s();
+  ks_grid g = {m.dim, grid, L};
+  ks_solver_options so;
+  ks_solver_options_default(&g, &so);
+  so.method = KS_SOLVER_BDF;
+  so.rtol = 1e-10;
+  so.atol = 1e-13;
+  so.threads = threads;
+  so.steady_tol = 1e-10;
+  ks_solver *S = NULL;
+  ks_init init = {.kind = KS_INIT_GAUSS};
+  int lr = ks_solver_create(&g, &m, &so, &S);
+  if (!lr) lr = ks_solver_init(S, &init, T0, NULL, 0);
+  if (lr) {
+    ks_cli_error("steady: solver set-up failed (%s)", ks_strerror(lr));
+    ks_solver_free(&S);
+    ks_sonine_free(&son);
+    return KS_EXIT_FAIL;
+  }
+  ks_solver_state integ;
+  int have_integ = 0;
+  if (check) {
+    ks_solver_stop why;
+    lr = ks_solver_advance_s(S, 2000.0, &why);
+    if (!lr && ks_solver_get_state(S, &integ) == KS_OK && why == KS_SOLVER_STEADY) have_integ = 1;
+    else ks_cli_error("steady --check: integration did not reach |zeta| < 1e-10: %s",
+                      lr ? ks_solver_error(S) : "s = 2000 reached");
+    ks_solver_init(S, &init, T0, NULL, 0);
+  }
+  ks_steady_options ko;
+  ks_steady_options_default(&ko);
+  ko.fnorm_tol = tol;
+  ko.pre_s = pre_s;
+  ks_steady_result res;
+  lr = ks_steady_solve(S, &ko, &res);
+  double wall = now_s() - w0;
+  if (lr) {
+    ks_cli_error("steady: %s", ks_solver_error(S));
+    ks_solver_free(&S);
+    ks_sonine_free(&son);
+    return KS_EXIT_FAIL;
+  }
+  char path[1200];
+  int wr = ks_path_join(path, sizeof path, out, "steady.tsv");
+  if (!wr) wr = ks_solver_write_snapshot(S, path);
+  if (!wr) wr = ks_path_join(path, sizeof path, out, "steady_radial.tsv");
+  if (!wr) wr = ks_solver_write_radial(S, path, grid / 2);
+  if (wr) ks_cli_error("steady: cannot write the outputs in %s", out);
+  /* error estimate: half the change from the N/2-resolution-free quantities
+     is not available here; report the residual-based estimate |zeta| T/gamma */
+  fprintf(stderr,
+          "kinsolve steady: d=%d alpha=%g ge=%g N=%d L=%g\n"
+          "  T_st = %.12g  Delta*_st = %.12g  a2_st = %.10f  a3_st = %.10f\n"
+          "  residual |F| = %.2e, zeta at solution = %.2e, mass err %.1e, <c^2>-d/2 %.1e\n"
+          "  KINSOL: %ld Newton iterations, %ld GMRES iterations, %ld F evaluations; wall "
+          "%.2f s\n",
+          m.dim, m.alpha, m.ge, grid, L, res.T, res.delta_star, res.a2, res.a3, res.res_norm,
+          res.zeta_residual, res.mass_err, res.m2_err, res.newton_iters, res.lin_iters,
+          res.func_evals, wall);
+  if (have_sst)
+    fprintf(stderr, "  Sonine: T_st = %.9g, Delta*_st = %.9f, a2_st = %.8f (rel. T diff %.2e)\n",
+            sst.T_st, sst.delta_star_st, sst.a2_st, res.T / sst.T_st - 1);
+  if (have_integ)
+    fprintf(stderr,
+            "  long-time integration: T = %.12g (rel. diff %.2e), a2 = %.10f (diff %.2e) at s = "
+            "%.1f\n",
+            integ.T, res.T / integ.T - 1, integ.a2, res.a2 - integ.a2, integ.s);
+  if (json) {
+    json_object *o = json_object_new_object();
+    json_object_object_add(o, "T_st", json_object_new_double(res.T));
+    json_object_object_add(o, "Delta_star_st", json_object_new_double(res.delta_star));
+    json_object_object_add(o, "a2_st", json_object_new_double(res.a2));
+    json_object_object_add(o, "a3_st", json_object_new_double(res.a3));
+    json_object_object_add(o, "residual", json_object_new_double(res.res_norm));
+    json_object_object_add(o, "zeta_residual", json_object_new_double(res.zeta_residual));
+    json_object_object_add(o, "newton_iters", json_object_new_int64(res.newton_iters));
+    json_object_object_add(o, "gmres_iters", json_object_new_int64(res.lin_iters));
+    json_object_object_add(o, "wall_s", json_object_new_double(wall));
+    json_object_object_add(o, "grid", json_object_new_int(grid));
+    json_object_object_add(o, "L", json_object_new_double(L));
+    if (have_sst) {
+      json_object_object_add(o, "sonine_T_st", json_object_new_double(sst.T_st));
+      json_object_object_add(o, "sonine_a2_st", json_object_new_double(sst.a2_st));
+    }
+    if (have_integ) {
+      json_object_object_add(o, "integration_T", json_object_new_double(integ.T));
+      json_object_object_add(o, "integration_a2", json_object_new_double(integ.a2));
+    }
+    ks_cli_print_json(o);
+  }
+  ks_solver_free(&S);
+  ks_sonine_free(&son);
+  return wr ? KS_EXIT_FAIL : KS_EXIT_OK;
 }

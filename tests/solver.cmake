@@ -1,0 +1,8 @@
+# Deterministic solver (issue 4).  Quick: machinery (exact logistic law with a
+# test-only relaxation term), elastic invariance, CLI.  Long: steady state
+# (KINSOL vs integration, N convergence, Sonine), convergence, HCS, Sonine
+# T(t), stability.
+ks_add_test(test_solver_machinery test_solver_machinery.c quick)
+ks_add_test(test_solver_steady test_solver_steady.c long 32 48 64)
+ks_add_test(test_solver_elastic test_solver_elastic.c quick 2 64 9 20)
+ks_add_test(test_solver_sonine test_solver_sonine.c long 48)
