@@ -121,6 +121,27 @@ static inline uint32_t next_below(workspace *w, uint32_t n) {
   return (uint32_t)(m >> 32);
 }
 
+/* Uniform ordered pair i != j in [0, n) x [0, n).  For n <= 65535 both come
+ * from one 32-bit word: Lemire's method on each 16-bit half, the whole word
+ * rejected when either half falls in its (small) rejection zone, which keeps
+ * the pair exactly uniform.  thr = 2^16 mod n, thr1 = 2^16 mod (n-1). */
+static inline void next_pair(workspace *w, uint32_t n, uint32_t thr, uint32_t thr1,
+                             uint32_t *i, uint32_t *j) {
+  if (n <= 65535u) {
+    for (;;) {
+      const uint32_t r = next32(w);
+      const uint32_t a = (r >> 16) * n, b = (r & 0xffffu) * (n - 1);
+      if ((a & 0xffffu) < thr || (b & 0xffffu) < thr1) continue;
+      *i = a >> 16;
+      *j = (b >> 16) + ((b >> 16) >= (a >> 16));
+      return;
+    }
+  }
+  *i = next_below(w, n);
+  const uint32_t q = next_below(w, n - 1);
+  *j = q + (q >= *i);
+}
+
 static void rng_seed(workspace *w, uint64_t seed, long traj) {
   w->key.v[0] = (uint32_t)seed;
   w->key.v[1] = (uint32_t)(seed >> 32);
@@ -421,7 +442,8 @@ static int run_trajectory(const ks_dsmc *h, workspace *w, long traj, double *rec
   const double beta = ks_half_sphere_cos_integral(d);
   const double rate_per_G = 0.5 * N * ge * beta; /* Lambda = rate_per_G * G */
   const double e2T = 4.0 / ((double)N * d);     /* 2T = e2T * E (V = 0) */
-  const uint32_t uN = (uint32_t)N, uN1 = (uint32_t)(N - 1);
+  const uint32_t uN = (uint32_t)N;
+  const uint32_t thrN = N <= 65535 ? 65536u % uN : 0, thrN1 = N <= 65535 ? 65536u % (uN - 1) : 0;
   double s1, s2;
   top_two_exact(v, N, d, &s1, &s2);
   double t = 0.0, s = 0.0;
@@ -445,9 +467,8 @@ static int run_trajectory(const ks_dsmc *h, workspace *w, long traj, double *rec
       unsigned int last = 0, stop = 0;
       double s2sq = s2 * s2;
       for (unsigned int kk = 1; kk <= K; kk++) {
-        const uint32_t i = next_below(w, uN);
-        uint32_t j = next_below(w, uN1);
-        j += (j >= i);
+        uint32_t i, j;
+        next_pair(w, uN, thrN, thrN1, &i, &j);
         double *vi = v + (size_t)i * d, *vj = v + (size_t)j * d;
         double g[KS_DIM_MAX], g2 = 0.0;
         for (int k = 0; k < d; k++) {

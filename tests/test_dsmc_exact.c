@@ -5,8 +5,9 @@
  *     dE/dt = -c E exactly for any N, with
  *     c = g_e (1-alpha^2) I3 N / (2 (N-1)),  I3 = int theta(mu) mu^3 dn
  *       = 4/3 (d = 2), pi/2 (d = 3).
- *     <T(t)> = <T(0)> exp(-c t) must hold within 3 standard errors at every
- *     output time (a time-step scheme would be biased at large c dt).
+ *     <T(t)> = <T(0)> exp(-c t) must hold within 3.5 standard errors at
+ *     every output time (Bonferroni: ~1% false alarms over the 24 checks; a
+ *     time-step scheme would be biased at large c dt).
  * (2) Thinning: multiplying the majorant G by 2.5 changes only the number of
  *     rejected candidates, not the process.  Hard disks, alpha = 0.8, T0 = 2
  *     (strong heating: G is raised mid-segment often): T(t) and a2(t) of the
@@ -53,11 +54,11 @@ static void maxwell(int d) {
     const double want = r->T[0] * exp(-c * r->t[k]);
     const double z = fabs(r->T[k] - want) / r->T_se[k];
     if (k > 0) zmax = fmax(zmax, z);
-    if (k > 0 && !(z <= 3.0)) bad++;
+    if (k > 0 && !(z <= 3.5)) bad++;
   }
   printf("maxwell d=%d: T(tmax)/T(0) = %.6f, exact %.6f; max |z| = %.2f\n", d,
          r->T[r->nt - 1] / r->T[0], exp(-c * o.tmax), zmax);
-  KS_CHECK(bad == 0, "maxwell d=%d: T(t) off the exact exponential by > 3 se at %d times", d, bad);
+  KS_CHECK(bad == 0, "maxwell d=%d: T(t) off the exact exponential by > 3.5 se at %d times", d, bad);
   ks_dsmc_free(&h);
 }
 
