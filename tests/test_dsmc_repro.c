@@ -1,6 +1,10 @@
 /* test_dsmc_repro.c — reproducibility: the same seed gives bitwise identical
  * results with 1, 2 and 3 threads (several blocks of trajectories, with
- * histograms), and a different seed gives different results. */
+ * histograms), and a different seed gives different results.
+ * g_e only sets the time scale: with g_e = 2 and tmax = 0.5 every time and
+ * rate is the g_e = 1, tmax = 1 value times an exact power of two, so the
+ * same seed must give bitwise the same T, a2, a3 and collision counts, and
+ * s (which carries no g_e) exactly half. */
 #include "kinsolve/ks_dsmc.h"
 #include "ks_test.h"
 
@@ -10,13 +14,15 @@
 
 #define NARR 12
 
-static int run(int threads, uint64_t seed, int dim, double **out, size_t *n) {
+static int run_ge(int threads, uint64_t seed, int dim, double ge, double tmax, double **out,
+                  size_t *n) {
   ks_dsmc_options o = ks_dsmc_options_default();
+  o.model.ge = ge;
   o.model.dim = dim;
   o.particles = 100;
   o.runs = 300; /* more than one block of trajectories */
   o.T0 = 10.0;
-  o.tmax = 1.0;
+  o.tmax = tmax;
   o.nout = 5;
   o.seed = seed;
   o.threads = threads;
@@ -51,6 +57,10 @@ static int run(int threads, uint64_t seed, int dim, double **out, size_t *n) {
   return 0;
 }
 
+static int run(int threads, uint64_t seed, int dim, double **out, size_t *n) {
+  return run_ge(threads, seed, dim, 1.0, 1.0, out, n);
+}
+
 int main(void) {
   gsl_set_error_handler_off();
   for (int dim = 2; dim <= 3; dim++) {
@@ -72,6 +82,28 @@ int main(void) {
     free(a1);
     free(a2);
     free(a3);
+    free(b);
+  }
+  for (int dim = 2; dim <= 3; dim++) {
+    double *a = NULL, *b = NULL;
+    size_t na = 0, nb = 0;
+    KS_CHECK(run_ge(2, 7, dim, 1.0, 1.0, &a, &na) == 0, "run ge 1");
+    KS_CHECK(run_ge(2, 7, dim, 2.0, 0.5, &b, &nb) == 0, "run ge 2");
+    if (a && b && na == nb) {
+      const size_t nt = 6;
+      int same = 1, shalf = 1;
+      for (size_t j = 1; j < 12; j++) /* all arrays but t (halved) and s, s_se */
+        for (size_t k = 0; k < nt; k++) {
+          const double x = a[j * nt + k], y = b[j * nt + k];
+          if (j == 10 || j == 11) shalf &= (y == 0.5 * x);
+          else same &= (x == y);
+        }
+      for (size_t q = 12 * nt; q < na; q++) same &= (a[q] == b[q]); /* histograms, counts */
+      KS_CHECK(same, "d=%d: g_e = 2 is not the g_e = 1 run at half the time", dim);
+      KS_CHECK(shalf, "d=%d: s with g_e = 2 is not exactly half", dim);
+      printf("d=%d: g_e = 2 over tmax/2 reproduces g_e = 1 bitwise (s halved)\n", dim);
+    }
+    free(a);
     free(b);
   }
   KS_TEST_DONE();
