@@ -87,7 +87,7 @@ void ks_collision_options_default(const ks_grid *g, ks_collision_options *o) {
   o->fftw_flags = FFTW_MEASURE;
   o->conservative = 1;
   o->n_radial = 0;
-  o->lr_tol = d == 3 ? 1e-6 : 1e-7;
+  o->lr_tol = d == 3 ? 1e-4 : 1e-7;
 }
 
 /* int_0^R r e^{i kap r} dr. */

@@ -31,6 +31,7 @@ int main(int argc, char **argv) {
   ks_collision_options_default(&g, &o);
   o.fftw_flags = FFTW_ESTIMATE;
   o.n_dirs = d == 2 ? 32 : 128;
+  o.lr_tol = 1e-9;
   if (argc > 5) o.n_dirs = atoi(argv[5]);
   ks_collision *op = NULL;
   int rc = ks_collision_create(&g, &m, &o, &op);

@@ -4,7 +4,13 @@
  * spectral solver.  Method and truncation rules: see src/collision.c.
  *
  * Grid: n^dim points c_j = -L + j h, h = 2L/n, row-major (last index
- * fastest).  Arrays passed in/out are plain double arrays of ks_grid_size(). */
+ * fastest).  Arrays passed in/out are plain double arrays of ks_grid_size().
+ *
+ * Domain rule (see src/collision.c): with R = 2S (S = support radius of phi)
+ * aliasing needs L >= (1+sqrt 2) S, the default R = 2L/(1+sqrt 2); the
+ * post-collision shift Delta* n must also stay inside: L >= S + Delta* + ~S/2,
+ * i.e. raise L (and N) for large Delta*.  ks_grid_default_L is tuned for
+ * <c^2> = d/2 and Delta* <~ 2. */
 #ifndef KS_COLLISION_H
 #define KS_COLLISION_H
 

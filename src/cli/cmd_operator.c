@@ -37,7 +37,7 @@ static const char help[] =
     "  --rank P          terms of the low-rank r-expansion, 0 <= P <= 200 (0 = from\n"
     "                    --lr-tol; alpha = 1 hard spheres always use 1)\n"
     "  --lr-tol T        singular-value cut of the low-rank expansion, 0 < T < 1\n"
-    "                    (default 1e-7 for d = 2, 1e-6 for d = 3)\n"
+    "                    (default 1e-7 for d = 2, 1e-4 for d = 3)\n"
     "  --kernel K        hard | maxwell (Maxwell: rate theta(g.n)(g.n)/|g|, needs\n"
     "                    alpha = 1; validation only) (default hard)\n"
     "  --no-correction   skip the mass/momentum least-squares correction\n"
@@ -396,6 +396,13 @@ int ks_cmd_operator(int argc, char **argv) {
     return bench(&a);
   }
   ks_grid g = {a.model.dim, a.grid, a.L};
+  {
+    double R = a.R > 0 ? a.R : 2 * a.L / (1 + M_SQRT2);
+    if (a.delta + 0.5 * R > a.L) /* post-collision shift beyond the box: see ks_collision.h */
+      fprintf(stderr, "kinsolve: warning: Delta* = %g needs L >= Delta* + R/2 = %g "
+              "(got L = %g): the gain wraps around the periodic box\n", a.delta,
+              a.delta + 0.5 * R, a.L);
+  }
   ks_collision_options o;
   ks_collision_options_default(&g, &o);
   if (a.dirs) o.n_dirs = a.dirs;
