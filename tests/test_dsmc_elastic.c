@@ -12,6 +12,13 @@
  *    <sqrt(2 T_r)> = sqrt(2T) sqrt(2/k) G((k+1)/2)/G(k/2), k = (N-1) d, so
  *    coll(t)/s(t) = g_e beta_d <|g_12|>/<sqrt(2 T_r)> exactly (beta_2 = 2,
  *    beta_3 = pi); checked within 3 combined standard errors, with g_e != 1;
+ *  - the same with rescale_T0 (every trajectory on the energy sphere, a
+ *    state also invariant): |g_12|/sqrt(2) is the norm of a d-dimensional
+ *    projection of a uniform point on the sphere of radius sqrt(T0 N d) in
+ *    M = (N-1) d dimensions, so exactly
+ *    coll/s = g_e beta_d sqrt(N d) G((d+1)/2) G(M/2) / (G(d/2) G((M+1)/2));
+ *    here s has no spread, so the tolerance is 3 se of the collision count
+ *    alone (about 0.25%: it resolves the (N-1) in the pair rate);
  *  - the |c| histogram at tmax follows the Maxwellian bin probabilities
  *    P(d/2, c_hi^2) - P(d/2, c_lo^2): chi^2 per bin (Poisson variances, bins
  *    with >= 20 expected counts) below 1.9, about the 99.9% point for ~40 bins. */
@@ -89,9 +96,44 @@ static void run(int d, double ge) {
   KS_CHECK(h == NULL, "free must reset the handle");
 }
 
+static void rate_sphere(int d, double ge) {
+  ks_dsmc_options o = ks_dsmc_options_default();
+  o.model.dim = d;
+  o.model.alpha = 1.0;
+  o.model.ge = ge;
+  o.delta = 0.0;
+  o.particles = 200;
+  o.runs = 1000;
+  o.T0 = 5.0;
+  o.tmax = 2.0;
+  o.nout = 2;
+  o.seed = 4242;
+  o.threads = 2;
+  o.rescale_T0 = 1;
+  ks_dsmc *h = NULL;
+  const ks_dsmc_results *r = NULL;
+  if (ks_dsmc_create(&o, &h, NULL, 0) || ks_dsmc_run(h, &r, NULL, NULL)) {
+    KS_CHECK(0, "rescaled run failed");
+    ks_dsmc_free(&h);
+    return;
+  }
+  const double N = (double)o.particles, M = (N - 1) * d, beta = d == 2 ? 2.0 : M_PI;
+  const double K = ge * beta * sqrt(N * d) *
+                   exp(lgamma(0.5 * (d + 1)) + lgamma(0.5 * M) - lgamma(0.5 * d) - lgamma(0.5 * (M + 1)));
+  const int e = r->nt - 1;
+  char what[96];
+  snprintf(what, sizeof what, "d=%d ge=%g sphere: coll/s vs exact (3 se)", d, ge);
+  KS_CHECK_CLOSE(what, r->coll[e] / r->s[e], K, 3 * r->coll_se[e] / r->s[e]);
+  KS_CHECK(r->s_se[e] < 1e-9 * r->s[e], "s should have no spread, s_se = %g", r->s_se[e]);
+  printf("  (with pair rate g_e/N instead of g_e/(N-1) it would be %.6f)\n", K * (N - 1) / N);
+  ks_dsmc_free(&h);
+}
+
 int main(void) {
   gsl_set_error_handler_off();
   run(2, 1.0);
   run(3, 1.7);
+  rate_sphere(2, 1.0);
+  rate_sphere(3, 0.6);
   KS_TEST_DONE();
 }
