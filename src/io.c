@@ -202,3 +202,111 @@ int ks_plot_png(const char *png_path, int width, int height, const char *script)
   free(tmp);
   return rc;
 }
+
+/* ---- reading TSVs back ---------------------------------------------------- */
+
+static int table_add_comment(ks_table *t, size_t *clen, const char *line) {
+  size_t n = strlen(line);
+  char *c = realloc(t->comments, *clen + n + 2);
+  if (!c) return KS_ENOMEM;
+  t->comments = c;
+  memcpy(c + *clen, line, n);
+  *clen += n;
+  c[(*clen)++] = '\n';
+  c[*clen] = '\0';
+  return KS_OK;
+}
+
+int ks_table_read(const char *path, ks_table **out, char *msg, size_t msglen) {
+  if (!out || !path) return KS_EINVAL;
+  *out = NULL;
+  FILE *fp = fopen(path, "r");
+  if (!fp) {
+    if (msg) snprintf(msg, msglen, "%s: cannot open", path);
+    return KS_EIO;
+  }
+  ks_table *t = calloc(1, sizeof *t);
+  char *line = NULL;
+  size_t cap = 0, clen = 0, rows_cap = 0;
+  ssize_t n;
+  int rc = t ? KS_OK : KS_ENOMEM, lineno = 0;
+  while (!rc && (n = getline(&line, &cap, fp)) >= 0) {
+    lineno++;
+    while (n > 0 && (line[n - 1] == '\n' || line[n - 1] == '\r')) line[--n] = '\0';
+    if (line[0] == '#') {
+      const char *c = line + 1;
+      if (*c == ' ') c++;
+      rc = table_add_comment(t, &clen, c);
+      continue;
+    }
+    if (n == 0) continue;
+    if (!t->names) { /* header */
+      int nc = 1;
+      for (char *p = line; *p; p++) nc += *p == '\t';
+      t->names = calloc(nc, sizeof *t->names);
+      if (!t->names) {
+        rc = KS_ENOMEM;
+        break;
+      }
+      char *save = NULL;
+      for (char *tok = strtok_r(line, "\t", &save); tok && t->ncols < nc; tok = strtok_r(NULL, "\t", &save))
+        if (!(t->names[t->ncols++] = strdup(tok))) rc = KS_ENOMEM;
+      continue;
+    }
+    if ((size_t)(t->nrows + 1) * t->ncols > rows_cap) {
+      rows_cap = 2 * (rows_cap + t->ncols);
+      double *d = realloc(t->data, rows_cap * sizeof *d);
+      if (!d) {
+        rc = KS_ENOMEM;
+        break;
+      }
+      t->data = d;
+    }
+    char *p = line, *end;
+    for (int j = 0; j < t->ncols; j++) {
+      double v = strtod(p, &end);
+      if (end == p || (*end != '\t' && *end != '\0') || (j < t->ncols - 1 && *end != '\t') ||
+          !isfinite(v)) {
+        if (msg) snprintf(msg, msglen, "%s:%d: expected %d numbers", path, lineno, t->ncols);
+        rc = KS_EINVAL;
+        break;
+      }
+      t->data[(size_t)t->nrows * t->ncols + j] = v;
+      p = end + (*end == '\t');
+    }
+    if (!rc && *p) {
+      if (msg) snprintf(msg, msglen, "%s:%d: more than %d columns", path, lineno, t->ncols);
+      rc = KS_EINVAL;
+    }
+    if (!rc) t->nrows++;
+  }
+  free(line);
+  fclose(fp);
+  if (!rc && !t->names) {
+    if (msg) snprintf(msg, msglen, "%s: no header line", path);
+    rc = KS_EINVAL;
+  }
+  if (rc) {
+    ks_table_free(&t);
+    return rc;
+  }
+  *out = t;
+  return KS_OK;
+}
+
+int ks_table_col(const ks_table *t, const char *name) {
+  for (int j = 0; t && j < t->ncols; j++)
+    if (!strcmp(t->names[j], name)) return j;
+  return -1;
+}
+
+void ks_table_free(ks_table **tp) {
+  if (!tp || !*tp) return;
+  ks_table *t = *tp;
+  for (int j = 0; t->names && j < t->ncols; j++) free(t->names[j]);
+  free(t->names);
+  free(t->data);
+  free(t->comments);
+  free(t);
+  *tp = NULL;
+}

@@ -43,7 +43,7 @@ static const key_def keys[] = {
     {"sonine.closures", K_BITS, 0, 0, 0, OFF(closures),
      "Sonine T(t) curves: any of hydro (abar2), a2zero, kinetic (a2(t) from 3.17)", closure_words},
     {"solver.grid", K_INT, 8, 512, 0, OFF(grid), "grid points per axis N", NULL},
-    {"solver.L", K_DOUBLE, 0, 100, 0, OFF(L), "half-width of the velocity box (0 = automatic)", NULL},
+    {"solver.L", K_DOUBLE, 0, 100, 0, OFF(L), "half-width L of the velocity box [-L, L)^d (0 = ks_grid_default_L)", NULL},
     {"solver.rtol", K_DOUBLE, 1e-14, 1e-2, 0, OFF(rtol), "CVODE relative tolerance", NULL},
     {"solver.atol", K_DOUBLE, 1e-18, 1e-2, 0, OFF(atol), "CVODE absolute tolerance (phi / max phi0)", NULL},
     {"threads", K_INT, 0, 256, 0, OFF(threads), "threads (0 = all cores)", NULL},
@@ -230,6 +230,40 @@ static int set_value(ks_scene *sc, const key_def *k, char *val, char *why, size_
   return 0;
 }
 
+static int find_key(const char *key) {
+  for (int i = 0; i < NKEYS; i++)
+    if (!strcmp(key, keys[i].name)) return i;
+  return -1;
+}
+
+/* Applies one key to r; on error writes "PREFIX key 'k': ..." into msg. */
+static int apply_key(ks_scene *r, const char *key, const char *value, const char *prefix, char *msg,
+                     size_t msglen) {
+  int ki = find_key(key);
+  if (ki < 0) {
+    snprintf(msg, msglen, "%sunknown key '%s' (see 'kinsolve scene --keys')", prefix, key);
+    return KS_EINVAL;
+  }
+  const key_def *k = &keys[ki];
+  if (!strcmp(key, "dim") && r->n_states > 0) {
+    snprintf(msg, msglen, "%skey 'dim' must come before the first 'state'", prefix);
+    return KS_EINVAL;
+  }
+  char val[2048], why[160], range[256];
+  if (strlen(value) >= sizeof val) {
+    snprintf(msg, msglen, "%skey '%s': value too long", prefix, key);
+    return KS_EINVAL;
+  }
+  strcpy(val, value);
+  if (!set_value(r, k, val, why, sizeof why)) {
+    range_msg(k, range, sizeof range);
+    snprintf(msg, msglen, "%skey '%s': value '%s' is not valid%s%s%s; valid: %s", prefix, key, value,
+             why[0] ? " (" : "", why, why[0] ? ")" : "", range);
+    return KS_EINVAL;
+  }
+  return KS_OK;
+}
+
 int ks_scene_parse(const char *text, const char *origin, ks_scene *sc, char *msg, size_t msglen) {
   if (!text || !sc) return KS_EINVAL;
   if (!origin) origin = "scene";
@@ -237,10 +271,10 @@ int ks_scene_parse(const char *text, const char *origin, ks_scene *sc, char *msg
   ks_scene_defaults(&r);
   char seen[NKEYS];
   memset(seen, 0, sizeof seen);
-  int line = 0, rc = KS_OK;
+  int line = 0;
   const char *p = text;
-  char buf[2048];
-  while (*p && rc == KS_OK) {
+  char buf[2048], prefix[KS_SCENE_PATH_MAX + 32];
+  while (*p) {
     const char *e = strchr(p, '\n');
     size_t n = e ? (size_t)(e - p) : strlen(p);
     line++;
@@ -262,39 +296,52 @@ int ks_scene_parse(const char *text, const char *origin, ks_scene *sc, char *msg
     }
     *eq = '\0';
     char *key = trim(s), *val = trim(eq + 1);
-    int ki = -1;
-    for (int i = 0; i < NKEYS; i++)
-      if (!strcmp(key, keys[i].name)) ki = i;
-    if (ki < 0) {
-      snprintf(msg, msglen, "%s:%d: unknown key '%s' (see 'kinsolve --scene-keys')", origin, line, key);
+    snprintf(prefix, sizeof prefix, "%s:%d: ", origin, line);
+    int ki = find_key(key);
+    if (ki >= 0 && seen[ki] && keys[ki].k != K_STATE) {
+      snprintf(msg, msglen, "%skey '%s' given twice", prefix, key);
       return KS_EINVAL;
     }
-    const key_def *k = &keys[ki];
-    if (seen[ki] && k->k != K_STATE) {
-      snprintf(msg, msglen, "%s:%d: key '%s' given twice", origin, line, key);
-      return KS_EINVAL;
-    }
-    if (!strcmp(key, "dim") && r.n_states > 0) {
-      snprintf(msg, msglen, "%s:%d: key 'dim' must come before the first 'state'", origin, line);
-      return KS_EINVAL;
-    }
-    seen[ki] = 1;
-    char valcopy[2048], why[160], range[256];
-    snprintf(valcopy, sizeof valcopy, "%s", val);
-    if (!set_value(&r, k, val, why, sizeof why)) {
-      range_msg(k, range, sizeof range);
-      snprintf(msg, msglen, "%s:%d: key '%s': value '%s' is not valid%s%s%s; valid: %s", origin,
-               line, key, valcopy, why[0] ? " (" : "", why, why[0] ? ")" : "", range);
-      rc = KS_EINVAL;
-    }
+    if (ki >= 0) seen[ki] = 1;
+    int rc = apply_key(&r, key, val, prefix, msg, msglen);
+    if (rc) return rc;
   }
-  if (rc) return rc;
   if (r.n_states == 0) {
     snprintf(msg, msglen, "%s: no 'state' line: a scene needs at least one initial state", origin);
     return KS_EINVAL;
   }
   *sc = r;
   return KS_OK;
+}
+
+int ks_scene_set(ks_scene *sc, const char *assignment, int *states_reset, char *msg, size_t msglen) {
+  if (!sc || !assignment) return KS_EINVAL;
+  char buf[2048];
+  if (strlen(assignment) >= sizeof buf) return KS_EINVAL;
+  strcpy(buf, assignment);
+  char *eq = strchr(buf, '=');
+  if (!eq) {
+    snprintf(msg, msglen, "--set '%s': expected KEY=VALUE", assignment);
+    return KS_EINVAL;
+  }
+  *eq = '\0';
+  char *key = trim(buf), *val = trim(eq + 1);
+  ks_scene r = *sc;
+  if (!strcmp(key, "state") && states_reset && !*states_reset) {
+    r.n_states = 0;
+    *states_reset = 1;
+  }
+  if (!strcmp(key, "dim")) r.n_states = 0, msg[0] = '\0';
+  int rc = apply_key(&r, key, val, "--set: ", msg, msglen);
+  if (!rc && !strcmp(key, "dim")) { /* states re-parsed for the new dimension */
+    for (int i = 0; i < sc->n_states && !rc; i++) {
+      char st[128];
+      snprintf(st, sizeof st, "%s %.17g", sc->states[i].init_spec, sc->states[i].T0);
+      rc = apply_key(&r, "state", st, "--set: ", msg, msglen);
+    }
+  }
+  if (!rc) *sc = r;
+  return rc;
 }
 
 int ks_scene_parse_file(const char *path, ks_scene *sc, char *msg, size_t msglen) {
@@ -394,7 +441,8 @@ const char *ks_scene_keys_help(void) {
       "  observables             beyond T(t): any of a2, a3, snapshots, hist, or none   default: a2\n"
       "  sonine.closures         any of hydro, a2zero, kinetic                  default: hydro\n"
       "  solver.grid             grid points per axis, 8..512                   default: 64\n"
-      "  solver.L                box half-width, 0 (automatic) .. 100           default: 0\n"
+      "  solver.L                box half-width L of [-L, L)^d, 0..100; 0 = the\n"
+      "                          operator's rule 1.15 sqrt(N) (2D), 1.28 sqrt(N) (3D)   default: 0\n"
       "  solver.rtol             1e-14..1e-2                                    default: 1e-8\n"
       "  solver.atol             1e-18..1e-2                                    default: 1e-12\n"
       "  threads                 0 (all cores) .. 256                           default: 0\n"

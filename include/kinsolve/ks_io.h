@@ -29,6 +29,21 @@ int ks_tsv_finish(ks_tsv *t, const char *incomplete_reason);
 /* Frees; an unfinished file is discarded (temp removed).  Sets *t = NULL. */
 void ks_tsv_free(ks_tsv **t);
 
+/* A TSV read back: '#' comment lines (without "# "), the header line of
+ * column names and rows of numbers (row-major in data). */
+typedef struct ks_table {
+  int ncols, nrows;
+  char **names;
+  double *data;
+  char *comments; /* '\n'-separated */
+} ks_table;
+/* Reads a TSV as written by ks_tsv; every row must have ncols numbers.
+ * On error msg says "PATH:LINE: ..." and *out is NULL. */
+int ks_table_read(const char *path, ks_table **out, char *msg, size_t msglen);
+/* Index of the named column, or -1. */
+int ks_table_col(const ks_table *t, const char *name);
+void ks_table_free(ks_table **t);
+
 /* Writes len bytes atomically to path. */
 int ks_write_file_atomic(const char *path, const void *data, size_t len);
 /* mkdir -p. */

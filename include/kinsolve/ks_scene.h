@@ -60,7 +60,7 @@ typedef struct ks_scene {
   unsigned closures;   /* KS_SONINE_*_BIT */
   /* solver */
   int grid;
-  double L;            /* 0: the solver's default rule */
+  double L;            /* half-width of the velocity box; 0: ks_grid_default_L */
   double rtol, atol;
   int threads;         /* 0: all cores */
   /* DSMC */
@@ -87,11 +87,58 @@ const char *const *ks_scene_builtin_names(void);
  * "ORIGIN:LINE: ..." and KS_EINVAL is returned. */
 int ks_scene_parse(const char *text, const char *origin, ks_scene *sc, char *msg, size_t msglen);
 int ks_scene_parse_file(const char *path, ks_scene *sc, char *msg, size_t msglen);
+/* Applies one "KEY=VALUE" override.  The first "state=..." replaces the
+ * scene's states (tracked through *states_reset, start it at 0); later
+ * ones append.  "dim=..." keeps the states and re-reads them. */
+int ks_scene_set(ks_scene *sc, const char *assignment, int *states_reset, char *msg, size_t msglen);
 /* Canonical key = value text of a scene (parses back to the same scene).
  * Returns the length that was needed (like snprintf). */
 int ks_scene_format(const ks_scene *sc, char *buf, size_t len);
 /* One line per key: name, range, default, meaning. */
 const char *ks_scene_keys_help(void);
+
+/* ---- running a scene ------------------------------------------------- */
+
+typedef struct ks_scene_state_result {
+  char label[96];        /* e.g. "gauss_T200": the stem of the state's files */
+  double delta_star0, a2_0;
+  /* values at the last output time (NaN where the module did not run) */
+  double T_sonine, T_solver, a2_solver, T_dsmc, T_dsmc_se, a2_dsmc, a2_dsmc_se;
+  double solver_bound_T;   /* two-grid error estimate of the solver's T (max over t) */
+  double solver_bound_a2;
+  double max_z_T, max_z_a2; /* max over t of |solver - DSMC| / se */
+  int pass;                 /* -1: not compared */
+  double wall_sonine, wall_solver, wall_dsmc;
+  long rhs_evals;
+} ks_scene_state_result;
+
+typedef struct ks_scene_result {
+  int n_states;
+  ks_scene_state_result st[KS_SCENE_MAX_STATES];
+  int compared, pass;    /* any state compared; all compared states pass */
+  double wall_total;
+  char figure[KS_SCENE_PATH_MAX + 256]; /* PNG written ("" if none) */
+} ks_scene_result;
+
+/* Progress and summary lines (stderr in the CLI); may be NULL. */
+typedef void (*ks_scene_log_fn)(const char *line, void *user);
+
+/* Runs the scene: for every state, the requested modules, each writing
+ * <module>_<label>.tsv into sc->out (created), then the figure, the
+ * comparison (compare.tsv, when both solver and DSMC run) and scene.txt
+ * (the canonical scene).  Modules run independently; only this runner puts
+ * their numbers side by side. */
+int ks_scene_run(const ks_scene *sc, ks_scene_result *res, ks_scene_log_fn log, void *user,
+                 char *msg, size_t msglen);
+
+/* Reruns the solver for a DSMC file written by a scene (its "# scene: "
+ * header lines give the scene) at the file's output times, with a two-grid
+ * error bound; writes solver_<label>.tsv and compare_<label>.tsv (per time:
+ * values, standard errors and z = |solver - DSMC|/se) into out.  res->pass
+ * says whether |solver - DSMC| <= sigma se + bound held for T and a2 at
+ * every time.  threads > 0 overrides the scene's thread count. */
+int ks_scene_compare_file(const char *dsmc_path, const char *out, int threads, ks_scene_result *res,
+                          ks_scene_log_fn log, void *user, char *msg, size_t msglen);
 
 #ifdef __cplusplus
 }

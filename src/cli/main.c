@@ -18,6 +18,9 @@ static const ks_command commands[] = {
     {"operator", ks_cmd_operator, "apply the spectral collision operator once, print moments"},
     {"steady", ks_cmd_steady, "direct steady-state solve (KINSOL)"},
     {"dsmc", ks_cmd_dsmc, "homogeneous DSMC ensembles (Sec. IV)"},
+    {"scene", ks_cmd_scene, "run a scene: built-in paper figure or a scene file (also --scene X)"},
+    {"figures", ks_cmd_figures, "regenerate the paper's Figs. 1-4 (PNG + TSV)"},
+    {"compare", ks_cmd_compare, "solver against a DSMC file, pass/fail at 3 sigma"},
     {NULL, NULL, NULL}};
 
 static void usage(FILE *fp) {
@@ -53,5 +56,8 @@ int main(int argc, char **argv) {
     usage(stderr);
     return KS_EXIT_USAGE;
   }
+  for (int i = 1; i < argc; i++) /* kinsolve [solve] --scene X ... */
+    if (strcmp(argv[i], "--scene") == 0 || strncmp(argv[i], "--scene=", 8) == 0)
+      return ks_cmd_scene(argc, argv);
   return ks_cmd_solve(argc, argv);
 }

@@ -1,0 +1,277 @@
+/* cmd_scene.c — `kinsolve scene` (also `kinsolve --scene X`), `kinsolve
+ * figures` and `kinsolve compare`: scenes, the paper's figures and the
+ * solver-against-DSMC comparison.  The work is done by ks_scene_run. */
+#include "cli.h"
+
+#include "kinsolve/ks_scene.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+static const char scene_help[] =
+    "Usage: kinsolve scene NAME|FILE [--set KEY=VALUE]... [--out DIR] [--threads T] [--json]\n"
+    "       kinsolve --scene NAME|FILE [...]\n"
+    "       kinsolve scene --keys | --list\n\n"
+    "Runs one scene: the chosen initial states through the chosen modules (solver,\n"
+    "sonine, dsmc), writing <module>_<state>.tsv, the figure <name>.png, compare.tsv\n"
+    "(solver against DSMC, when both run) and scene.txt (the scene as run) into the\n"
+    "output folder.  NAME is a built-in scene (default, fig1, fig2, fig3, fig4);\n"
+    "anything else is read as a scene file (see --keys).  --set overrides one key\n"
+    "(repeatable; the first --set state=... replaces the scene's states).\n"
+    "Exit status 1 when a comparison fails (|solver - DSMC| > sigma se + bound).\n";
+
+static void to_stderr(const char *line, void *user) {
+  (void)user;
+  fprintf(stderr, "%s\n", line);
+}
+
+static json_object *result_json(const ks_scene *sc, const ks_scene_result *r) {
+  json_object *o = json_object_new_object();
+  json_object_object_add(o, "scene", json_object_new_string(sc->name));
+  json_object_object_add(o, "out", json_object_new_string(sc->out));
+  json_object_object_add(o, "wall_s", ks_cli_json_num(r->wall_total));
+  json_object *arr = json_object_new_array();
+  for (int k = 0; k < r->n_states; k++) {
+    const ks_scene_state_result *s = &r->st[k];
+    json_object *j = json_object_new_object();
+    json_object_object_add(j, "state", json_object_new_string(s->label));
+    json_object_object_add(j, "T0", ks_cli_json_num(sc->states[k].T0));
+    json_object_object_add(j, "T_sonine", ks_cli_json_num(s->T_sonine));
+    json_object_object_add(j, "T_solver", ks_cli_json_num(s->T_solver));
+    json_object_object_add(j, "a2_solver", ks_cli_json_num(s->a2_solver));
+    json_object_object_add(j, "T_dsmc", ks_cli_json_num(s->T_dsmc));
+    json_object_object_add(j, "T_dsmc_se", ks_cli_json_num(s->T_dsmc_se));
+    json_object_object_add(j, "a2_dsmc", ks_cli_json_num(s->a2_dsmc));
+    json_object_object_add(j, "a2_dsmc_se", ks_cli_json_num(s->a2_dsmc_se));
+    json_object_object_add(j, "solver_bound_T", ks_cli_json_num(s->solver_bound_T));
+    json_object_object_add(j, "solver_bound_a2", ks_cli_json_num(s->solver_bound_a2));
+    json_object_object_add(j, "max_z_T", ks_cli_json_num(s->max_z_T));
+    json_object_object_add(j, "max_z_a2", ks_cli_json_num(s->max_z_a2));
+    json_object_object_add(j, "pass", s->pass < 0 ? NULL : json_object_new_boolean(s->pass));
+    json_object_object_add(j, "wall_solver_s", ks_cli_json_num(s->wall_solver));
+    json_object_object_add(j, "wall_dsmc_s", ks_cli_json_num(s->wall_dsmc));
+    json_object_object_add(j, "rhs_evals", json_object_new_int64(s->rhs_evals));
+    json_object_array_add(arr, j);
+  }
+  json_object_object_add(o, "states", arr);
+  json_object_object_add(o, "compared", json_object_new_boolean(r->compared));
+  json_object_object_add(o, "pass", r->compared ? json_object_new_boolean(r->pass) : NULL);
+  json_object_object_add(o, "figure", r->figure[0] ? json_object_new_string(r->figure) : NULL);
+  return o;
+}
+
+static int load_scene(const char *what, ks_scene *sc) {
+  char msg[1024];
+  if (ks_scene_builtin(what, sc) == KS_OK) return KS_EXIT_OK;
+  int rc = ks_scene_parse_file(what, sc, msg, sizeof msg);
+  if (rc == KS_EIO) {
+    ks_cli_error("scene '%s' is neither a built-in scene (default, fig1, fig2, fig3, fig4) nor a readable file", what);
+    return KS_EXIT_USAGE;
+  }
+  if (rc) {
+    ks_cli_error("%s", msg);
+    return KS_EXIT_USAGE;
+  }
+  return KS_EXIT_OK;
+}
+
+int ks_cmd_scene(int argc, char **argv) {
+  ks_scene sc;
+  const char *which = NULL, *out = NULL;
+  const char *sets[64];
+  int nsets = 0, json = 0, threads = -1, rc;
+  for (int i = 1; i < argc; i++) {
+    const char *v;
+    int r;
+    if (ks_cli_flag(argv, i, "--help") || ks_cli_flag(argv, i, "-h")) {
+      fputs(scene_help, stdout);
+      return KS_EXIT_OK;
+    } else if (ks_cli_flag(argv, i, "--keys")) {
+      fputs(ks_scene_keys_help(), stdout);
+      return KS_EXIT_OK;
+    } else if (ks_cli_flag(argv, i, "--list")) {
+      for (const char *const *n = ks_scene_builtin_names(); *n; n++) printf("%s\n", *n);
+      return KS_EXIT_OK;
+    } else if ((r = ks_cli_match(argc, argv, &i, "--set", &v)) != 0) {
+      if (r < 0) return KS_EXIT_USAGE;
+      if (nsets == 64) {
+        ks_cli_error("option --set: at most 64 overrides");
+        return KS_EXIT_USAGE;
+      }
+      sets[nsets++] = v;
+    } else if ((r = ks_cli_match(argc, argv, &i, "--out", &v)) != 0) {
+      if (r < 0) return KS_EXIT_USAGE;
+      if (!*v) {
+        ks_cli_error("option --out: empty folder name");
+        return KS_EXIT_USAGE;
+      }
+      out = v;
+    } else if ((r = ks_cli_match(argc, argv, &i, "--threads", &v)) != 0) {
+      if (r < 0 || ks_cli_int("--threads", v, 0, 256, &threads)) return KS_EXIT_USAGE;
+    } else if ((r = ks_cli_match(argc, argv, &i, "--scene", &v)) != 0) {
+      if (r < 0) return KS_EXIT_USAGE;
+      which = v;
+    } else if (ks_cli_flag(argv, i, "--json")) {
+      json = 1;
+    } else if (argv[i][0] != '-' && !which) {
+      which = argv[i];
+    } else {
+      return ks_cli_unknown("scene", argv[i]);
+    }
+  }
+  if (!which) {
+    ks_cli_error("scene: name a built-in scene or a scene file (kinsolve scene --help)");
+    return KS_EXIT_USAGE;
+  }
+  if ((rc = load_scene(which, &sc))) return rc;
+  int reset = 0;
+  char msg[1024];
+  for (int k = 0; k < nsets; k++)
+    if (ks_scene_set(&sc, sets[k], &reset, msg, sizeof msg)) {
+      ks_cli_error("%s", msg);
+      return KS_EXIT_USAGE;
+    }
+  if (out) snprintf(sc.out, sizeof sc.out, "%s", out);
+  if (threads >= 0) sc.threads = threads;
+  ks_scene_result res;
+  fprintf(stderr, "kinsolve: scene %s -> %s\n", sc.name, sc.out);
+  rc = ks_scene_run(&sc, &res, to_stderr, NULL, msg, sizeof msg);
+  if (rc) {
+    ks_cli_error("scene %s: %s", sc.name, msg);
+    return KS_EXIT_FAIL;
+  }
+  fprintf(stderr, "scene %s done in %.1f s%s%s\n", sc.name, res.wall_total,
+          res.compared ? (res.pass ? "; solver and DSMC agree" : "; solver and DSMC DISAGREE") : "",
+          res.figure[0] ? "" : "");
+  if (json) ks_cli_print_json(result_json(&sc, &res));
+  return (res.compared && !res.pass) ? KS_EXIT_FAIL : KS_EXIT_OK;
+}
+
+static const char figures_help[] =
+    "Usage: kinsolve figures [--out DIR] [--quick] [--threads T]\n\n"
+    "Regenerates the paper's Figs. 1-4 from the built-in scenes fig1..fig4 into\n"
+    "DIR/figN/ (default DIR = out/figures): PNG figures with the TSV data behind them.\n"
+    "--quick uses small DSMC ensembles (R = 200) and a 32-point grid, for a fast look.\n";
+
+int ks_cmd_figures(int argc, char **argv) {
+  const char *out = "out/figures";
+  int quick = 0, threads = -1;
+  for (int i = 1; i < argc; i++) {
+    const char *v;
+    int r;
+    if (ks_cli_flag(argv, i, "--help") || ks_cli_flag(argv, i, "-h")) {
+      fputs(figures_help, stdout);
+      return KS_EXIT_OK;
+    } else if ((r = ks_cli_match(argc, argv, &i, "--out", &v)) != 0) {
+      if (r < 0) return KS_EXIT_USAGE;
+      if (!*v) {
+        ks_cli_error("option --out: empty folder name");
+        return KS_EXIT_USAGE;
+      }
+      out = v;
+    } else if ((r = ks_cli_match(argc, argv, &i, "--threads", &v)) != 0) {
+      if (r < 0 || ks_cli_int("--threads", v, 0, 256, &threads)) return KS_EXIT_USAGE;
+    } else if (ks_cli_flag(argv, i, "--quick")) {
+      quick = 1;
+    } else {
+      return ks_cli_unknown("figures", argv[i]);
+    }
+  }
+  const char *figs[] = {"fig1", "fig2", "fig3", "fig4"};
+  int worst = KS_EXIT_OK;
+  for (int k = 0; k < 4; k++) {
+    ks_scene sc;
+    ks_scene_builtin(figs[k], &sc);
+    snprintf(sc.out, sizeof sc.out, "%s/%s", out, figs[k]);
+    if (threads >= 0) sc.threads = threads;
+    if (quick) {
+      sc.runs = 200;
+      sc.grid = 32;
+    }
+    char msg[1024];
+    ks_scene_result res;
+    fprintf(stderr, "kinsolve figures: %s -> %s\n", figs[k], sc.out);
+    if (ks_scene_run(&sc, &res, to_stderr, NULL, msg, sizeof msg)) {
+      ks_cli_error("figure %s: %s", figs[k], msg);
+      return KS_EXIT_FAIL;
+    }
+    fprintf(stderr, "  %s (%.1f s)\n", res.figure[0] ? res.figure : "no figure (gnuplot missing)",
+            res.wall_total);
+    if (res.compared && !res.pass) worst = KS_EXIT_FAIL;
+  }
+  return worst;
+}
+
+static const char compare_help[] =
+    "Usage: kinsolve compare DSMC.tsv [--out DIR] [--threads T] [--json]\n\n"
+    "Reruns the solver scene that matches a DSMC file written by a scene (its\n"
+    "'# scene:' header lines) at the file's output times and prints, for T and\n"
+    "a2, max |solver - DSMC|/se and pass or fail at compare.sigma standard errors\n"
+    "plus the solver's two-grid error bound.  Exit status 1 on failure.\n"
+    "Writes solver_<state>.tsv and compare_<state>.tsv into DIR (default out/compare).\n";
+
+int ks_cmd_compare(int argc, char **argv) {
+  const char *file = NULL, *out = "out/compare";
+  int json = 0, threads = 0;
+  for (int i = 1; i < argc; i++) {
+    const char *v;
+    int r;
+    if (ks_cli_flag(argv, i, "--help") || ks_cli_flag(argv, i, "-h")) {
+      fputs(compare_help, stdout);
+      return KS_EXIT_OK;
+    } else if ((r = ks_cli_match(argc, argv, &i, "--out", &v)) != 0) {
+      if (r < 0) return KS_EXIT_USAGE;
+      if (!*v) {
+        ks_cli_error("option --out: empty folder name");
+        return KS_EXIT_USAGE;
+      }
+      out = v;
+    } else if ((r = ks_cli_match(argc, argv, &i, "--threads", &v)) != 0) {
+      if (r < 0 || ks_cli_int("--threads", v, 0, 256, &threads)) return KS_EXIT_USAGE;
+    } else if (ks_cli_flag(argv, i, "--json")) {
+      json = 1;
+    } else if (argv[i][0] != '-' && !file) {
+      file = argv[i];
+    } else {
+      return ks_cli_unknown("compare", argv[i]);
+    }
+  }
+  if (!file) {
+    ks_cli_error("compare: name a DSMC TSV file (kinsolve compare --help)");
+    return KS_EXIT_USAGE;
+  }
+  ks_scene_result res;
+  char msg[1024];
+  int rc = ks_scene_compare_file(file, out, threads, &res, to_stderr, NULL, msg, sizeof msg);
+  if (rc == KS_EINVAL || rc == KS_EIO) {
+    ks_cli_error("compare: %s", msg);
+    return KS_EXIT_USAGE;
+  }
+  if (rc) {
+    ks_cli_error("compare: %s", msg);
+    return KS_EXIT_FAIL;
+  }
+  const ks_scene_state_result *s = &res.st[0];
+  fprintf(stderr,
+          "compare %s (%s)\n"
+          "  observable  max|solver-DSMC|/se  solver bound   result\n"
+          "  T           %10.3f          %10.3g     %s\n",
+          file, s->label, s->max_z_T, s->solver_bound_T, s->pass ? "pass" : "see below");
+  if (isfinite(s->max_z_a2))
+    fprintf(stderr, "  a2          %10.3f          %10.3g\n", s->max_z_a2, s->solver_bound_a2);
+  fprintf(stderr, "  overall: %s\n", res.pass ? "PASS" : "FAIL");
+  if (json) {
+    json_object *o = json_object_new_object();
+    json_object_object_add(o, "file", json_object_new_string(file));
+    json_object_object_add(o, "state", json_object_new_string(s->label));
+    json_object_object_add(o, "max_z_T", ks_cli_json_num(s->max_z_T));
+    json_object_object_add(o, "max_z_a2", ks_cli_json_num(s->max_z_a2));
+    json_object_object_add(o, "bound_T", ks_cli_json_num(s->solver_bound_T));
+    json_object_object_add(o, "bound_a2", ks_cli_json_num(s->solver_bound_a2));
+    json_object_object_add(o, "pass", json_object_new_boolean(res.pass));
+    json_object_object_add(o, "wall_s", ks_cli_json_num(res.wall_total));
+    ks_cli_print_json(o);
+  }
+  return res.pass ? KS_EXIT_OK : KS_EXIT_FAIL;
+}
