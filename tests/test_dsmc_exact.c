@@ -8,6 +8,13 @@
  *     <T(t)> = <T(0)> exp(-c t) must hold within 3.5 standard errors at
  *     every output time (Bonferroni: ~1% false alarms over the 24 checks; a
  *     time-step scheme would be biased at large c dt).
+ * (1b) Maxwell kernel, alpha = 1, Delta = 0: the total rate N g_e beta_d / 2
+ *     is constant, so the collision count is exactly Poisson: collisions
+ *     per particle have mean g_e beta_d t and variance 2 g_e beta_d t / N.
+ *     Checked at every output time (mean within 3.5 se; the measured se
+ *     against the Poisson one within 4/sqrt(2R)).  Segment ends and the
+ *     Beta-distributed restart times (speed records still restart segments)
+ *     enter directly here.
  * (2) Thinning: multiplying the majorant G by 2.5 changes only the number of
  *     rejected candidates, not the process.  Hard disks, alpha = 0.8, T0 = 2
  *     (strong heating: G is raised mid-segment often): T(t) and a2(t) of the
@@ -62,6 +69,45 @@ static void maxwell(int d) {
   ks_dsmc_free(&h);
 }
 
+static void maxwell_count(int d) {
+  ks_dsmc_options o = ks_dsmc_options_default();
+  o.model.dim = d;
+  o.model.alpha = 1.0;
+  o.model.ge = 0.7;
+  o.model.kernel = KS_KERNEL_MAXWELL;
+  o.delta = 0.0;
+  o.particles = 100;
+  o.runs = 2000;
+  o.T0 = 1.0;
+  o.tmax = 2.0;
+  o.nout = 8;
+  o.seed = 123;
+  o.threads = 2;
+  ks_dsmc *h = NULL;
+  const ks_dsmc_results *r = NULL;
+  if (run(&o, &h, &r)) {
+    KS_CHECK(0, "maxwell count run failed");
+    ks_dsmc_free(&h);
+    return;
+  }
+  const double beta = d == 2 ? 2.0 : M_PI, nu = o.model.ge * beta, N = (double)o.particles;
+  int badm = 0, bads = 0;
+  double zmax = 0, rmax = 0;
+  for (int k = 1; k < r->nt; k++) {
+    const double se = sqrt(2 * nu * r->t[k] / N / o.runs);
+    const double z = (r->coll[k] - nu * r->t[k]) / r->coll_se[k];
+    zmax = fmax(zmax, fabs(z));
+    rmax = fmax(rmax, fabs(r->coll_se[k] / se - 1));
+    if (!(fabs(z) <= 3.5)) badm++;
+    if (!(fabs(r->coll_se[k] / se - 1) <= 4 / sqrt(2.0 * o.runs))) bads++;
+  }
+  printf("maxwell count d=%d: coll(tmax) %.5f exact %.5f; max |z| %.2f; max |se/se_Poisson - 1| %.3f\n",
+         d, r->coll[r->nt - 1], nu * o.tmax, zmax, rmax);
+  KS_CHECK(badm == 0, "d=%d: collision counts off g_e beta t at %d times", d, badm);
+  KS_CHECK(bads == 0, "d=%d: collision count variance not Poisson at %d times", d, bads);
+  ks_dsmc_free(&h);
+}
+
 static void thinning(int d) {
   ks_dsmc_options o = ks_dsmc_options_default();
   o.model.dim = d;
@@ -104,6 +150,7 @@ int main(void) {
   gsl_set_error_handler_off();
   for (int d = 2; d <= 3; d++) {
     maxwell(d);
+    maxwell_count(d);
     thinning(d);
   }
   KS_TEST_DONE();
