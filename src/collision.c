@@ -534,14 +534,13 @@ int ks_collision_create(const ks_grid *grid, const ks_model *model,
   {
     int dims[3] = {op->n, op->n, op->n};
     unsigned fl = o.fftw_flags;
-    if (op->nthr > 1) {
-      fftw_make_planner_thread_safe();
-      if (!fftw_init_threads()) { rc = KS_EUNSUPPORTED; goto fail; }
-    }
-    if (op->nthr > 1) fftw_plan_with_nthreads(op->nthr);
+    /* idempotent; the thread count is a planner setting, so set it each time */
+    if (!fftw_init_threads()) { rc = KS_EUNSUPPORTED; goto fail; }
+    fftw_make_planner_thread_safe();
+    fftw_plan_with_nthreads(op->nthr);
     op->p_r2c = fftw_plan_dft_r2c(op->d, dims, op->rin, op->F, fl);
     op->p_c2r = fftw_plan_dft_c2r(op->d, dims, op->S0, op->lossr, fl);
-    if (op->nthr > 1) fftw_plan_with_nthreads(1);
+    fftw_plan_with_nthreads(1); /* per-direction transforms run inside OpenMP */
     op->p_c2r1 = fftw_plan_dft_c2r(op->d, dims, op->S[0][0], op->u[0][0], fl);
     if (!op->p_r2c || !op->p_c2r || !op->p_c2r1) { rc = KS_ENUMERIC; goto fail; }
   }
