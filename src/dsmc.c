@@ -71,7 +71,7 @@ struct ks_dsmc {
   double *tk;
   workspace *ws;
   double *rec;            /* block x nt x NQ */
-  uint64_t *rcoll, *rcand;
+  uint64_t *rcoll, *rcand, *rrest;
   int *rbad;
   /* Welford accumulators per output time */
   double *mean;           /* nt x NQ */
@@ -264,6 +264,7 @@ void ks_dsmc_free(ks_dsmc **hp) {
   free(h->rec);
   free(h->rcoll);
   free(h->rcand);
+  free(h->rrest);
   free(h->rbad);
   free(h->mean);
   free(h->com);
@@ -302,6 +303,7 @@ int ks_dsmc_create(const ks_dsmc_options *opt, ks_dsmc **out, char *msg, size_t 
   h->rec = malloc((size_t)h->block * nt * NQ * sizeof *h->rec);
   h->rcoll = malloc((size_t)h->block * sizeof *h->rcoll);
   h->rcand = malloc((size_t)h->block * sizeof *h->rcand);
+  h->rrest = malloc((size_t)h->block * sizeof *h->rrest);
   h->rbad = malloc((size_t)h->block * sizeof *h->rbad);
   h->mean = malloc(nt * NQ * sizeof *h->mean);
   h->com = malloc(nt * NQ * NQ * sizeof *h->com);
@@ -310,7 +312,7 @@ int ks_dsmc_create(const ks_dsmc_options *opt, ks_dsmc **out, char *msg, size_t 
     h->hist = malloc(nt * nb * sizeof *h->hist);
     h->hist_se = malloc(nt * nb * sizeof *h->hist_se);
   }
-  int bad = !h->tk || !h->ws || !h->rec || !h->rcoll || !h->rcand || !h->rbad || !h->mean ||
+  int bad = !h->tk || !h->ws || !h->rec || !h->rcoll || !h->rcand || !h->rrest || !h->rbad || !h->mean ||
             !h->com || !h->out || (nb && (!h->hist || !h->hist_se));
   for (int i = 0; !bad && i < h->nthreads; i++) {
     h->ws[i].v = malloc(nv * sizeof(double));
@@ -402,7 +404,7 @@ static void top_two_exact(const double *v, long N, int d, double *s1, double *s2
 }
 
 static int run_trajectory(const ks_dsmc *h, workspace *w, long traj, double *rec,
-                          uint64_t *ncoll, uint64_t *ncand) {
+                          uint64_t *ncoll, uint64_t *ncand, uint64_t *nrest) {
   const ks_dsmc_options *o = &h->o;
   const int d = o->model.dim, nb = o->hist_bins;
   const long N = o->particles;
@@ -447,7 +449,7 @@ static int run_trajectory(const ks_dsmc *h, workspace *w, long traj, double *rec
   double s1, s2;
   top_two_exact(v, N, d, &s1, &s2);
   double t = 0.0, s = 0.0;
-  uint64_t C = 0, cand = 0;
+  uint64_t C = 0, cand = 0, rest = 0;
   int bad = 0;
 
   for (int ko = 1; ko < h->nt; ko++) {
@@ -518,6 +520,7 @@ static int run_trajectory(const ks_dsmc *h, workspace *w, long traj, double *rec
         const double tau = t + (seg_end - t) * gsl_ran_beta(w->aux, stop, K - stop + 1.0);
         s += (tau - t) / stop * sum_w;
         cand += stop;
+        rest++;
         t = tau;
       } else {
         sum_w += w_cur * (double)(K + 1 - last);
@@ -536,6 +539,7 @@ static int run_trajectory(const ks_dsmc *h, workspace *w, long traj, double *rec
   }
   *ncoll = C;
   *ncand = cand;
+  *nrest = rest;
   return bad;
 }
 
@@ -570,7 +574,7 @@ int ks_dsmc_run(ks_dsmc *h, const ks_dsmc_results **res, ks_dsmc_progress_fn pro
   memset(h->com, 0, (size_t)nt * NQ * NQ * sizeof *h->com);
   for (int i = 0; i < h->nthreads; i++)
     if (nb) memset(h->ws[i].hist, 0, (size_t)nt * nb * sizeof(uint64_t));
-  double ncoll = 0.0, ncand = 0.0;
+  double ncoll = 0.0, ncand = 0.0, nrest = 0.0;
   int failed = 0;
 
   for (long b0 = 0; b0 < R && !failed; b0 += h->block) {
@@ -579,7 +583,7 @@ int ks_dsmc_run(ks_dsmc *h, const ks_dsmc_results **res, ks_dsmc_progress_fn pro
     for (long r = 0; r < nblk; r++) {
       workspace *w = &h->ws[omp_get_thread_num()];
       h->rbad[r] = run_trajectory(h, w, b0 + r, h->rec + (size_t)r * nt * NQ, &h->rcoll[r],
-                                  &h->rcand[r]);
+                                  &h->rcand[r], &h->rrest[r]);
     }
     for (long r = 0; r < nblk; r++) {
       if (h->rbad[r]) failed = 1;
@@ -589,6 +593,7 @@ int ks_dsmc_run(ks_dsmc *h, const ks_dsmc_results **res, ks_dsmc_progress_fn pro
                     h->rec + ((size_t)r * nt + k) * NQ);
       ncoll += (double)h->rcoll[r];
       ncand += (double)h->rcand[r];
+      nrest += (double)h->rrest[r];
     }
     if (progress) progress(b0 + nblk, R, user);
   }
@@ -651,6 +656,7 @@ int ks_dsmc_run(ks_dsmc *h, const ks_dsmc_results **res, ks_dsmc_progress_fn pro
   o_res->runs = R;
   o_res->collisions = ncoll;
   o_res->candidates = ncand;
+  o_res->restarts = nrest;
   o_res->wall_seconds = omp_get_wtime() - t_start;
   o_res->threads = h->nthreads;
   *res = o_res;

@@ -109,6 +109,7 @@ typedef struct ks_dsmc_results {
   long particles, runs;
   double collisions;      /* accepted collisions, all trajectories */
   double candidates;      /* candidate pairs tested */
+  double restarts;        /* segments restarted because G had to be raised */
   double wall_seconds;    /* of ks_dsmc_run */
   int threads;            /* threads used */
 } ks_dsmc_results;

@@ -288,10 +288,11 @@ int ks_cmd_dsmc(int argc, char **argv) {
            "seed %llu; dim %d; alpha %.17g; ge %.17g; delta %.17g; T0 %.17g; init %s; rescale %d\n"
            "particles %ld; runs %ld; tmax %.17g; nout %d; threads %d (output independent of threads)\n"
            "units: m = Delta = 1, T in m Delta^2, t in l/Delta; Delta_star = 1/sqrt(2T); s = int sqrt(2T) dt\n"
-           "collisions %.0f; candidates %.0f; wall %.3f s",
+           "collisions %.0f; candidates %.0f; restarts %.0f; wall %.3f s",
            cmd, ks_version(), (unsigned long long)a.o.seed, a.o.model.dim, a.o.model.alpha,
            a.o.model.ge, a.o.delta, a.o.T0, a.init, a.o.rescale_T0, a.o.particles, a.o.runs,
-           a.o.tmax, a.o.nout, r->threads, r->collisions, r->candidates, r->wall_seconds);
+           a.o.tmax, a.o.nout, r->threads, r->collisions, r->candidates, r->restarts,
+           r->wall_seconds);
   st = write_main(path_main, meta, r);
   if (!st && a.hist) st = write_hist(path_hist, meta, a.o.model.dim, r);
   if (st) {
@@ -326,6 +327,7 @@ int ks_cmd_dsmc(int argc, char **argv) {
     json_object_object_add(o, "threads", json_object_new_int(r->threads));
     json_object_object_add(o, "collisions", num(r->collisions));
     json_object_object_add(o, "candidates", num(r->candidates));
+    json_object_object_add(o, "restarts", num(r->restarts));
     json_object_object_add(o, "wall_seconds", num(r->wall_seconds));
     json_object_object_add(o, "collisions_per_second",
                            num(r->wall_seconds > 0 ? r->collisions / r->wall_seconds : 0.0));
