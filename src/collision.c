@@ -537,7 +537,8 @@ int ks_collision_create(const ks_grid *grid, const ks_model *model,
     /* idempotent; the thread count is a planner setting, so set it each time */
     if (!fftw_init_threads()) { rc = KS_EUNSUPPORTED; goto fail; }
     fftw_make_planner_thread_safe();
-    fftw_plan_with_nthreads(op->nthr);
+    /* FFTW threads only pay for large transforms (and spin badly on a busy machine) */
+    fftw_plan_with_nthreads(op->ntot >= 32768 ? op->nthr : 1);
     op->p_r2c = fftw_plan_dft_r2c(op->d, dims, op->rin, op->F, fl);
     op->p_c2r = fftw_plan_dft_c2r(op->d, dims, op->S0, op->lossr, fl);
     fftw_plan_with_nthreads(1); /* per-direction transforms run inside OpenMP */
