@@ -20,3 +20,5 @@ set_tests_properties(cli_operator_bench_quick PROPERTIES LABELS long)
 # Slower variants: d = 3 BKW (Maxwell kernel) and d = 3 convergence.
 ks_add_test(test_collision_bkw3 test_collision_bkw.c long 3 32 1e-3 7.25)
 ks_add_test(test_collision_conv3 test_collision_conv.c long 3 0.2)
+ks_add_test(test_collision_aniso2 test_collision_aniso.c quick 64 0 1e-6)
+ks_add_test(test_collision_aniso2_24 test_collision_aniso.c quick 64 24 1e-8)
