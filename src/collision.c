@@ -88,6 +88,7 @@ void ks_collision_options_default(const ks_grid *g, ks_collision_options *o) {
   o->conservative = 1;
   o->n_radial = 0;
   o->lr_tol = d == 3 ? 1e-4 : 1e-7;
+  o->lr_weight = -1;
 }
 
 /* int_0^R r e^{i kap r} dr. */
@@ -221,7 +222,10 @@ static int lr_build(ks_collision *op, lr_fac *f) {
     if (op->o.n_radial > 0) Q = op->o.n_radial;
     if (Q < 16) Q = 16;
     if (Q > 400) Q = 400;
-    double Y = fmin(X, 12.0);
+    /* weighted SVD (lr_weight > 0): rows e^{-r^2/8}, columns e^{-y^2/8}, i.e. the
+     * square roots of the pair density and spectrum of a unit-temperature state */
+    const int wgt = op->o.lr_weight > 0;
+    double Y = wgt ? fmin(X, 16.0) : fmin(X, 12.0);
     int Ny = (int)ceil(4 * op->b * op->R * Y / M_PI) + Q;
     f->Q = Q;
     f->r = malloc(sizeof(double) * Q);
@@ -233,10 +237,11 @@ static int lr_build(ks_collision *op, lr_fac *f) {
     if ((rc = gl_nodes(Q, 0, op->R, f->r, wq))) goto out;
     for (int s = 0; s < Ny; s++) {
       double y = Y * s / (Ny - 1);
+      double cwt = wgt ? exp(-y * y / 8) : 1.0;
       for (int q = 0; q < Q; q++) {
-        double D = sqrt(wq[q] * f->r[q]);
-        gsl_matrix_set(Am, (size_t)s, (size_t)q, D * cos(op->b * f->r[q] * y));
-        gsl_matrix_set(Am, (size_t)(Ny + s), (size_t)q, D * sin(op->b * f->r[q] * y));
+        double D = sqrt(wq[q] * f->r[q]) * (wgt ? exp(-f->r[q] * f->r[q] / 8) : 1.0);
+        gsl_matrix_set(Am, (size_t)s, (size_t)q, cwt * D * cos(op->b * f->r[q] * y));
+        gsl_matrix_set(Am, (size_t)(Ny + s), (size_t)q, cwt * D * sin(op->b * f->r[q] * y));
       }
     }
     work = gsl_vector_alloc((size_t)Q);
@@ -248,8 +253,10 @@ static int lr_build(ks_collision *op, lr_fac *f) {
     if (!f->ca || !f->cw) { rc = KS_ENOMEM; goto out; }
     for (int q = 0; q < Q; q++)
       for (int p = 0; p < P; p++) {
-        double D = sqrt(wq[q] * f->r[q]);
-        f->ca[q * P + p] = f->cw[q * P + p] = D * gsl_matrix_get(V, (size_t)q, (size_t)p);
+        double D = sqrt(wq[q] * f->r[q]), rho = wgt ? exp(-f->r[q] * f->r[q] / 8) : 1.0;
+        double v = gsl_matrix_get(V, (size_t)q, (size_t)p);
+        f->ca[q * P + p] = D / rho * v; /* E ~ D^{-1} V V^T D E, D = sqrt(w r) rho */
+        f->cw[q * P + p] = D * rho * v;
       }
   } else {
     f->kind = 2;
@@ -437,6 +444,7 @@ int ks_collision_create(const ks_grid *grid, const ks_model *model,
   if (o.threads > KS_MAXTHR) return KS_EINVAL;
   if (o.fftw_flags == 0) o.fftw_flags = FFTW_MEASURE;
   if (o.conservative == 0) o.conservative = 1;
+  if (o.lr_weight == 0) o.lr_weight = def.lr_weight;
   if (o.n_rank < 0 || o.n_rank > 500 || o.n_dirs > 100000 || o.n_radial < 0) return KS_EINVAL;
   if (!isfinite(o.R) || o.R > 2 * grid->L) return KS_EINVAL;
 

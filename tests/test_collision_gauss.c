@@ -4,7 +4,8 @@
  *   M4 = int c^4 n*J = pref d B0 / 8,  B0 of (A3)
  * (the a2-independent term of the a2 equation is the Gaussian's fourth
  * moment production; checked symbolically while writing this test).
- * Args: dim N tol [L dirs] — relative tolerance (absolute where exact = 0). */
+ * Args: dim N tol [L dirs weighted] — relative tolerance (absolute where
+ * exact = 0); weighted = 1 selects the weighted low-rank SVD (lr_weight). */
 #include "kinsolve/ks_collision.h"
 #include "ks_test.h"
 
@@ -30,6 +31,7 @@ int main(int argc, char **argv) {
   double tol = argc > 3 ? atof(argv[3]) : 1e-7;
   double L = argc > 4 ? atof(argv[4]) : 0;
   int dirs = argc > 5 ? atoi(argv[5]) : 0;
+  int weighted = argc > 6 ? atoi(argv[6]) : 0;
   ks_grid g = {d, N, L > 0 ? L : ks_grid_default_L(d, N)};
   ks_init init = {.kind = KS_INIT_GAUSS};
   size_t tot = ks_grid_size(&g);
@@ -46,6 +48,10 @@ int main(int argc, char **argv) {
     ks_collision_options_default(&g, &o);
     o.fftw_flags = FFTW_ESTIMATE;
     if (dirs > 0) o.n_dirs = dirs;
+    if (weighted > 0) {
+      o.lr_weight = 1;
+      o.lr_tol = d == 2 ? 1e-8 : 1e-5;
+    }
     ks_collision *op = NULL;
     int rc = ks_collision_create(&g, &m, &o, &op);
     KS_CHECK(rc == KS_OK, "create rc %d", rc);

@@ -65,7 +65,13 @@ typedef struct ks_collision_options {
   int n_radial;        /* Gauss-Legendre nodes in r (and |g_perp|) behind the
                           low-rank factors; 0 = auto */
   double lr_tol;       /* relative singular-value cut of the low-rank
-                          expansion when n_rank = 0; 0 = auto (1e-10) */
+                          expansion when n_rank = 0; 0 = auto
+                          (1e-7 for d = 2, 1e-4 for d = 3) */
+  int lr_weight;       /* 1: SVD weighted with the pair density e^{-r^2/4} and
+                          spectrum e^{-y^2/4} of a unit-temperature state
+                          (lower rank, assumes phi not much narrower than
+                          e^{-2c^2}; inaccurate for rough states such as
+                          "square"); -1: unweighted (robust); 0 = default (-1) */
 } ks_collision_options;
 
 void ks_collision_options_default(const ks_grid *g, ks_collision_options *o);

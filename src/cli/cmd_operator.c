@@ -38,6 +38,9 @@ static const char help[] =
     "                    --lr-tol; alpha = 1 hard spheres always use 1)\n"
     "  --lr-tol T        singular-value cut of the low-rank expansion, 0 < T < 1\n"
     "                    (default 1e-7 for d = 2, 1e-4 for d = 3)\n"
+    "  --lr-weighted     SVD weighted with the pair density and spectrum of a\n"
+    "                    unit-temperature state: lower rank (about 2/3), for smooth\n"
+    "                    near-Maxwellian phi only (not for --init square)\n"
     "  --kernel K        hard | maxwell (Maxwell: rate theta(g.n)(g.n)/|g|, needs\n"
     "                    alpha = 1; validation only) (default hard)\n"
     "  --no-correction   skip the mass/momentum least-squares correction\n"
@@ -51,7 +54,8 @@ static const char help[] =
     "                      operator_bench.tsv  dim, N, L, alpha, dirs, rank, ms_median,\n"
     "                        cpu_ms_median, fft_bound_ms, ffts, err_moments (max over\n"
     "                        Delta* = 0, 0.15, 0.5 of the Gaussian M2, M4 errors),\n"
-    "                        err_pointwise (max|J - J_ref|/max phi at Delta* = 0.5)\n"
+    "                        err_pointwise (max|J - J_ref|/max phi at Delta* = 0.5),\n"
+    "                        lr_weight (1: --lr-weighted)\n"
     "                      operator_bench.png  error against run time\n"
     "  --bench-quick     with --bench: a reduced set (for tests)\n"
     "  --out DIR         output folder for --bench\n"
@@ -59,7 +63,7 @@ static const char help[] =
 
 typedef struct {
   ks_model model;
-  int grid, threads, repeat, dirs, rank, json, bench, quick, nocorr, estimate;
+  int grid, threads, repeat, dirs, rank, json, bench, quick, nocorr, estimate, weighted;
   double delta, L, R, lr_tol;
   const char *init, *out, *kernel;
 } op_args;
@@ -149,6 +153,8 @@ static int parse(int argc, char **argv, op_args *a) {
         ks_cli_error("option --out: empty folder name");
         rc = KS_EXIT_USAGE;
       } else a->out = v;
+    } else if (ks_cli_flag(argv, i, "--lr-weighted")) {
+      a->weighted = 1;
     } else if (ks_cli_flag(argv, i, "--no-correction")) {
       a->nocorr = 1;
     } else if (ks_cli_flag(argv, i, "--estimate")) {
@@ -237,7 +243,7 @@ static int bench(const op_args *a) {
   }
   static const char *const cols[] = {"dim", "N", "L", "alpha", "dirs", "rank", "lr_tol",
                                      "ms_median", "cpu_ms_median", "fft_bound_ms", "ffts",
-                                     "err_moments", "err_pointwise"};
+                                     "err_moments", "err_pointwise", "lr_weight"};
   double load[3] = {0, 0, 0};
   FILE *lf = fopen("/proc/loadavg", "r");
   if (lf) {
@@ -251,7 +257,7 @@ static int bench(const op_args *a) {
            "err_pointwise: max|J-J_ref|/max phi at Delta*=0.5, J_ref = same grid, dense quadrature",
            a->threads, a->repeat, load[0], load[1], load[2]);
   ks_tsv *t = NULL;
-  if (ks_tsv_open(&t, path, 13, cols, comment)) {
+  if (ks_tsv_open(&t, path, 14, cols, comment)) {
     ks_cli_error("cannot write %s", path);
     return KS_EXIT_FAIL;
   }
@@ -259,7 +265,8 @@ static int bench(const op_args *a) {
   const double als[3] = {1.0, 0.8, 0.5};
   const int d2N[3] = {32, 64, 128}, d3N[2] = {16, 32};
   const int d2dirs[4] = {8, 16, 24, 32}, d3dirs[3] = {32, 72, 128};
-  const double tols2[3] = {1e-5, 1e-7, 1e-9}, tols3[2] = {1e-4, 1e-6};
+  /* last entry: weighted SVD (lr_weight = 1) */
+  const double tols2[4] = {1e-5, 1e-7, 1e-9, 1e-8}, tols3[3] = {1e-4, 1e-6, 1e-5};
   int rc = 0;
   for (int d = 2; d <= 3 && !rc; d++) {
     int nN = d == 2 ? (a->quick ? 1 : 3) : (a->quick ? 1 : 2);
@@ -287,7 +294,7 @@ static int bench(const op_args *a) {
         op_result res;
         if (a->quick) o.n_dirs = d == 2 ? 32 : 72;
         rc = run_one(&g, &m, &o, phi, 0.5, 1, Jr, &res, NULL);
-        int nd = d == 2 ? 4 : 3, nt = m.alpha < 1 ? (d == 2 ? 3 : 2) : 1;
+        int nd = d == 2 ? 4 : 3, nt = m.alpha < 1 ? (d == 2 ? 4 : 3) : 1;
         if (a->quick) nd = 2, nt = 1;
         for (int id = 0; id < nd && !rc; id++)
           for (int it = 0; it < nt && !rc; it++) {
@@ -295,6 +302,7 @@ static int bench(const op_args *a) {
             o.threads = a->threads;
             o.n_dirs = d == 2 ? d2dirs[id] : d3dirs[id];
             if (m.alpha < 1) o.lr_tol = d == 2 ? tols2[it] : tols3[it];
+            if (m.alpha < 1 && it == nt - 1 && !a->quick) o.lr_weight = 1;
             ks_collision *op = NULL;
             rc = run_one(&g, &m, &o, phi, 0.5, a->repeat, J, &res, &op);
             if (rc) break;
@@ -311,12 +319,12 @@ static int bench(const op_args *a) {
               em = fmax(em, fmax(rel_err(mo.m2, M2), rel_err(mo.m4, M4)));
             }
             ks_collision_free(&op);
-            double row[13] = {d, N, g.L, m.alpha, res.used.n_dirs, res.used.n_rank,
+            double row[14] = {d, N, g.L, m.alpha, res.used.n_dirs, res.used.n_rank,
                               m.alpha < 1 ? o.lr_tol : 0, res.ms, res.cpu_ms, res.fft_ms,
-                              res.ffts, em, ep};
-            fprintf(stderr, "bench: d=%d N=%d alpha=%.1f dirs=%d rank=%d: %.3f ms (FFT bound %.3f) "
+                              res.ffts, em, ep, o.lr_weight > 0};
+            fprintf(stderr, "bench: d=%d N=%d alpha=%.1f dirs=%d rank=%d%s: %.3f ms (FFT bound %.3f) "
                     "err_mom %.2e err_pt %.2e\n", d, N, m.alpha, res.used.n_dirs,
-                    res.used.n_rank, res.ms, res.fft_ms, em, ep);
+                    res.used.n_rank, o.lr_weight > 0 ? " (weighted)" : "", res.ms, res.fft_ms, em, ep);
             if (!rc) rc = ks_tsv_row(t, row);
           }
       }
@@ -408,6 +416,7 @@ int ks_cmd_operator(int argc, char **argv) {
   if (a.dirs) o.n_dirs = a.dirs;
   o.n_rank = a.rank;
   if (a.lr_tol > 0) o.lr_tol = a.lr_tol;
+  if (a.weighted) o.lr_weight = 1;
   o.R = a.R;
   o.threads = a.threads;
   o.conservative = a.nocorr ? -1 : 1;
