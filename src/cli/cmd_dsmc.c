@@ -47,7 +47,8 @@ static const char help[] =
     "                  coll_se, s, s_se  (a2, a3: pooled ratio estimators, delta-method\n"
     "                  errors; s = int sqrt(2T) dt of (3.19); se = standard errors)\n"
     "  dsmc_hist.tsv   (with --hist) t, c_lo, c_hi, pdf, pdf_se, pdf_gauss: density of\n"
-    "                  |c| = |v - V|/sqrt(2 T_r), bin averages; pdf_gauss is the Maxwellian\n";
+    "                  |c| = |v - V|/sqrt(2 T_r), bin averages; pdf_gauss is the Maxwellian\n"
+    "  dsmc_T.png, dsmc_a2.png, dsmc_hist.png   (with --plot) T(t), a2(Delta*), |c| tails\n";
 
 typedef struct {
   ks_dsmc_options o;
