@@ -67,7 +67,7 @@ static void err_handler(int code, const char *module, const char *func, char *ms
 
 void ks_solver_options_default(const ks_grid *g, ks_solver_options *o) {
   memset(o, 0, sizeof *o);
-  o->method = KS_SOLVER_ADAMS;
+  o->method = KS_SOLVER_BDF; /* measured: Adams + fixed point is stability-limited */
   o->rtol = 1e-8;
   o->atol = 1e-12;
   o->max_steps = 2000000;
@@ -77,8 +77,9 @@ void ks_solver_options_default(const ks_grid *g, ks_solver_options *o) {
   o->filter_order = 36;
   o->init_filter_order = 8;
   o->drift_fix = 1;
+  o->absorb = 0.0;
   o->hcs = 0;
-  o->steady_tol = 1e-9;
+  o->steady_tol = 1e-7;
   o->s_max = 1e4;
   ks_collision_options_default(g, &o->collision);
   o->collision_fn = NULL;
@@ -108,7 +109,7 @@ void ks_solver_moments(const ks_solver *S, const double *phi, ks_grid_moments *m
  * mass, momentum and <c^2> = d/2 are conserved by the discrete system to
  * round-off (the spectral D meets them only to truncation accuracy when phi
  * is not negligible at the box edge). */
-static void drift_fix(ks_solver *S, const double *phi, double *D) {
+static void moment_fix(ks_solver *S, const double *phi, double *D, int exact_drift) {
   const size_t np = S->np;
   const int d = S->g.dim, n = S->g.n;
   double p0 = 0, p2 = 0, p4 = 0, d0 = 0, d2 = 0, pm[3] = {0, 0, 0}, pmm[3] = {0, 0, 0},
@@ -129,11 +130,13 @@ static void drift_fix(ks_solver *S, const double *phi, double *D) {
       dm[b] += c * D[i];
     }
   }
-  double r0 = -d0, r2 = -2 * p2 - d2, det = p0 * p4 - p2 * p2;
+  /* targets: div(c phi) has moments (0, -int c phi, -2 int c^2 phi); the
+     absorber has (0, 0, 0) */
+  double r0 = -d0, r2 = (exact_drift ? -2 * p2 : 0.0) - d2, det = p0 * p4 - p2 * p2;
   if (!(fabs(det) > 0)) return;
   double b0 = (r0 * p4 - p2 * r2) / det, b2 = (p0 * r2 - p2 * r0) / det, bm[3] = {0, 0, 0};
   for (int b = 0; b < d; b++)
-    if (pmm[b] > 0) bm[b] = (-pm[b] - dm[b]) / pmm[b];
+    if (pmm[b] > 0) bm[b] = ((exact_drift ? -pm[b] : 0.0) - dm[b]) / pmm[b];
   for (size_t i = 0; i < np; i++) {
     double corr = b0 + b2 * S->c2[i];
     size_t q = i;
@@ -143,6 +146,16 @@ static void drift_fix(ks_solver *S, const double *phi, double *D) {
     }
     D[i] += corr * phi[i];
   }
+}
+
+/* Edge absorber A = -kappa w(c) phi, w = ((|c| - L)/(sqrt(d) L - L))^2 outside
+ * the inscribed ball |c| = L, with its grid moments of 1, c, c^2 removed as
+ * above (so it conserves mass, momentum and <c^2>).  Beyond |c| ~ R + S the
+ * truncated operator has neither loss nor gain, so without it values there
+ * are neutral (a continuum of steady states differing in the corners). */
+void ks_solver_absorber(ks_solver *S, const double *phi, double *A) {
+  for (size_t i = 0; i < S->np; i++) A[i] = -S->absorb[i] * phi[i];
+  moment_fix(S, phi, A, 0);
 }
 
 /* Index decomposition helpers for the r2c layout n x ... x (n/2+1). */
@@ -188,7 +201,7 @@ static void drift(ks_solver *S, const double *phi, double *D) {
   }
   fftw_execute(S->bwd);
   memcpy(D, S->fr, np * sizeof(double));
-  if (S->o.drift_fix) drift_fix(S, phi, D);
+  if (S->o.drift_fix) moment_fix(S, phi, D, 1);
 }
 
 int ks_solver_drift(ks_solver *S, const double *phi, double *D) {
@@ -234,6 +247,10 @@ static int rhs(sunrealtype s, N_Vector y, N_Vector yd, void *ud) {
   if (!isfinite(zeta)) return 1;
   drift(S, Y, S->D);
   for (size_t i = 0; i < np; i++) F[i] -= 0.5 * zeta * S->D[i];
+  if (S->o.absorb > 0) {
+    ks_solver_absorber(S, Y, S->D);
+    for (size_t i = 0; i < np; i++) F[i] += S->D[i];
+  }
   F[np] = 0.5 * zeta * w;
   F[np + 1] = w;
   S->last_zeta = zeta;
@@ -307,6 +324,7 @@ void ks_solver_free(ks_solver **pp) {
   free(S->c2);
   free(S->g0);
   free(S->nu);
+  free(S->absorb);
   free(S->D);
   free(S->wphi);
   free(S->kd);
@@ -333,7 +351,7 @@ int ks_solver_create(const ks_grid *g, const ks_model *m, const ks_solver_option
   if (g->dim != m->dim) return KS_EINVAL;
   if (!(o->rtol > 0) || !(o->atol > 0) || o->max_steps < 1 || o->filter_order < 0 ||
       (o->filter_order % 2) || o->init_filter_order < 0 || (o->init_filter_order % 2) ||
-      !(o->s_max > 0) || o->steady_tol < 0 || o->fp_accel < 0 || o->gmres_maxl < 1)
+      !(o->s_max > 0) || o->max_order < 0 || o->max_order > 12 || !(o->absorb >= 0) || o->steady_tol < 0 || o->fp_accel < 0 || o->gmres_maxl < 1)
     return KS_EINVAL;
   ks_solver *S = calloc(1, sizeof *S);
   if (!S) return KS_ENOMEM;
@@ -353,12 +371,13 @@ int ks_solver_create(const ks_grid *g, const ks_model *m, const ks_solver_option
   S->c2 = malloc(np * sizeof(double));
   S->g0 = malloc(np * sizeof(double));
   S->nu = malloc(np * sizeof(double));
+  S->absorb = malloc(np * sizeof(double));
   S->D = malloc(np * sizeof(double));
   S->wphi = malloc(np * sizeof(double));
   S->fr = fftw_malloc(np * sizeof(double));
   S->fc = fftw_malloc(S->nc * sizeof(fftw_complex));
   S->acc = fftw_malloc(S->nc * sizeof(fftw_complex));
-  if (!S->c1 || !S->ct || !S->kd || !S->sig || !S->sig0 || !S->c2 || !S->g0 || !S->nu ||
+  if (!S->c1 || !S->ct || !S->kd || !S->sig || !S->sig0 || !S->c2 || !S->g0 || !S->nu || !S->absorb ||
       !S->D || !S->wphi || !S->fr || !S->fc || !S->acc) {
     ks_solver_free(&S);
     return KS_ENOMEM;
@@ -384,6 +403,9 @@ int ks_solver_create(const ks_grid *g, const ks_model *m, const ks_solver_option
     S->c2[i] = c2;
     S->g0[i] = pow(M_PI, -0.5 * d) * exp(-c2);
     S->nu[i] = m->kernel == KS_KERNEL_MAXWELL ? kappa : kappa * sqrt(c2 + mean_abs * mean_abs);
+    double x = (sqrt(c2) - g->L) / ((sqrt((double)d) - 1.0) * g->L);
+    S->absorb[i] = x > 0 ? o->absorb * x * x : 0.0;
+    S->nu[i] += S->absorb[i];
   }
   int dims[3] = {n, n, n};
   S->fwd = fftw_plan_dft_r2c(d, dims, S->fr, S->fc, FFTW_MEASURE);
@@ -482,6 +504,8 @@ int ks_solver_restart(ks_solver *S, const double *phi, double delta_star, double
     if (flag == CV_SUCCESS) flag = CVodeSetUserData(S->cv, S);
     if (flag == CV_SUCCESS) flag = CVodeSVtolerances(S->cv, S->o.rtol, S->atol);
     if (flag == CV_SUCCESS) flag = CVodeSetMaxNumSteps(S->cv, S->o.max_steps);
+    if (flag == CV_SUCCESS && S->o.max_order > 0) flag = CVodeSetMaxOrd(S->cv, S->o.max_order);
+    if (flag == CV_SUCCESS && S->o.method == KS_SOLVER_BDF) flag = CVodeSetStabLimDet(S->cv, SUNTRUE);
     if (flag == CV_SUCCESS) flag = CVodeRootInit(S->cv, 1, rootfn);
     if (flag == CV_SUCCESS) {
       int dir = 1;

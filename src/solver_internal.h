@@ -30,6 +30,7 @@ struct ks_solver {
   double *c2;         /* c^2 per grid point */
   double *g0;         /* pi^{-d/2} exp(-c^2) per grid point */
   double *nu;         /* approximate loss frequency (preconditioner) */
+  double *absorb;     /* edge absorber rate per grid point */
   double *D;          /* drift term div(c phi) */
   double *wphi;       /* work: n^d */
   /* spectral drift */
@@ -62,6 +63,8 @@ int ks_solver_collision_eval(ks_solver *S, const double *phi, double delta_star,
 /* Reinitialises CVODE at the current s from phi and Delta*. */
 int ks_solver_restart(ks_solver *S, const double *phi, double delta_star, double t);
 /* Grid moments helpers. */
+/* Edge absorber term (moment-corrected) into A. */
+void ks_solver_absorber(ks_solver *S, const double *phi, double *A);
 void ks_solver_moments(const ks_solver *S, const double *phi, ks_grid_moments *mo);
 
 #endif

@@ -1,6 +1,7 @@
 /* solver_steady.c — the steady state of (3.5), zeta*(alpha, Delta*_st) = 0
  * (3.15), computed directly: KINSOL Newton-Krylov (GMRES, matrix-free) on
- *   F_phi = J[phi; D] + (mass - 1) M0 + sum_i mom_i M_i,   F_D = <c^2> - d/2,
+ *   F_phi = J[phi; D] + A[phi] + (mass - 1) M0 + sum_i mom_i M_i,   F_D = <c^2> - d/2,
+ * (A = the solver's moment-free edge absorber, as in the time integration),
  * unknowns (phi on the grid, D = Delta*).  J conserves mass and momentum, so
  * its range misses those d+1 directions; M0 = pi^{-d/2} e^{-c^2} and
  * M_i = 2 c_i M0 supply them.  The kernel of dJ/dphi at a steady state
@@ -43,6 +44,10 @@ static int steady_f(N_Vector u, N_Vector f, void *ud) {
   if (ks_solver_collision_eval(S, U, D, F) != KS_OK) {
     C->fail = 1;
     return -1;
+  }
+  if (S->o.absorb > 0) {
+    ks_solver_absorber(S, U, S->wphi);
+    for (size_t i = 0; i < np; i++) F[i] += S->wphi[i];
   }
   ks_grid_moments mo;
   ks_grid_moments_of(&S->g, U, &mo);
@@ -137,6 +142,7 @@ int ks_steady_solve(ks_solver *S, const ks_steady_options *o, ks_steady_result *
   if (flag == KIN_SUCCESS) flag = KINSetFuncNormTol(kin, o->fnorm_tol);
   if (flag == KIN_SUCCESS) flag = KINSetScaledStepTol(kin, 1e-15);
   if (flag == KIN_SUCCESS) flag = KINSetNumMaxIters(kin, o->max_iters);
+  if (getenv("KS_KIN_DEBUG")) KINSetPrintLevel(kin, 1);
   if (flag == KIN_SUCCESS) {
     ls = SUNLinSol_SPGMR(u, SUN_PREC_RIGHT, o->maxl, S->ctx);
     if (!ls) {

@@ -34,6 +34,7 @@ typedef struct ks_solver_options {
   ks_solver_method method;
   double rtol, atol;   /* CVODE tolerances (atol on phi, scaled to max phi0) */
   long max_steps;      /* CVodeSetMaxNumSteps (per advance call) */
+  int max_order;       /* CVodeSetMaxOrd; 0 = CVODE's default (5 BDF, 12 Adams) */
   int fp_accel;        /* Anderson vectors of the fixed-point solver (0 = none) */
   int gmres_maxl;      /* Krylov dimension for BDF */
   int threads;         /* threads of the collision operator (0 = 1) */
@@ -43,6 +44,8 @@ typedef struct ks_solver_options {
                           0 = none (default 8) */
   int drift_fix;       /* 1 (default): correct the drift's grid moments of
                           1, c, c^2 to their exact values (src/solver.c) */
+  double absorb;       /* rate of the edge absorber outside |c| = L
+                          (default 0 = off), moment-corrected (src/solver.c) */
   int hcs;             /* 1: no energy injection (Delta = 0): homogeneous
                           cooling; T in units of T(0), t in l/sqrt(T(0)/m) */
   double steady_tol;   /* stop when |dT/ds|/T = |zeta| < steady_tol (0 = off) */

@@ -30,23 +30,26 @@ static const char help[] =
     "                   T in units of T(0) (one run, T0 = 1); needs alpha < 1\n"
     "Grid and operator:\n"
     "  --grid N         points per axis, even, 8..512 (default 64 in 2D, 32 in 3D)\n"
-    "  --L L            half-width of the box [-L,L)^d, 2..100 (default: the operator's\n"
-    "                   rule ks_grid_default_L, 1.15 sqrt(N) in 2D, 1.28 sqrt(N) in 3D)\n"
+    "  --L L            half-width of the box [-L,L)^d, 2..100 (default sqrt(N) in 2D,\n"
+    "                   the operator's rule ks_grid_default_L = 1.28 sqrt(N) in 3D)\n"
     "  --threads K      threads of the collision operator, 1..64 (default 1)\n"
     "Integrator:\n"
-    "  --method M       adams (Adams + fixed point, default) | bdf (BDF + GMRES)\n"
+    "  --method M       bdf (BDF + GMRES, default) | adams (Adams + fixed point)\n"
     "  --rtol R         relative tolerance, 1e-14..1e-2 (default 1e-8)\n"
     "  --atol A         absolute tolerance on phi relative to max phi, 1e-18..1e-2 (default 1e-12)\n"
     "  --filter P       exponential drift filter order (even, 0 = off, default 0)\n"
+    "  --absorb K       rate of the moment-free edge absorber outside |c| = L, 0..1000\n"
+    "                   (default 0 = off)\n"
     "  --init-filter P  filter order for square/file data (even, 0 = off, default 8)\n"
+    "  --max-order Q    maximum method order, 0..12 (default 0 = CVODE's: 5 BDF, 12 Adams)\n"
     "  --max-steps K    CVODE steps per output interval, 1..1e9 (default 2e6)\n"
     "Output times (default: every --ds in s until steady state):\n"
     "  --tmax T         rows at --nout equally spaced physical times up to T (root finding)\n"
     "  --nout K         number of rows with --tmax, 1..4096 (default 200)\n"
     "  --times LIST     rows at these physical times (increasing)\n"
-    "  --ds D           row spacing in s without --tmax/--times, 1e-3..100 (default 0.5)\n"
+    "  --ds D           row spacing in s without --tmax/--times, 1e-3..100 (default 2)\n"
     "  --smax S         never integrate past s = S, 1e-3..1e6 (default 2000; 40 with --hcs)\n"
-    "  --steady-tol E   stop when |dT/ds|/T < E, 0..1 (default 1e-9; 0 = never)\n"
+    "  --steady-tol E   stop when |dT/ds|/T < E, 0..1 (default 1e-7; 0 = never)\n"
     "  --snapshots LIST full-grid and angular-average snapshots at the first output row\n"
     "                   at or after each of these physical times (a final one is always\n"
     "                   written; the full-grid TSV is a valid --init file:PATH)\n"
@@ -158,6 +161,7 @@ static int one_run(const solve_cfg *c, int irun, run_result *r) {
       break;
     }
     row_of(&st, row);
+    if (nh > 0 && st.s == hs[nh - 1]) break; /* nothing advanced (s_max) */
     if ((rc = ks_tsv_row(tsv, row)) != KS_OK) {
       fail = "non-finite values in the state";
       break;
@@ -330,13 +334,14 @@ int ks_cmd_solve(int argc, char **argv) {
   c.T0[0] = 200.0;
   c.T0[1] = 10.0;
   c.nT0 = 2;
-  c.ds = 0.5;
+  c.ds = 2.0;
   c.out = "out";
   c.plot = 1;
-  int grid = 0, have_T0 = 0, hcs = 0, method = 0, nout = 200, have_smax = 0;
+  int grid = 0, have_T0 = 0, hcs = 0, method = 1, nout = 200, have_smax = 0;
   int filter = 0, init_filter = 8, threads = 1, have_tmax = 0;
   long max_steps = 2000000;
-  double L = 0, rtol = 1e-8, atol = 1e-12, tmax = 0, smax = 2000, steady_tol = 1e-9;
+  int max_order = 0;
+  double absorb = 0.0, L = 0, rtol = 1e-8, atol = 1e-12, tmax = 0, smax = 2000, steady_tol = 1e-7;
   const char *init = "gauss";
   int rc = 0;
   for (int i = 1; i < argc; i++) {
@@ -363,12 +368,14 @@ int ks_cmd_solve(int argc, char **argv) {
       have_T0 = 1;
     } else if (OPT("--init")) init = v;
     else if (OPT("--method")) {
-      static const char *const ms[] = {"adams", "bdf", NULL};
+      static const char *const ms[] = {"adams", "bdf", NULL}; /* index = method */
       rc = rc ? rc : ks_cli_choice("--method", v, ms, &method);
     } else if (OPT("--rtol")) rc = rc ? rc : ks_cli_double("--rtol", v, 1e-14, 1e-2, 0, &rtol);
     else if (OPT("--atol")) rc = rc ? rc : ks_cli_double("--atol", v, 1e-18, 1e-2, 0, &atol);
     else if (OPT("--filter")) rc = rc ? rc : ks_cli_int("--filter", v, 0, 256, &filter);
+    else if (OPT("--absorb")) rc = rc ? rc : ks_cli_double("--absorb", v, 0, 1e3, 0, &absorb);
     else if (OPT("--init-filter")) rc = rc ? rc : ks_cli_int("--init-filter", v, 0, 256, &init_filter);
+    else if (OPT("--max-order")) rc = rc ? rc : ks_cli_int("--max-order", v, 0, 12, &max_order);
     else if (OPT("--max-steps")) rc = rc ? rc : ks_cli_long("--max-steps", v, 1, 1000000000L, &max_steps);
     else if (OPT("--tmax")) {
       rc = rc ? rc : ks_cli_double("--tmax", v, 0, 1e12, KS_CLI_LO_OPEN, &tmax);
@@ -393,7 +400,7 @@ int ks_cmd_solve(int argc, char **argv) {
     return KS_EXIT_USAGE;
   }
   if (grid == 0) grid = c.m.dim == 3 ? 32 : 64;
-  if (L == 0) L = ks_grid_default_L(c.m.dim, grid);
+  if (L == 0) L = c.m.dim == 2 ? sqrt((double)grid) : ks_grid_default_L(c.m.dim, grid);
   if (grid % 2) {
     ks_cli_error("option --grid: value %d must be even; valid range: 8 <= value <= 512", grid);
     return KS_EXIT_USAGE;
@@ -455,9 +462,11 @@ int ks_cmd_solve(int argc, char **argv) {
   c.so.rtol = rtol;
   c.so.atol = atol;
   c.so.max_steps = max_steps;
+  c.so.max_order = max_order;
   c.so.threads = threads;
   c.so.filter_order = filter;
   c.so.init_filter_order = init_filter;
+  c.so.absorb = absorb;
   c.so.hcs = hcs;
   c.so.steady_tol = (c.ntimes || hcs) ? 0.0 : steady_tol;
   c.so.s_max = smax;

@@ -20,11 +20,13 @@ static const char help[] =
     "Solves J[phi; Delta*] = 0 with unit mass, zero momentum and <c^2> = d/2 for (phi, Delta*)\n"
     "by KINSOL Newton-Krylov (GMRES, matrix-free); reports T_st, Delta*_st, a2_st, a3_st.\n\n"
     "  --grid N        points per axis, even, 8..512 (default 64 in 2D, 32 in 3D)\n"
-    "  --L L           half-width of the box, 2..100 (default ks_grid_default_L(d, N))\n"
+    "  --L L           half-width of the box, 2..100 (default sqrt(N) in 2D,\n"
+    "                  ks_grid_default_L(3, N) in 3D)\n"
     "  --threads K     threads of the collision operator, 1..64 (default 1)\n"
     "  --T0 T          temperature of the Gaussian start, 1e-3..1e8 (default: Sonine T_st)\n"
     "  --pre-s S       CVODE integration before Newton, 0..1000 (default 10)\n"
     "  --tol E         KINSOL residual tolerance, 1e-15..1e-3 (default 1e-11)\n"
+    "  --absorb K      edge absorber rate outside |c| = L, 0..1000 (default 0 = off)\n"
     "  --check         also integrate to |zeta| < 1e-10 and compare\n"
     "  --out DIR       output folder (default out)\n"
     "  --json          summary as JSON on stdout\n";
@@ -38,7 +40,7 @@ static double now_s(void) {
 int ks_cmd_steady(int argc, char **argv) {
   ks_model m = ks_model_default();
   int grid = 0, threads = 1, json = 0, check = 0, rc = 0;
-  double L = 0, T0 = 0, pre_s = 10, tol = 1e-11;
+  double absorb = 0.0, L = 0, T0 = 0, pre_s = 10, tol = 1e-11;
   const char *out = "out";
   for (int i = 1; i < argc; i++) {
     const char *v;
@@ -60,6 +62,7 @@ int ks_cmd_steady(int argc, char **argv) {
     else if (OPT("--T0")) rc = rc ? rc : ks_cli_double("--T0", v, 1e-3, 1e8, 0, &T0);
     else if (OPT("--pre-s")) rc = rc ? rc : ks_cli_double("--pre-s", v, 0, 1000, 0, &pre_s);
     else if (OPT("--tol")) rc = rc ? rc : ks_cli_double("--tol", v, 1e-15, 1e-3, 0, &tol);
+    else if (OPT("--absorb")) rc = rc ? rc : ks_cli_double("--absorb", v, 0, 1e3, 0, &absorb);
     else if (OPT("--out")) out = v;
     else return ks_cli_unknown("steady", argv[i]);
 #undef OPT
@@ -71,7 +74,7 @@ int ks_cmd_steady(int argc, char **argv) {
     return KS_EXIT_USAGE;
   }
   if (grid == 0) grid = m.dim == 3 ? 32 : 64;
-  if (L == 0) L = ks_grid_default_L(m.dim, grid);
+  if (L == 0) L = m.dim == 2 ? sqrt((double)grid) : ks_grid_default_L(m.dim, grid);
   if (grid % 2) {
     ks_cli_error("option --grid: value %d must be even; valid range: 8 <= value <= 512", grid);
     return KS_EXIT_USAGE;
@@ -93,6 +96,7 @@ int ks_cmd_steady(int argc, char **argv) {
   so.atol = 1e-13;
   so.threads = threads;
   so.steady_tol = 1e-10;
+  so.absorb = absorb;
   ks_solver *S = NULL;
   ks_init init = {.kind = KS_INIT_GAUSS};
   int lr = ks_solver_create(&g, &m, &so, &S);
