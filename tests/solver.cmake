@@ -4,6 +4,9 @@
 # T(t), stability.
 ks_add_test(test_solver_machinery test_solver_machinery.c quick)
 ks_add_test(test_solver_steady test_solver_steady.c long 32 48 64)
-ks_add_test(test_solver_elastic test_solver_elastic.c quick 2 64 9 20)
+ks_add_test(test_solver_elastic test_solver_elastic.c quick 2 64 8 20)
 ks_add_test(test_solver_sonine test_solver_sonine.c long 48)
 ks_add_test(test_solver_convergence test_solver_convergence.c long)
+ks_add_test(test_solver_stability test_solver_stability.c long 48 1000 10)
+add_test(NAME solver_cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/solver_cli.sh ${KS_CLI} ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(solver_cli PROPERTIES LABELS quick)
