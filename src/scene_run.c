@@ -78,9 +78,9 @@ static void meta_text(const ks_scene *sc, const char *module, const ks_scene_sta
                       size_t len) {
   snprintf(buf, len,
            "scene %s, module %s: d = %d, alpha = %.10g, g_e = %.10g, init %s, T0 = %.10g\n"
-           "kinsolve %s; units m = Delta = 1, t in l/Delta",
+           "kinsolve %s; units m = Delta = 1, t in l/Delta%s%s",
            sc->name, module, sc->model.dim, sc->model.alpha, sc->model.ge, st->init_spec, st->T0,
-           ks_version());
+           ks_version(), sc->command[0] ? "\ncommand: " : "", sc->command);
 }
 
 /* ---- Sonine ------------------------------------------------------------ */
@@ -120,7 +120,7 @@ static int run_sonine(run_ctx *c, const ks_sonine *so, const ks_scene_state *st,
     free(buf);
     return fail(c, rc, "Sonine T(t) failed for state %s", label);
   }
-  char path[KS_SCENE_PATH_MAX + 256], meta[512];
+  char path[KS_SCENE_PATH_MAX + 256], meta[2048];
   meta_text(sc, "sonine", st, meta, sizeof meta);
   ks_tsv *f = NULL;
   rc = path_of(sc, path, sizeof path, "sonine", label);
@@ -203,7 +203,7 @@ static int run_solver(run_ctx *c, const ks_scene_state *st, int n, const char *p
   cols[nc++] = "min_phi";
   ks_tsv *f = NULL;
   if (path) {
-    char meta[512];
+    char meta[2048];
     meta_text(sc, "solver", st, meta, sizeof meta);
     char extra[160];
     snprintf(extra, sizeof extra, "\ngrid %d^%d on [-%.6g, %.6g)^%d, rtol %.3g, atol %.3g", n, g.dim,
@@ -316,7 +316,7 @@ static int run_dsmc(run_ctx *c, const ks_scene_state *st, int k, const char *lab
   }
   cols[nc++] = "coll_per_particle";
   cols[nc++] = "s";
-  char path[KS_SCENE_PATH_MAX + 256], meta[768], extra[256];
+  char path[KS_SCENE_PATH_MAX + 256], meta[2048], extra[256];
   meta_text(sc, "dsmc", st, meta, sizeof meta);
   snprintf(extra, sizeof extra, "\nN = %ld particles, R = %ld trajectories, seed %llu", o.particles,
            o.runs, (unsigned long long)o.seed);
@@ -326,7 +326,7 @@ static int run_dsmc(run_ctx *c, const ks_scene_state *st, int k, const char *lab
   one.n_states = 1;
   one.states[0] = *st;
   one.seed = o.seed;
-  char sctext[8192], full[12288];
+  char sctext[8192], full[16384];
   ks_scene_format(&one, sctext, sizeof sctext);
   int fo = snprintf(full, sizeof full, "%s", meta);
   for (char *line = strtok(sctext, "\n"); line && fo < (int)sizeof full; line = strtok(NULL, "\n"))

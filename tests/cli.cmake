@@ -10,3 +10,7 @@ if(NOT KS_SANITIZE)
            ${CMAKE_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR} ${KS_CLI})
   set_tests_properties(install_pkgconfig PROPERTIES LABELS quick)
 endif()
+# Scenes: bad files rejected with FILE:LINE; a reduced solver-vs-DSMC
+# comparison that passes, and one that must fail.
+add_test(NAME cli_scene COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_scene.sh ${KS_CLI} 48 400)
+set_tests_properties(cli_scene PROPERTIES LABELS long TIMEOUT 900)

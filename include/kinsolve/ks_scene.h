@@ -75,6 +75,7 @@ typedef struct ks_scene {
   /* comparison */
   double sigma;        /* pass if |solver - DSMC| <= sigma * se + solver bound */
   char out[KS_SCENE_PATH_MAX];
+  char command[KS_SCENE_PATH_MAX]; /* the command that ran it (recorded in file headers; not a key) */
 } ks_scene;
 
 /* Defaults of every key (ks_scene_keys_help shows them). */

@@ -134,6 +134,9 @@ int ks_cmd_scene(int argc, char **argv) {
     }
   if (out) snprintf(sc.out, sizeof sc.out, "%s", out);
   if (threads >= 0) sc.threads = threads;
+  int off = snprintf(sc.command, sizeof sc.command, "kinsolve scene");
+  for (int i = 1; i < argc && off < (int)sizeof sc.command; i++)
+    off += snprintf(sc.command + off, sizeof sc.command - off, " %s", argv[i]);
   ks_scene_result res;
   fprintf(stderr, "kinsolve: scene %s -> %s\n", sc.name, sc.out);
   rc = ks_scene_run(&sc, &res, to_stderr, NULL, msg, sizeof msg);
