@@ -83,7 +83,9 @@ typedef struct ks_collision ks_collision;
 int ks_collision_create(const ks_grid *grid, const ks_model *model,
                         const ks_collision_options *opt, ks_collision **out);
 /* J = n* J_B[phi] times model->ge, for Delta* = delta_star >= 0.
- * phi and J may not alias.  No allocation. */
+ * phi and J may not alias.  No allocation.  Not reentrant: one apply at a
+ * time per operator (it owns its work buffers); use one operator per thread
+ * for concurrent applies. */
 int ks_collision_apply(ks_collision *op, const double *phi, double delta_star,
                        double *J);
 /* Number of FFTs one apply executes and the measured time of one (for the

@@ -347,18 +347,18 @@ static int bench(const op_args *a) {
   ks_tsv_free(&t);
   char script[12288];
   snprintf(script, sizeof script,
-           "set multiplot layout 1,2 title 'kinsolve spectral collision operator (1 thread, medians; machine under load)'\n"
+           "set multiplot layout 1,2 title 'kinsolve spectral collision operator (medians; machine shared by other jobs)'\n"
            "set logscale xy\nset grid\nset key bottom left font ',9'\n"
-           "set xlabel 'ms per apply'\nset format y '1e%%L'\n"
+           "set xlabel 'CPU ms per apply (one thread; wall time in the TSV)'\nset format y '1e%%L'\n"
            "f = '%s'\n"
            "do for [col in '12 13'] {\n"
            "  c = int(col)\n"
            "  set ylabel (c == 12 ? 'Gaussian moment error (M2, M4)' : 'pointwise error / max phi')\n"
-           "  plot f u ($1==2&&$2==32?$8:1/0):(column(c)>1e-16?column(c):1e-16) w p pt 6 t 'd=2 N=32', \\\n"
-           "       f u ($1==2&&$2==64?$8:1/0):(column(c)>1e-16?column(c):1e-16) w p pt 7 t 'd=2 N=64', \\\n"
-           "       f u ($1==2&&$2==128?$8:1/0):(column(c)>1e-16?column(c):1e-16) w p pt 5 t 'd=2 N=128', \\\n"
-           "       f u ($1==3&&$2==16?$8:1/0):(column(c)>1e-16?column(c):1e-16) w p pt 8 t 'd=3 N=16', \\\n"
-           "       f u ($1==3&&$2==32?$8:1/0):(column(c)>1e-16?column(c):1e-16) w p pt 9 t 'd=3 N=32'\n"
+           "  plot f u ($1==2&&$2==32?$9:1/0):(column(c)>1e-16?column(c):1e-16) w p pt 6 t 'd=2 N=32', \\\n"
+           "       f u ($1==2&&$2==64?$9:1/0):(column(c)>1e-16?column(c):1e-16) w p pt 7 t 'd=2 N=64', \\\n"
+           "       f u ($1==2&&$2==128?$9:1/0):(column(c)>1e-16?column(c):1e-16) w p pt 5 t 'd=2 N=128', \\\n"
+           "       f u ($1==3&&$2==16?$9:1/0):(column(c)>1e-16?column(c):1e-16) w p pt 8 t 'd=3 N=16', \\\n"
+           "       f u ($1==3&&$2==32?$9:1/0):(column(c)>1e-16?column(c):1e-16) w p pt 9 t 'd=3 N=32'\n"
            "}\nunset multiplot\n",
            path);
   int prc = ks_plot_png(png, 1400, 600, script);
