@@ -81,6 +81,20 @@ int main(int argc, char **argv) {
     KS_CHECK_CLOSE("M4 = -2 mu (m4 - (d+2)/d m2^2)", mj.m4, want, tol * fabs(want) * 10);
     KS_CHECK_CLOSE("M2 (energy conserved)", mj.m2, 0.0, tol);
   }
+  /* Delta* > 0 with the Maxwell kernel, Gaussian input: energy production
+   * M2 = b1 D^2 + b2 <|g|> D, b1 = int (n.e) dn, b2 = int (n.e)^2 dn, <|g|> =
+   * sqrt(2) Gamma((d+1)/2)/Gamma(d/2) for the pair Gaussian. */
+  {
+    ks_init init = {.kind = KS_INIT_GAUSS};
+    ks_grid_fill_init(&g, &init, f);
+    double D = 0.5, b1 = d == 2 ? 2.0 : M_PI, b2 = d == 2 ? M_PI / 2 : 2 * M_PI / 3;
+    double gm = sqrt(2.0) * tgamma(0.5 * (d + 1)) / tgamma(0.5 * d);
+    KS_CHECK(ks_collision_apply(op, f, D, J) == KS_OK, "apply");
+    ks_grid_moments mj;
+    ks_grid_moments_of(&g, J, &mj);
+    double want = b1 * D * D + b2 * gm * D;
+    KS_CHECK_CLOSE("Maxwell kernel, Gaussian, Delta*=0.5: M2", mj.m2, want, tol * want);
+  }
   ks_collision_free(&op);
   free(f);
   free(J);
