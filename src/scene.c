@@ -51,6 +51,8 @@ static const key_def keys[] = {
     {"dsmc.runs", K_LONG, 2, 1e9, 0, OFF(runs), "DSMC trajectories R", NULL},
     {"dsmc.seed", K_U64, 0, 9007199254740992.0, 0, OFF(seed), "DSMC seed", NULL},
     {"dsmc.hist_bins", K_INT, 0, 10000, 0, OFF(hist_bins), "bins of the |c| histograms (with observables = hist)", NULL},
+    {"dsmc.data", K_STRING, 0, KS_SCENE_PATH_MAX - 1, 0, OFF(dsmc_data),
+     "folder of stored DSMC results (dsmc_<label>.tsv) to use instead of running DSMC", NULL},
     {"figure", K_FIGURE, 0, 0, 0, OFF(figure), "none | temperature (T(t), Figs. 2-3) | a2_delta (a2 vs Delta*, Figs. 1, 4)", NULL},
     {"figure.logy", K_BOOL, 0, 1, 0, OFF(logy), "logarithmic y axis (0 or 1)", NULL},
     {"figure.xrange", K_RANGE, -1e9, 1e9, 0, OFF(xrange), "x range LO:HI (equal = automatic)", NULL},
@@ -416,12 +418,13 @@ int ks_scene_format(const ks_scene *sc, char *buf, size_t len) {
                   "tmax = %.17g\nnout = %d\nmodules = %s\nobservables = %s\nsonine.closures = %s\n"
                   "solver.grid = %d\nsolver.L = %.17g\nsolver.rtol = %.17g\nsolver.atol = %.17g\n"
                   "threads = %d\ndsmc.particles = %ld\ndsmc.runs = %ld\ndsmc.seed = %llu\n"
-                  "dsmc.hist_bins = %d\nfigure = %s\nfigure.logy = %d\n"
+                  "dsmc.hist_bins = %d\n%s%s%sfigure = %s\nfigure.logy = %d\n"
                   "figure.xrange = %.17g:%.17g\nfigure.yrange = %.17g:%.17g\n"
                   "figure.translate_sonine = %d\ncompare.sigma = %.17g\nout = %s\n",
                   sc->tmax, sc->nout, mods, obs, clo, sc->grid, sc->L, sc->rtol, sc->atol,
                   sc->threads, sc->particles, sc->runs, (unsigned long long)sc->seed,
-                  sc->hist_bins, fig[sc->figure], sc->logy, sc->xrange[0], sc->xrange[1],
+                  sc->hist_bins, sc->dsmc_data[0] ? "dsmc.data = " : "", sc->dsmc_data,
+                  sc->dsmc_data[0] ? "\n" : "", fig[sc->figure], sc->logy, sc->xrange[0], sc->xrange[1],
                   sc->yrange[0], sc->yrange[1], sc->translate_sonine, sc->sigma, sc->out);
   return off;
 }
@@ -450,6 +453,8 @@ const char *ks_scene_keys_help(void) {
       "  dsmc.runs               2..1e9                                         default: 5000\n"
       "  dsmc.seed               0..2^53                                        default: 1\n"
       "  dsmc.hist_bins          0..10000                                       default: 60\n"
+      "  dsmc.data               folder with stored dsmc_<state>.tsv files, used instead of\n"
+      "                          running DSMC when set (must match the scene)   default: unset\n"
       "  figure                  none | temperature | a2_delta                  default: temperature\n"
       "  figure.logy             0 | 1                                          default: 0\n"
       "  figure.xrange           LO:HI (equal: automatic)                       default: 0:0\n"

@@ -274,9 +274,82 @@ static void on_progress(long done, long total, void *user) {
   logf_(p->c, "  dsmc %s: %ld/%ld trajectories, %.1f s", p->label, done, total, now - p->t0);
 }
 
+/* Stored DSMC results: the file's own scene must have this model, state,
+ * output times and sizes. */
+static int load_dsmc(run_ctx *c, const ks_scene_state *st, const char *label, double *T, double *Tse,
+                     double *a2, double *a2se, ks_scene_state_result *r) {
+  const ks_scene *sc = c->sc;
+  char path[2 * KS_SCENE_PATH_MAX], name[160], m[3 * KS_SCENE_PATH_MAX];
+  snprintf(name, sizeof name, "dsmc_%s.tsv", label);
+  ks_path_join(path, sizeof path, sc->dsmc_data, name);
+  ks_table *tab = NULL;
+  int rc = ks_table_read(path, &tab, m, sizeof m);
+  if (rc) return fail(c, rc, "stored DSMC data: %s", m);
+  size_t cap = strlen(tab->comments ? tab->comments : "") + 1;
+  char *text = calloc(cap, 1);
+  for (const char *p = tab->comments; text && p && *p;) {
+    const char *e = strchr(p, '\n');
+    size_t n = e ? (size_t)(e - p) : strlen(p);
+    if (n > 7 && !strncmp(p, "scene: ", 7)) {
+      strncat(text, p + 7, n - 7);
+      strcat(text, "\n");
+    }
+    p = e ? e + 1 : p + n;
+  }
+  ks_scene f;
+  rc = text ? ks_scene_parse(text, path, &f, m, sizeof m) : KS_ENOMEM;
+  free(text);
+  const int it = ks_table_col(tab, "t"), iT = ks_table_col(tab, "T"), iTs = ks_table_col(tab, "T_se"),
+            ia = ks_table_col(tab, "a2"), ias = ks_table_col(tab, "a2_se");
+  if (!rc && (f.model.dim != sc->model.dim || f.model.alpha != sc->model.alpha ||
+              f.model.ge != sc->model.ge || f.n_states != 1 || f.states[0].T0 != st->T0 ||
+              strcmp(f.states[0].init_spec, st->init_spec) || tab->nrows != c->nt || it < 0 ||
+              iT < 0 || iTs < 0 || ((sc->observables & KS_OBS_A2) && (ia < 0 || ias < 0)))) {
+    snprintf(m, sizeof m, "%s does not match the scene (model, state, output times or columns)", path);
+    rc = KS_EINVAL;
+  }
+  for (int i = 0; !rc && i < c->nt; i++) {
+    const double *row = tab->data + (size_t)i * tab->ncols;
+    if (fabs(row[it] - c->t[i]) > 1e-9 * (1.0 + c->t[i])) {
+      snprintf(m, sizeof m, "%s: output time %d is %g, the scene wants %g", path, i, row[it], c->t[i]);
+      rc = KS_EINVAL;
+      break;
+    }
+    T[i] = row[iT];
+    Tse[i] = row[iTs];
+    a2[i] = ia >= 0 ? row[ia] : NAN;
+    a2se[i] = ias >= 0 ? row[ias] : NAN;
+  }
+  ks_table_free(&tab);
+  if (rc) return fail(c, rc, "stored DSMC data: %s", m);
+  /* keep a copy beside the other outputs */
+  FILE *fp = fopen(path, "rb");
+  char *buf = NULL;
+  long len = -1;
+  if (fp && fseek(fp, 0, SEEK_END) == 0 && (len = ftell(fp)) >= 0 && fseek(fp, 0, SEEK_SET) == 0 &&
+      (buf = malloc((size_t)len + 1)) && fread(buf, 1, (size_t)len, fp) == (size_t)len) {
+    char dst[2 * KS_SCENE_PATH_MAX];
+    path_of(sc, dst, sizeof dst, "dsmc", label);
+    if (strcmp(dst, path)) rc = ks_write_file_atomic(dst, buf, (size_t)len);
+  } else {
+    rc = KS_EIO;
+  }
+  if (fp) fclose(fp);
+  free(buf);
+  r->T_dsmc = T[c->nt - 1];
+  r->T_dsmc_se = Tse[c->nt - 1];
+  r->a2_dsmc = a2[c->nt - 1];
+  r->a2_dsmc_se = a2se[c->nt - 1];
+  r->particles = f.particles;
+  r->runs = f.runs;
+  logf_(c, "  dsmc %s: stored results from %s (N = %ld, R = %ld)", label, path, f.particles, f.runs);
+  return rc ? fail(c, rc, "copying %s failed", path) : KS_OK;
+}
+
 static int run_dsmc(run_ctx *c, const ks_scene_state *st, int k, const char *label, double *T,
                     double *Tse, double *a2, double *a2se, ks_scene_state_result *r) {
   const ks_scene *sc = c->sc;
+  if (sc->dsmc_data[0]) return load_dsmc(c, st, label, T, Tse, a2, a2se, r);
   ks_dsmc_options o = ks_dsmc_options_default();
   o.model = sc->model;
   o.particles = sc->particles;
@@ -364,6 +437,8 @@ static int run_dsmc(run_ctx *c, const ks_scene_state *st, int k, const char *lab
   r->a2_dsmc = res->a2[res->nt - 1];
   r->a2_dsmc_se = res->a2_se[res->nt - 1];
   r->wall_dsmc = res->wall_seconds;
+  r->particles = o.particles;
+  r->runs = o.runs;
   logf_(c, "  dsmc %s: %.3g collisions in %.2f s (%.3g per second)", label, res->collisions,
         res->wall_seconds, res->collisions / res->wall_seconds);
   ks_dsmc_free(&h);
@@ -400,9 +475,10 @@ static int figure_temperature(run_ctx *c, const ks_scene_result *res, const char
   int off = 0;
   append(s, len, &off,
          "set title 'Temperature, d = %d, α = %g   (lines: Sonine theory, spectral solver N = %d; "
-         "symbols: DSMC N = %ld, R = %ld)' font ',10'\n"
+         "symbols: DSMC N = %ld particles, R = %ld runs)' font ',10'\n"
          "set xlabel 't  [ℓ/Δ]'\nset ylabel 'T / mΔ²'\nset grid\nset key top right box opaque font ',9'\n",
-         sc->model.dim, sc->model.alpha, sc->grid, sc->particles, sc->runs);
+         sc->model.dim, sc->model.alpha, sc->grid, res->st[0].particles ? res->st[0].particles : sc->particles,
+         res->st[0].runs ? res->st[0].runs : sc->runs);
   if (sc->logy) append(s, len, &off, "set logscale y\n");
   ranges(sc, s, len, &off);
   append(s, len, &off, "plot ");

@@ -67,6 +67,7 @@ typedef struct ks_scene {
   long particles, runs;
   uint64_t seed;
   int hist_bins;
+  char dsmc_data[KS_SCENE_PATH_MAX]; /* "": run DSMC; else read DIR/dsmc_<label>.tsv */
   /* figure */
   ks_scene_figure figure;
   int logy;
@@ -111,6 +112,7 @@ typedef struct ks_scene_state_result {
   int pass;                 /* -1: not compared */
   double wall_sonine, wall_solver, wall_dsmc;
   long rhs_evals;
+  long particles, runs;    /* DSMC sizes used (run or stored) */
 } ks_scene_state_result;
 
 typedef struct ks_scene_result {

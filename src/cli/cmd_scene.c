@@ -152,13 +152,16 @@ int ks_cmd_scene(int argc, char **argv) {
 }
 
 static const char figures_help[] =
-    "Usage: kinsolve figures [--out DIR] [--quick] [--threads T]\n\n"
+    "Usage: kinsolve figures [--out DIR] [--quick] [--dsmc-data DIR] [--threads T]\n\n"
     "Regenerates the paper's Figs. 1-4 from the built-in scenes fig1..fig4 into\n"
     "DIR/figN/ (default DIR = out/figures): PNG figures with the TSV data behind them.\n"
-    "--quick uses small DSMC ensembles (R = 200) and a 32-point grid, for a fast look.\n";
+    "--dsmc-data DIR  use the stored DSMC results DIR/fig2 (Figs. 2, 3) and DIR/fig4\n"
+    "                 (e.g. data/dsmc) instead of running DSMC at the paper's sizes\n"
+    "--quick          small DSMC ensembles (R = 200) and a 32-point grid: a fast look\n"
+    "                 only, the 32-point solver is not converged\n";
 
 int ks_cmd_figures(int argc, char **argv) {
-  const char *out = "out/figures";
+  const char *out = "out/figures", *data = NULL;
   int quick = 0, threads = -1;
   for (int i = 1; i < argc; i++) {
     const char *v;
@@ -175,6 +178,9 @@ int ks_cmd_figures(int argc, char **argv) {
       out = v;
     } else if ((r = ks_cli_match(argc, argv, &i, "--threads", &v)) != 0) {
       if (r < 0 || ks_cli_int("--threads", v, 0, 256, &threads)) return KS_EXIT_USAGE;
+    } else if ((r = ks_cli_match(argc, argv, &i, "--dsmc-data", &v)) != 0) {
+      if (r < 0) return KS_EXIT_USAGE;
+      data = v;
     } else if (ks_cli_flag(argv, i, "--quick")) {
       quick = 1;
     } else {
@@ -192,6 +198,8 @@ int ks_cmd_figures(int argc, char **argv) {
       sc.runs = 200;
       sc.grid = 32;
     }
+    if (data && (sc.modules & KS_SCENE_DSMC))
+      snprintf(sc.dsmc_data, sizeof sc.dsmc_data, "%s/%s", data, k == 3 ? "fig4" : "fig2");
     char msg[1024];
     ks_scene_result res;
     fprintf(stderr, "kinsolve figures: %s -> %s\n", figs[k], sc.out);
