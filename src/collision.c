@@ -32,7 +32,12 @@
  * Default R = 2L/(1+sqrt 2).  For a Gaussian all neglected weights are
  * ~ exp(-2 S^2).  Directions: d = 2 trapezoidal rule in angle; d = 3
  * Gauss-Legendre in cos(theta) x uniform azimuth (exactly symmetric under
- * reflections x, y, z and 90-degree rotations about z). */
+ * reflections x, y, z and 90-degree rotations about z).  Directions come in
+ * exact antipodal pairs; the factors for -n are the complex conjugates of
+ * those for n, so one pass over the stored tables feeds four c2r transforms.
+ * Optional (lr_weight = 1): the SVD is weighted with e^{-r^2/8} e^{-y^2/8},
+ * the square roots of the pair density and spectrum of a unit-temperature
+ * state, which lowers the rank by about a third for near-Maxwellian phi. */
 #include "kinsolve/ks_collision.h"
 
 #include <complex.h>
@@ -45,7 +50,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
-#include <stdio.h>
 
 #define KS_MAXTHR 64
 

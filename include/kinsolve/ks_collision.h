@@ -10,7 +10,8 @@
  * aliasing needs L >= (1+sqrt 2) S, the default R = 2L/(1+sqrt 2); the
  * post-collision shift Delta* n must also stay inside: L >= S + Delta* + ~S/2,
  * i.e. raise L (and N) for large Delta*.  ks_grid_default_L is tuned for
- * <c^2> = d/2 and Delta* <~ 2. */
+ * <c^2> = d/2 and moderate Delta* (Gaussian moments at N = 64 stay at
+ * 1e-11 up to Delta* = 4). */
 #ifndef KS_COLLISION_H
 #define KS_COLLISION_H
 
