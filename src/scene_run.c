@@ -274,6 +274,26 @@ static void on_progress(long done, long total, void *user) {
   logf_(p->c, "  dsmc %s: %ld/%ld trajectories, %.1f s", p->label, done, total, now - p->t0);
 }
 
+/* The scene recorded in a DSMC file's "# scene: " header lines. */
+static int scene_from_table(const ks_table *tab, const char *origin, ks_scene *sc, char *msg,
+                            size_t msglen) {
+  size_t cap = strlen(tab->comments ? tab->comments : "") + 1;
+  char *text = calloc(cap, 1);
+  if (!text) return KS_ENOMEM;
+  for (const char *p = tab->comments; p && *p;) {
+    const char *e = strchr(p, '\n');
+    size_t n = e ? (size_t)(e - p) : strlen(p);
+    if (n > 7 && !strncmp(p, "scene: ", 7)) {
+      strncat(text, p + 7, n - 7);
+      strcat(text, "\n");
+    }
+    p = e ? e + 1 : p + n;
+  }
+  int rc = ks_scene_parse(text, origin, sc, msg, msglen);
+  free(text);
+  return rc;
+}
+
 /* Stored DSMC results: the file's own scene must have this model, state,
  * output times and sizes. */
 static int load_dsmc(run_ctx *c, const ks_scene_state *st, const char *label, double *T, double *Tse,
@@ -285,20 +305,8 @@ static int load_dsmc(run_ctx *c, const ks_scene_state *st, const char *label, do
   ks_table *tab = NULL;
   int rc = ks_table_read(path, &tab, m, sizeof m);
   if (rc) return fail(c, rc, "stored DSMC data: %s", m);
-  size_t cap = strlen(tab->comments ? tab->comments : "") + 1;
-  char *text = calloc(cap, 1);
-  for (const char *p = tab->comments; text && p && *p;) {
-    const char *e = strchr(p, '\n');
-    size_t n = e ? (size_t)(e - p) : strlen(p);
-    if (n > 7 && !strncmp(p, "scene: ", 7)) {
-      strncat(text, p + 7, n - 7);
-      strcat(text, "\n");
-    }
-    p = e ? e + 1 : p + n;
-  }
   ks_scene f;
-  rc = text ? ks_scene_parse(text, path, &f, m, sizeof m) : KS_ENOMEM;
-  free(text);
+  rc = scene_from_table(tab, path, &f, m, sizeof m);
   const int it = ks_table_col(tab, "t"), iT = ks_table_col(tab, "T"), iTs = ks_table_col(tab, "T_se"),
             ia = ks_table_col(tab, "a2"), ias = ks_table_col(tab, "a2_se");
   if (!rc && (f.model.dim != sc->model.dim || f.model.alpha != sc->model.alpha ||
@@ -769,25 +777,8 @@ int ks_scene_compare_file(const char *dsmc_path, const char *out, int threads, k
   ks_table *tab = NULL;
   int rc = ks_table_read(dsmc_path, &tab, msg, msglen);
   if (rc) return rc;
-  /* rebuild the scene from the "scene: " header lines */
-  size_t cap = strlen(tab->comments ? tab->comments : "") + 1;
-  char *text = calloc(cap, 1);
-  if (!text) {
-    ks_table_free(&tab);
-    return KS_ENOMEM;
-  }
-  for (const char *p = tab->comments; p && *p;) {
-    const char *e = strchr(p, '\n');
-    size_t n = e ? (size_t)(e - p) : strlen(p);
-    if (n > 7 && !strncmp(p, "scene: ", 7)) {
-      strncat(text, p + 7, n - 7);
-      strcat(text, "\n");
-    }
-    p = e ? e + 1 : p + n;
-  }
   ks_scene sc;
-  rc = ks_scene_parse(text, dsmc_path, &sc, msg, msglen);
-  free(text);
+  rc = scene_from_table(tab, dsmc_path, &sc, msg, msglen);
   const int it = ks_table_col(tab, "t"), iT = ks_table_col(tab, "T"), iTs = ks_table_col(tab, "T_se"),
             ia = ks_table_col(tab, "a2"), ias = ks_table_col(tab, "a2_se");
   if (!rc && (sc.n_states != 1 || it < 0 || iT < 0 || iTs < 0 || tab->nrows < 2)) {

@@ -56,6 +56,10 @@ int ks_cli_model_option(int argc, char **argv, int *i, ks_model *m, int *rc);
 /* Help text for the model options. */
 extern const char ks_cli_model_help[];
 
+/* Consumes --out DIR (non-empty) and --threads T (0..256) when argv[*i] is
+ * one of them: returns 1 if consumed (status in *rc), 0 otherwise. */
+int ks_cli_out_threads_option(int argc, char **argv, int *i, const char **out, int *threads, int *rc);
+
 /* Unknown option or argument: message and KS_EXIT_USAGE. */
 int ks_cli_unknown(const char *cmd, const char *arg);
 

@@ -80,7 +80,7 @@ int ks_cmd_scene(int argc, char **argv) {
   ks_scene sc;
   const char *which = NULL, *out = NULL;
   const char *sets[64];
-  int nsets = 0, json = 0, threads = -1, rc;
+  int nsets = 0, json = 0, threads = -1, rc, orc = 0;
   for (int i = 1; i < argc; i++) {
     const char *v;
     int r;
@@ -100,15 +100,8 @@ int ks_cmd_scene(int argc, char **argv) {
         return KS_EXIT_USAGE;
       }
       sets[nsets++] = v;
-    } else if ((r = ks_cli_match(argc, argv, &i, "--out", &v)) != 0) {
-      if (r < 0) return KS_EXIT_USAGE;
-      if (!*v) {
-        ks_cli_error("option --out: empty folder name");
-        return KS_EXIT_USAGE;
-      }
-      out = v;
-    } else if ((r = ks_cli_match(argc, argv, &i, "--threads", &v)) != 0) {
-      if (r < 0 || ks_cli_int("--threads", v, 0, 256, &threads)) return KS_EXIT_USAGE;
+    } else if (ks_cli_out_threads_option(argc, argv, &i, &out, &threads, &orc)) {
+      if (orc) return orc;
     } else if ((r = ks_cli_match(argc, argv, &i, "--scene", &v)) != 0) {
       if (r < 0) return KS_EXIT_USAGE;
       which = v;
@@ -162,22 +155,15 @@ static const char figures_help[] =
 
 int ks_cmd_figures(int argc, char **argv) {
   const char *out = "out/figures", *data = NULL;
-  int quick = 0, threads = -1;
+  int quick = 0, threads = -1, orc = 0;
   for (int i = 1; i < argc; i++) {
     const char *v;
     int r;
     if (ks_cli_flag(argv, i, "--help") || ks_cli_flag(argv, i, "-h")) {
       fputs(figures_help, stdout);
       return KS_EXIT_OK;
-    } else if ((r = ks_cli_match(argc, argv, &i, "--out", &v)) != 0) {
-      if (r < 0) return KS_EXIT_USAGE;
-      if (!*v) {
-        ks_cli_error("option --out: empty folder name");
-        return KS_EXIT_USAGE;
-      }
-      out = v;
-    } else if ((r = ks_cli_match(argc, argv, &i, "--threads", &v)) != 0) {
-      if (r < 0 || ks_cli_int("--threads", v, 0, 256, &threads)) return KS_EXIT_USAGE;
+    } else if (ks_cli_out_threads_option(argc, argv, &i, &out, &threads, &orc)) {
+      if (orc) return orc;
     } else if ((r = ks_cli_match(argc, argv, &i, "--dsmc-data", &v)) != 0) {
       if (r < 0) return KS_EXIT_USAGE;
       data = v;
@@ -224,22 +210,13 @@ static const char compare_help[] =
 
 int ks_cmd_compare(int argc, char **argv) {
   const char *file = NULL, *out = "out/compare";
-  int json = 0, threads = 0;
+  int json = 0, threads = 0, orc = 0;
   for (int i = 1; i < argc; i++) {
-    const char *v;
-    int r;
     if (ks_cli_flag(argv, i, "--help") || ks_cli_flag(argv, i, "-h")) {
       fputs(compare_help, stdout);
       return KS_EXIT_OK;
-    } else if ((r = ks_cli_match(argc, argv, &i, "--out", &v)) != 0) {
-      if (r < 0) return KS_EXIT_USAGE;
-      if (!*v) {
-        ks_cli_error("option --out: empty folder name");
-        return KS_EXIT_USAGE;
-      }
-      out = v;
-    } else if ((r = ks_cli_match(argc, argv, &i, "--threads", &v)) != 0) {
-      if (r < 0 || ks_cli_int("--threads", v, 0, 256, &threads)) return KS_EXIT_USAGE;
+    } else if (ks_cli_out_threads_option(argc, argv, &i, &out, &threads, &orc)) {
+      if (orc) return orc;
     } else if (ks_cli_flag(argv, i, "--json")) {
       json = 1;
     } else if (argv[i][0] != '-' && !file) {

@@ -173,6 +173,25 @@ int ks_cli_model_option(int argc, char **argv, int *i, ks_model *m, int *rc) {
   return 0;
 }
 
+int ks_cli_out_threads_option(int argc, char **argv, int *i, const char **out, int *threads, int *rc) {
+  const char *v;
+  int r;
+  if (out && (r = ks_cli_match(argc, argv, i, "--out", &v)) != 0) {
+    *rc = r < 0 ? KS_EXIT_USAGE : KS_EXIT_OK;
+    if (r > 0 && !*v) {
+      ks_cli_error("option --out: empty folder name");
+      *rc = KS_EXIT_USAGE;
+    }
+    if (!*rc) *out = v;
+    return 1;
+  }
+  if (threads && (r = ks_cli_match(argc, argv, i, "--threads", &v)) != 0) {
+    *rc = r < 0 ? KS_EXIT_USAGE : ks_cli_int("--threads", v, 0, 256, threads);
+    return 1;
+  }
+  return 0;
+}
+
 int ks_cli_unknown(const char *cmd, const char *arg) {
   ks_cli_error("%s: unknown option or argument '%s' (see 'kinsolve %s --help')", cmd, arg, cmd);
   return KS_EXIT_USAGE;
