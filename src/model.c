@@ -2,6 +2,7 @@
  * (2.1)-(2.2), its energy change (2.3), moments (3.10)-(3.11). */
 #include "kinsolve/ks_model.h"
 
+#include <gsl/gsl_sf_gamma.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -40,10 +41,10 @@ int ks_model_check(const ks_model *m, char *msg, size_t msglen) {
 }
 
 double ks_zeta_prefactor(int dim) {
-  return pow(2.0, 1.5) * pow(M_PI, 0.5 * (dim - 1)) / (tgamma(0.5 * dim) * dim);
+  return pow(2.0, 1.5) * pow(M_PI, 0.5 * (dim - 1)) / (gsl_sf_gamma(0.5 * dim) * dim);
 }
 
-double ks_sphere_area(int dim) { return 2.0 * pow(M_PI, 0.5 * dim) / tgamma(0.5 * dim); }
+double ks_sphere_area(int dim) { return 2.0 * pow(M_PI, 0.5 * dim) / gsl_sf_gamma(0.5 * dim); }
 
 double ks_half_sphere_cos_integral(int dim) {
   /* int_{x.n>0} x.n dn = |S^{d-2}| / (d-1) */
@@ -84,7 +85,7 @@ double ks_sonine_poly(int dim, int j, double x) {
     if (r > 0) fact_r *= r;
     double fact_jr = 1.0;
     for (int q = 2; q <= j - r; q++) fact_jr *= q;
-    s += tgamma(j + h) / (fact_jr * fact_r * tgamma(r + h)) * pow(-x, r);
+    s += gsl_sf_gamma(j + h) / (fact_jr * fact_r * gsl_sf_gamma(r + h)) * pow(-x, r);
   }
   return s;
 }

@@ -13,6 +13,7 @@
 #include <gsl/gsl_odeiv2.h>
 #include <gsl/gsl_roots.h>
 #include <gsl/gsl_spline.h>
+#include <gsl/gsl_sf_gamma.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -146,7 +147,7 @@ static int solve_steady(ks_sonine *s) {
   st->a2_hcs = -(4.0 * A0 + B0) / (4.0 * A0 + 4.0 * A1 + B1);
   st->delta_star_st_gauss = s->dg;
   st->T_st_gauss = s->dg > 0 ? ks_T_from_delta_star(s->dg) : INFINITY;
-  st->gamma_gauss = 2.0 * pow(M_PI, 0.5 * s->m.dim) * ge / (tgamma(0.5 * s->m.dim) * s->m.dim) *
+  st->gamma_gauss = 2.0 * pow(M_PI, 0.5 * s->m.dim) * ge / (gsl_sf_gamma(0.5 * s->m.dim) * s->m.dim) *
                     sqrt(a * a + 4.0 * (1.0 - a * a) / M_PI);
   st->lambda_gauss = 0.5 * st->gamma_gauss * s->dg;
   if (a == 1.0) { /* no finite steady state: Delta*_st = 0 */

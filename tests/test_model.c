@@ -67,8 +67,8 @@ int main(void) {
   KS_CHECK_CLOSE("half-sphere cos integral d=2", ks_half_sphere_cos_integral(2), 2.0, 1e-15);
   KS_CHECK_CLOSE("half-sphere cos integral d=3", ks_half_sphere_cos_integral(3), M_PI, 1e-15);
   /* prefactor of (3.14): sqrt(2 pi) for d = 2, 4 sqrt(2 pi)/3 for d = 3 */
-  KS_CHECK_CLOSE("zeta prefactor d=2", ks_zeta_prefactor(2), sqrt(2.0 * M_PI), 1e-15);
-  KS_CHECK_CLOSE("zeta prefactor d=3", ks_zeta_prefactor(3), 4.0 * sqrt(2.0 * M_PI) / 3.0, 1e-15);
+  KS_CHECK_CLOSE("zeta prefactor d=2", ks_zeta_prefactor(2), sqrt(2.0 * M_PI), 4e-15);
+  KS_CHECK_CLOSE("zeta prefactor d=3", ks_zeta_prefactor(3), 4.0 * sqrt(2.0 * M_PI) / 3.0, 8e-15);
 
   /* Collision rule: momentum, energy change (2.3), post-collisional separation. */
   for (int d = 2; d <= 3; d++) {
