@@ -57,11 +57,13 @@ struct ks_collision {
   ks_grid g;
   ks_model m;
   ks_collision_options o;
-  int d, n, nl, nthr, ndir, npair, rank;
+  int d, n, nl, nthr, ndir, npair, nrot, nrep, rank;
+  int *rowmap; /* d = 3: [nrot][n*n] source row of the table for rotation q */
   size_t ntot, nh;
   double ku, R, Rp, a, b, svd_tol;
   double *dir, *dw, *cax;
-  fftw_complex *A, *W;   /* [npair][rank][nh]; direction i + npair = -(direction i) */
+  fftw_complex *A, *W;   /* [nrep][rank][nh]; direction i + npair = -(direction i),
+                            direction r*nrot + q = (rot90 about z)^q (direction r*nrot) */
   double *lossk;         /* [nh] */
   double *rin, *lossr;   /* [ntot] */
   fftw_complex *F, *S0;  /* [nh] */
@@ -123,13 +125,15 @@ static int make_dirs(ks_collision *op, int want) {
   int M, nt = 0, nphi = 0;
   if (op->d == 2) M = ((want < 4 ? 4 : want) + 3) / 4 * 4;
   else {
-    nt = (int)lround(sqrt(want / 2.0));
+    nt = 2 * (int)lround(sqrt(want / 2.0) / 2); /* even: no equator ring */
     if (nt < 2) nt = 2;
     nphi = (2 * nt + 3) / 4 * 4;
     M = nt * nphi;
   }
   op->ndir = M;
   op->npair = M / 2;
+  op->nrot = op->d == 3 ? 4 : 1;
+  op->nrep = op->npair / op->nrot;
   op->dir = calloc((size_t)3 * M, sizeof(double));
   op->dw = calloc((size_t)M, sizeof(double));
   if (!op->dir || !op->dw) return KS_ENOMEM;
@@ -150,19 +154,19 @@ static int make_dirs(ks_collision *op, int want) {
       gsl_integration_glfixed_point(-1, 1, (size_t)i, &z, &w, t);
       if (fabs(z) < 1e-14) z = 0.0;
       double s = sqrt(fmax(0.0, 1 - z * z));
-      for (int j = 0; j < nphi; j++) {
-        if (z > 0 || (z == 0 && j >= nphi / 2)) continue; /* antipodes below */
-        double ph = 2 * M_PI * j / nphi, cx = cos(ph), sy = sin(ph);
-        if (j % (nphi / 4) == 0) { /* exact axis values */
-          int q = j / (nphi / 4);
-          cx = q == 0 ? 1 : q == 2 ? -1 : 0;
-          sy = q == 1 ? 1 : q == 3 ? -1 : 0;
+      if (z > 0) continue; /* antipodes below */
+      for (int j = 0; j < nphi / 4; j++) {
+        double ph = 2 * M_PI * j / nphi, cx = j == 0 ? 1 : cos(ph), sy = j == 0 ? 0 : sin(ph);
+        double v[3] = {s * cx, s * sy, z};
+        for (int q = 0; q < 4; q++, k++) { /* exact 90-degree rotations about z */
+          op->dir[3 * k] = v[0];
+          op->dir[3 * k + 1] = v[1];
+          op->dir[3 * k + 2] = v[2];
+          op->dw[k] = w * 2 * M_PI / nphi;
+          double x = v[0];
+          v[0] = -v[1];
+          v[1] = x;
         }
-        op->dir[3 * k] = s * cx;
-        op->dir[3 * k + 1] = s * sy;
-        op->dir[3 * k + 2] = z;
-        op->dw[k] = w * 2 * M_PI / nphi;
-        k++;
       }
     }
     gsl_integration_glfixed_table_free(t);
@@ -314,7 +318,7 @@ out:
 static void fill_tables(ks_collision *op, const lr_fac *f, int i, double complex *ea,
                         double complex *eb) {
   const int d = op->d, n = op->n, nl = op->nl, P = f->P;
-  const double *nv = op->dir + 3 * i;
+  const double *nv = op->dir + 3 * (size_t)i * op->nrot;
   const size_t nh = op->nh;
   double complex *A = (double complex *)op->A + (size_t)i * P * nh;
   double complex *W = (double complex *)op->W + (size_t)i * P * nh;
@@ -413,6 +417,7 @@ void ks_collision_free(ks_collision **pop) {
   free(op->dir);
   free(op->dw);
   free(op->cax);
+  free(op->rowmap);
   free(op);
   *pop = NULL;
 }
@@ -471,6 +476,22 @@ int ks_collision_create(const ks_grid *grid, const ks_model *model,
   op->svd_tol = o.lr_tol > 0 ? o.lr_tol : def.lr_tol;
   int rc = make_dirs(op, o.n_dirs);
   if (rc) goto fail;
+  if (op->nrot > 1) { /* A_{R^q n}(k) = A_n((R^T)^q k), R^T (k0, k1) = (k1, -k0) */
+    const int n = op->n;
+    op->rowmap = malloc(sizeof(int) * (size_t)op->nrot * n * n);
+    if (!op->rowmap) { rc = KS_ENOMEM; goto fail; }
+    for (int q = 0; q < op->nrot; q++)
+      for (int j0 = 0; j0 < n; j0++)
+        for (int j1 = 0; j1 < n; j1++) {
+          int u = kidx(j0, n), v = kidx(j1, n);
+          for (int t = 0; t < q; t++) {
+            int x = u;
+            u = v;
+            v = -x;
+          }
+          op->rowmap[((size_t)q * n + j0) * n + j1] = ((u + n) % n) * n + (v + n) % n;
+        }
+  }
   op->cax = malloc(sizeof(double) * op->n);
   if (!op->cax) { rc = KS_ENOMEM; goto fail; }
   for (int j = 0; j < op->n; j++) op->cax[j] = ks_grid_coord(grid, j);
@@ -480,7 +501,7 @@ int ks_collision_create(const ks_grid *grid, const ks_model *model,
   if (f.P > 512) { lr_free(&f); rc = KS_EINVAL; goto fail; }
   op->rank = f.P;
   const size_t nh = op->nh, ntot = op->ntot;
-  const size_t tsz = (size_t)op->npair * f.P * nh;
+  const size_t tsz = (size_t)op->nrep * f.P * nh;
   op->A = fftw_alloc_complex(tsz);
   op->W = fftw_alloc_complex(tsz);
   op->lossk = fftw_alloc_real(nh);
@@ -521,7 +542,7 @@ int ks_collision_create(const ks_grid *grid, const ks_model *model,
         err = 1;
       } else {
 #pragma omp for schedule(dynamic)
-        for (int i = 0; i < op->npair; i++) fill_tables(op, &f, i, ea, eb);
+        for (int i = 0; i < op->nrep; i++) fill_tables(op, &f, i, ea, eb);
       }
       free(ea);
       free(eb);
@@ -532,15 +553,20 @@ int ks_collision_create(const ks_grid *grid, const ks_model *model,
   /* loss multiplier = gain factors at k = 0 */
   {
     const double complex *A = (const double complex *)op->A, *W = (const double complex *)op->W;
-    for (size_t idx = 0; idx < nh; idx++) {
-      double s = 0;
-      for (int i = 0; i < op->npair; i++) /* n and -n give the same real part */
-        for (int p = 0; p < op->rank; p++) {
-          size_t o2 = ((size_t)i * op->rank + p) * nh + idx;
-          s += 2 * op->dw[i] * creal(conj(A[o2]) * W[o2]);
+    const size_t rows = nh / (size_t)op->nl;
+    memset(op->lossk, 0, sizeof(double) * nh);
+    for (int i = 0; i < op->npair; i++) /* n and -n give the same real part */
+      for (int p = 0; p < op->rank; p++) {
+        const int r = i / op->nrot, q = i % op->nrot;
+        const double complex *Ap = A + ((size_t)r * op->rank + p) * nh;
+        const double complex *Wp = W + ((size_t)r * op->rank + p) * nh;
+        const int *rm = op->rowmap ? op->rowmap + (size_t)q * rows : NULL;
+        for (size_t row = 0; row < rows; row++) {
+          size_t kd = row * op->nl, ks = (rm ? (size_t)rm[row] : row) * op->nl;
+          for (int jl = 0; jl < op->nl; jl++)
+            op->lossk[kd + jl] += 2 * op->dw[i] * creal(conj(Ap[ks + jl]) * Wp[ks + jl]);
         }
-      op->lossk[idx] = s;
-    }
+      }
   }
   /* FFTW plans, all from this thread */
   {
@@ -704,20 +730,27 @@ int ks_collision_apply(ks_collision *op, const double *phi, double D, double *J)
         gm = gb;
       }
       const double w = op->dw[i];
+      const int r = i / op->nrot, q = i % op->nrot;
+      const int *rm = op->rowmap ? op->rowmap + (size_t)q * (nh / (size_t)nl) : NULL;
+      const int rows = (int)(nh / (size_t)nl);
       for (int p = 0; p < P; p++) {
-        const double *restrict a2 = (const double *)(A + ((size_t)i * P + p) * nh);
-        const double *restrict w2 = (const double *)(W + ((size_t)i * P + p) * nh);
-        for (size_t k = 0; k < 2 * nh; k += 2) {
-          const double ar = a2[k], ai = a2[k + 1], wr = w2[k], wi = w2[k + 1];
-          const double pr = gp[k], pi = gp[k + 1], mr = gm[k], mi = gm[k + 1];
-          s1[k] = ar * pr - ai * pi; /* A G+ */
-          s1[k + 1] = ar * pi + ai * pr;
-          s2[k] = wr * pr - wi * pi; /* W G+ */
-          s2[k + 1] = wr * pi + wi * pr;
-          s3[k] = ar * mr + ai * mi; /* conj(A) G- */
-          s3[k + 1] = ar * mi - ai * mr;
-          s4[k] = wr * mr + wi * mi; /* conj(W) G- */
-          s4[k + 1] = wr * mi - wi * mr;
+        const double *restrict a2 = (const double *)(A + ((size_t)r * P + p) * nh);
+        const double *restrict w2 = (const double *)(W + ((size_t)r * P + p) * nh);
+        for (int row = 0; row < rows; row++) {
+          const size_t kd = 2 * (size_t)row * nl, ks = 2 * (size_t)(rm ? rm[row] : row) * nl;
+          for (int jl = 0; jl < 2 * nl; jl += 2) {
+            const size_t k = kd + jl, kk = ks + jl;
+            const double ar = a2[kk], ai = a2[kk + 1], wr = w2[kk], wi = w2[kk + 1];
+            const double pr = gp[k], pi = gp[k + 1], mr = gm[k], mi = gm[k + 1];
+            s1[k] = ar * pr - ai * pi; /* A G+ */
+            s1[k + 1] = ar * pi + ai * pr;
+            s2[k] = wr * pr - wi * pi; /* W G+ */
+            s2[k + 1] = wr * pi + wi * pr;
+            s3[k] = ar * mr + ai * mi; /* conj(A) G- */
+            s3[k + 1] = ar * mi - ai * mr;
+            s4[k] = wr * mr + wi * mi; /* conj(W) G- */
+            s4[k + 1] = wr * mi - wi * mr;
+          }
         }
         fftw_execute_dft_c2r(op->p_c2r1, (fftw_complex *)s1, u1);
         fftw_execute_dft_c2r(op->p_c2r1, (fftw_complex *)s2, v1);
