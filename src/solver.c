@@ -90,10 +90,59 @@ const char *ks_solver_error(const ks_solver *S) { return S->err[0] ? S->err : "n
 const double *ks_solver_phi(const ks_solver *S) { return N_VGetArrayPointer(S->y); }
 const ks_grid *ks_solver_grid(const ks_solver *S) { return &S->g; }
 
+/* Solves the (d+1) x (d+1) system sum_v M[u][v] x[v] = r[u] (SPD). */
+static void solve_small(int k, double M[4][4], double *r, double *x) {
+  for (int u = 0; u < k; u++)
+    for (int v = u + 1; v < k; v++) {
+      double f = M[v][u] / M[u][u];
+      for (int w = u; w < k; w++) M[v][w] -= f * M[u][w];
+      r[v] -= f * r[u];
+    }
+  for (int u = k - 1; u >= 0; u--) {
+    double acc = r[u];
+    for (int w = u + 1; w < k; w++) acc -= M[u][w] * x[w];
+    x[u] = acc / M[u][u];
+  }
+}
+
+/* J += (b0 + b.c) |phi| with (b0, b) such that int J = 0 and int c J = 0
+ * exactly on the grid: the solver's own conservative fix, on top of the
+ * operator's, so that round-off and truncation leaks cannot accumulate (the
+ * scaled momentum grows like sqrt(T0/T) on the cooling branch). */
+static void conserve_fix(ks_solver *S, const double *phi, double *J) {
+  const int d = S->g.dim, n = S->g.n, k = d + 1;
+  double M[4][4] = {{0}}, r[4] = {0}, x[4] = {0}, psi[4];
+  for (size_t i = 0; i < S->np; i++) {
+    double w = fabs(phi[i]);
+    psi[0] = 1.0;
+    size_t q = i;
+    for (int b = d - 1; b >= 0; b--) {
+      psi[b + 1] = S->c1[q % (size_t)n];
+      q /= (size_t)n;
+    }
+    for (int u = 0; u < k; u++) {
+      r[u] -= psi[u] * J[i];
+      for (int v = 0; v < k; v++) M[u][v] += psi[u] * psi[v] * w;
+    }
+  }
+  if (!(M[0][0] > 0)) return;
+  solve_small(k, M, r, x);
+  for (size_t i = 0; i < S->np; i++) {
+    double corr = x[0];
+    size_t q = i;
+    for (int b = d - 1; b >= 0; b--) {
+      corr += x[b + 1] * S->c1[q % (size_t)n];
+      q /= (size_t)n;
+    }
+    J[i] += corr * fabs(phi[i]);
+  }
+}
+
 int ks_solver_collision_eval(ks_solver *S, const double *phi, double delta_star, double *out) {
   S->ncoll++;
   int rc = S->o.collision_fn ? S->o.collision_fn(S->o.collision_ctx, phi, delta_star, out)
                              : ks_collision_apply(S->op, phi, delta_star, out);
+  if (rc == KS_OK && S->o.drift_fix) conserve_fix(S, phi, out);
   return rc;
 }
 
@@ -286,18 +335,48 @@ static int psolve(sunrealtype s, N_Vector y, N_Vector fy, N_Vector r, N_Vector z
   ks_solver *S = ud;
   const double *R = N_VGetArrayPointer(r);
   double *Z = N_VGetArrayPointer(z);
-  /* diagonal solve, then restore the mass of r (the Newton matrix conserves
-     mass, so must its approximate inverse, or GMRES corrections leak mass) */
-  double mr = 0, mz = 0, mw = 0;
+  /* diagonal solve, then restore the mass and momentum of r (the Newton
+     matrix conserves both, so must its approximate inverse, or the GMRES
+     corrections leak them; momentum then grows with the scaling as
+     sqrt(T0/T) on the cooling branch) */
+  const int d = S->g.dim, n = S->g.n, k = d + 1;
+  double M[4][4] = {{0}}, rhs[4] = {0}, psi[4];
   for (size_t i = 0; i < S->np; i++) {
     double w = 1.0 / (1.0 + gamma * S->nu[i]);
     Z[i] = R[i] * w;
-    mr += R[i];
-    mz += Z[i];
-    mw += w;
+    psi[0] = 1.0;
+    size_t q = i;
+    for (int bb = d - 1; bb >= 0; bb--) {
+      psi[bb + 1] = S->c1[q % (size_t)n];
+      q /= (size_t)n;
+    }
+    for (int u = 0; u < k; u++) {
+      rhs[u] += psi[u] * (R[i] - Z[i]);
+      for (int v = 0; v < k; v++) M[u][v] += psi[u] * psi[v] * w;
+    }
   }
-  double beta = (mr - mz) / mw;
-  for (size_t i = 0; i < S->np; i++) Z[i] += beta / (1.0 + gamma * S->nu[i]);
+  /* Gaussian elimination (M is symmetric positive definite) */
+  for (int u = 0; u < k; u++)
+    for (int v = u + 1; v < k; v++) {
+      double f = M[v][u] / M[u][u];
+      for (int x = u; x < k; x++) M[v][x] -= f * M[u][x];
+      rhs[v] -= f * rhs[u];
+    }
+  double beta[4];
+  for (int u = k - 1; u >= 0; u--) {
+    double acc = rhs[u];
+    for (int x = u + 1; x < k; x++) acc -= M[u][x] * beta[x];
+    beta[u] = acc / M[u][u];
+  }
+  for (size_t i = 0; i < S->np; i++) {
+    double corr = beta[0];
+    size_t q = i;
+    for (int bb = d - 1; bb >= 0; bb--) {
+      corr += beta[bb + 1] * S->c1[q % (size_t)n];
+      q /= (size_t)n;
+    }
+    Z[i] += corr / (1.0 + gamma * S->nu[i]);
+  }
   Z[S->np] = R[S->np];
   Z[S->np + 1] = R[S->np + 1];
   return 0;

@@ -65,7 +65,7 @@ int main(int argc, char **argv) {
   ks_steady_result r[8];
   for (int i = 0; i < nn; i++) {
     ks_solver_state integ;
-    int rc = steady_at(ns[i], L > 0 ? L : sqrt((double)ns[i]), &m, sst.T_st, &r[i], i == 0 ? &integ : NULL);
+    int rc = steady_at(ns[i], L > 0 ? L : sqrt((double)ns[i]), &m, sst.T_st, &r[i], i == nn - 1 ? &integ : NULL);
     KS_CHECK(rc == 0, "steady solve N=%d", ns[i]);
     if (rc) KS_TEST_DONE();
     char what[160];
@@ -73,8 +73,8 @@ int main(int argc, char **argv) {
     KS_CHECK_CLOSE(what, r[i].zeta_residual, 0.0, 1e-9);
     KS_CHECK_CLOSE("mass error", r[i].mass_err, 0.0, 1e-12);
     KS_CHECK_CLOSE("<c^2> - d/2", r[i].m2_err, 0.0, 1e-10);
-    if (i == 0) {
-      /* the integration's remaining relaxation: |zeta| T / lambda, lambda ~ 0.25 */
+    if (i == nn - 1) {
+      /* on the finest grid; the integration's remaining relaxation: |zeta| T / lambda, lambda ~ 0.25 */
       double tol = 1e-6 + fabs(integ.zeta) * integ.T / 0.2;
       snprintf(what, sizeof what, "N=%d: KINSOL T_st vs long-time integration (rel)", ns[i]);
       KS_CHECK_CLOSE(what, r[i].T / integ.T - 1, 0.0, tol);

@@ -42,8 +42,9 @@ typedef struct ks_solver_options {
                           term, per axis; 0 = off (default 36) */
   int init_filter_order; /* filter applied to square/file initial data;
                           0 = none (default 8) */
-  int drift_fix;       /* 1 (default): correct the drift's grid moments of
-                          1, c, c^2 to their exact values (src/solver.c) */
+  int drift_fix;       /* 1 (default): conservative fixes: the drift's grid
+                          moments of 1, c, c^2 set to their exact values and
+                          J's moments of 1, c to 0 (src/solver.c); 0 = off */
   double absorb;       /* rate of the edge absorber outside |c| = L
                           (default 0 = off), moment-corrected (src/solver.c) */
   int hcs;             /* 1: no energy injection (Delta = 0): homogeneous
