@@ -78,6 +78,7 @@ void ks_solver_options_default(const ks_grid *g, ks_solver_options *o) {
   o->init_filter_order = 8;
   o->drift_fix = 1;
   o->absorb = 0.0;
+  o->absorb_r = 1.0;
   o->hcs = 0;
   o->steady_tol = 1e-7;
   o->s_max = 1e4;
@@ -152,7 +153,7 @@ void ks_solver_moments(const ks_solver *S, const double *phi, ks_grid_moments *m
 
 /* ---- spectral drift ---- */
 
-/* Conservative fix: D += (b0 + b2 c^2 + sum_i b_i c_i) phi so that the
+/* Conservative fix: D += (b0 + b2 c^2 + sum_i b_i c_i) |phi| so that the
  * grid moments of D are exactly those of div(c phi) on the continuum:
  * int D = 0, int c_i D = -int c_i phi, int c^2 D = -2 int c^2 phi.  Then
  * mass, momentum and <c^2> = d/2 are conserved by the discrete system to
@@ -161,27 +162,28 @@ void ks_solver_moments(const ks_solver *S, const double *phi, ks_grid_moments *m
 static void moment_fix(ks_solver *S, const double *phi, double *D, int exact_drift) {
   const size_t np = S->np;
   const int d = S->g.dim, n = S->g.n;
-  double p0 = 0, p2 = 0, p4 = 0, d0 = 0, d2 = 0, pm[3] = {0, 0, 0}, pmm[3] = {0, 0, 0},
-         dm[3] = {0, 0, 0};
+  double p0 = 0, p2 = 0, p4 = 0, m2 = 0, d0 = 0, d2 = 0, pm[3] = {0, 0, 0},
+         pmm[3] = {0, 0, 0}, dm[3] = {0, 0, 0};
   for (size_t i = 0; i < np; i++) {
-    double c2 = S->c2[i], f = phi[i];
+    double c2 = S->c2[i], f = fabs(phi[i]);
     p0 += f;
     p2 += c2 * f;
     p4 += c2 * c2 * f;
+    m2 += c2 * phi[i];
     d0 += D[i];
     d2 += c2 * D[i];
     size_t q = i;
     for (int b = d - 1; b >= 0; b--) {
       double c = S->c1[q % (size_t)n];
       q /= (size_t)n;
-      pm[b] += c * f;
+      pm[b] += c * phi[i];
       pmm[b] += c * c * f;
       dm[b] += c * D[i];
     }
   }
   /* targets: div(c phi) has moments (0, -int c phi, -2 int c^2 phi); the
      absorber has (0, 0, 0) */
-  double r0 = -d0, r2 = (exact_drift ? -2 * p2 : 0.0) - d2, det = p0 * p4 - p2 * p2;
+  double r0 = -d0, r2 = (exact_drift ? -2 * m2 : 0.0) - d2, det = p0 * p4 - p2 * p2;
   if (!(fabs(det) > 0)) return;
   double b0 = (r0 * p4 - p2 * r2) / det, b2 = (p0 * r2 - p2 * r0) / det, bm[3] = {0, 0, 0};
   for (int b = 0; b < d; b++)
@@ -193,7 +195,7 @@ static void moment_fix(ks_solver *S, const double *phi, double *D, int exact_dri
       corr += bm[b] * S->c1[q % (size_t)n];
       q /= (size_t)n;
     }
-    D[i] += corr * phi[i];
+    D[i] += corr * fabs(phi[i]);
   }
 }
 
@@ -430,7 +432,7 @@ int ks_solver_create(const ks_grid *g, const ks_model *m, const ks_solver_option
   if (g->dim != m->dim) return KS_EINVAL;
   if (!(o->rtol > 0) || !(o->atol > 0) || o->max_steps < 1 || o->filter_order < 0 ||
       (o->filter_order % 2) || o->init_filter_order < 0 || (o->init_filter_order % 2) ||
-      !(o->s_max > 0) || o->max_order < 0 || o->max_order > 12 || !(o->absorb >= 0) || o->steady_tol < 0 || o->fp_accel < 0 || o->gmres_maxl < 1)
+      !(o->s_max > 0) || o->max_order < 0 || o->max_order > 12 || !(o->absorb >= 0) || !(o->absorb_r > 0 && o->absorb_r < 1.4) || o->steady_tol < 0 || o->fp_accel < 0 || o->gmres_maxl < 1)
     return KS_EINVAL;
   ks_solver *S = calloc(1, sizeof *S);
   if (!S) return KS_ENOMEM;
@@ -482,7 +484,8 @@ int ks_solver_create(const ks_grid *g, const ks_model *m, const ks_solver_option
     S->c2[i] = c2;
     S->g0[i] = pow(M_PI, -0.5 * d) * exp(-c2);
     S->nu[i] = m->kernel == KS_KERNEL_MAXWELL ? kappa : kappa * sqrt(c2 + mean_abs * mean_abs);
-    double x = (sqrt(c2) - g->L) / ((sqrt((double)d) - 1.0) * g->L);
+    double r1 = o->absorb_r * g->L;
+    double x = (sqrt(c2) - r1) / (sqrt((double)d) * g->L - r1);
     S->absorb[i] = x > 0 ? o->absorb * x * x : 0.0;
     S->nu[i] += S->absorb[i];
   }

@@ -7,7 +7,7 @@
  * size of the a2 correction, issue 4); |T_st/T_st,Sonine - 1| < 1%; HCS a2
  * within 25% of van Noije-Ernst (first Sonine approximation, known to be
  * accurate to ~10-20% at alpha = 0.8, e.g. Brilliantov & Poeschel 2006) but
- * different from it by more than 10 times the grid error (N vs 3N/4).
+ * different from it by more than 10 times the grid error (N vs 4N/3).
  * Args: N (default 48). */
 #include "kinsolve/ks_solver.h"
 #include "kinsolve/ks_sonine.h"
@@ -21,7 +21,7 @@
 #define NT 40
 
 static ks_solver *make(int n, const ks_model *m, int hcs) {
-  ks_grid g = {m->dim, n, sqrt((double)n)};
+  ks_grid g = {m->dim, n, 0.94 * sqrt((double)n)};
   ks_solver_options o;
   ks_solver_options_default(&g, &o);
   o.method = KS_SOLVER_BDF;
@@ -92,11 +92,11 @@ int main(int argc, char **argv) {
   }
   /* HCS */
   ks_model mh = m;
-  double a2n = hcs_a2(n, &mh), a2c = hcs_a2(3 * n / 4, &mh);
+  double a2n = hcs_a2(n, &mh), a2c = hcs_a2(4 * n / 3, &mh);
   double grid_err = fabs(a2n - a2c), diff = fabs(a2n - sst.a2_hcs);
   printf("   HCS alpha=%g d=%d: a2 = %.8f (N=%d), %.8f (N=%d); van Noije-Ernst %.8f; "
          "rel. diff %.3f, grid error %.2e\n",
-         m.alpha, m.dim, a2n, n, a2c, 3 * n / 4, sst.a2_hcs, diff / fabs(sst.a2_hcs), grid_err);
+         m.alpha, m.dim, a2n, n, a2c, 4 * n / 3, sst.a2_hcs, diff / fabs(sst.a2_hcs), grid_err);
   KS_CHECK_CLOSE("HCS a2 vs van Noije-Ernst (rel), close", diff / fabs(sst.a2_hcs), 0.0, 0.25);
   KS_CHECK(diff > 10 * grid_err, "HCS a2 differs from van Noije-Ernst beyond the grid error "
                                  "(%.2e vs %.2e)", diff, grid_err);

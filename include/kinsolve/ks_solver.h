@@ -45,8 +45,9 @@ typedef struct ks_solver_options {
   int drift_fix;       /* 1 (default): conservative fixes: the drift's grid
                           moments of 1, c, c^2 set to their exact values and
                           J's moments of 1, c to 0 (src/solver.c); 0 = off */
-  double absorb;       /* rate of the edge absorber outside |c| = L
-                          (default 0 = off), moment-corrected (src/solver.c) */
+  double absorb;       /* rate of the edge absorber (default 0 = off),
+                          moment-corrected (src/solver.c) */
+  double absorb_r;     /* it acts beyond |c| = absorb_r L (default 1) */
   int hcs;             /* 1: no energy injection (Delta = 0): homogeneous
                           cooling; T in units of T(0), t in l/sqrt(T(0)/m) */
   double steady_tol;   /* stop when |dT/ds|/T = |zeta| < steady_tol (0 = off) */

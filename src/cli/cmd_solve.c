@@ -30,7 +30,7 @@ static const char help[] =
     "                   T in units of T(0) (one run, T0 = 1); needs alpha < 1\n"
     "Grid and operator:\n"
     "  --grid N         points per axis, even, 8..512 (default 64 in 2D, 32 in 3D)\n"
-    "  --L L            half-width of the box [-L,L)^d, 2..100 (default sqrt(N) in 2D,\n"
+    "  --L L            half-width of the box [-L,L)^d, 2..100 (default 0.94 sqrt(N) in 2D,\n"
     "                   the operator's rule ks_grid_default_L = 1.28 sqrt(N) in 3D)\n"
     "  --threads K      threads of the collision operator, 1..64 (default 1)\n"
     "Integrator:\n"
@@ -38,7 +38,8 @@ static const char help[] =
     "  --rtol R         relative tolerance, 1e-14..1e-2 (default 1e-8)\n"
     "  --atol A         absolute tolerance on phi relative to max phi, 1e-18..1e-2 (default 1e-12)\n"
     "  --filter P       exponential drift filter order (even, 0 = off, default 0)\n"
-    "  --absorb K       rate of the moment-free edge absorber outside |c| = L, 0..1000\n"
+    "  --absorb K       rate of the moment-free edge absorber, 0..1000\n"
+    "  --absorb-r X     the absorber acts beyond |c| = X L, 0.1..1.4 (default 1)\n"
     "                   (default 0 = off)\n"
     "  --init-filter P  filter order for square/file data (even, 0 = off, default 8)\n"
     "  --max-order Q    maximum method order, 0..12 (default 0 = CVODE's: 5 BDF, 12 Adams)\n"
@@ -341,7 +342,7 @@ int ks_cmd_solve(int argc, char **argv) {
   int filter = 0, init_filter = 8, threads = 1, have_tmax = 0;
   long max_steps = 2000000;
   int max_order = 0;
-  double absorb = 0.0, L = 0, rtol = 1e-8, atol = 1e-12, tmax = 0, smax = 2000, steady_tol = 1e-7;
+  double absorb = 0.0, absorb_r = 1.0, L = 0, rtol = 1e-8, atol = 1e-12, tmax = 0, smax = 2000, steady_tol = 1e-7;
   const char *init = "gauss";
   int rc = 0;
   for (int i = 1; i < argc; i++) {
@@ -374,6 +375,7 @@ int ks_cmd_solve(int argc, char **argv) {
     else if (OPT("--atol")) rc = rc ? rc : ks_cli_double("--atol", v, 1e-18, 1e-2, 0, &atol);
     else if (OPT("--filter")) rc = rc ? rc : ks_cli_int("--filter", v, 0, 256, &filter);
     else if (OPT("--absorb")) rc = rc ? rc : ks_cli_double("--absorb", v, 0, 1e3, 0, &absorb);
+    else if (OPT("--absorb-r")) rc = rc ? rc : ks_cli_double("--absorb-r", v, 0.1, 1.4, KS_CLI_HI_OPEN, &absorb_r);
     else if (OPT("--init-filter")) rc = rc ? rc : ks_cli_int("--init-filter", v, 0, 256, &init_filter);
     else if (OPT("--max-order")) rc = rc ? rc : ks_cli_int("--max-order", v, 0, 12, &max_order);
     else if (OPT("--max-steps")) rc = rc ? rc : ks_cli_long("--max-steps", v, 1, 1000000000L, &max_steps);
@@ -400,7 +402,7 @@ int ks_cmd_solve(int argc, char **argv) {
     return KS_EXIT_USAGE;
   }
   if (grid == 0) grid = c.m.dim == 3 ? 32 : 64;
-  if (L == 0) L = c.m.dim == 2 ? sqrt((double)grid) : ks_grid_default_L(c.m.dim, grid);
+  if (L == 0) L = c.m.dim == 2 ? 0.94 * sqrt((double)grid) : ks_grid_default_L(c.m.dim, grid);
   if (grid % 2) {
     ks_cli_error("option --grid: value %d must be even; valid range: 8 <= value <= 512", grid);
     return KS_EXIT_USAGE;
@@ -467,6 +469,7 @@ int ks_cmd_solve(int argc, char **argv) {
   c.so.filter_order = filter;
   c.so.init_filter_order = init_filter;
   c.so.absorb = absorb;
+  c.so.absorb_r = absorb_r;
   c.so.hcs = hcs;
   c.so.steady_tol = (c.ntimes || hcs) ? 0.0 : steady_tol;
   c.so.s_max = smax;
