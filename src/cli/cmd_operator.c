@@ -47,6 +47,7 @@ static const char help[] =
     "  --threads T       OpenMP + FFTW threads, 1 <= T <= 64 (default 1)\n"
     "  --repeat R        timed applications, 1 <= R <= 100000 (default 5)\n"
     "  --estimate        FFTW_ESTIMATE planning instead of FFTW_MEASURE\n"
+    "  --patient         FFTW_PATIENT planning (slower planning, ~10%% faster FFTs)\n"
     "  --json            print a JSON summary on stdout\n"
     "  --bench           run the benchmark instead (d = 2: N = 32, 64, 128; d = 3:\n"
     "                    N = 16, 32; several quadrature sizes; one thread unless\n"
@@ -63,7 +64,7 @@ static const char help[] =
 
 typedef struct {
   ks_model model;
-  int grid, threads, repeat, dirs, rank, json, bench, quick, nocorr, estimate, weighted;
+  int grid, threads, repeat, dirs, rank, json, bench, quick, nocorr, estimate, patient, weighted;
   double delta, L, R, lr_tol;
   const char *init, *out, *kernel;
 } op_args;
@@ -159,6 +160,8 @@ static int parse(int argc, char **argv, op_args *a) {
       a->nocorr = 1;
     } else if (ks_cli_flag(argv, i, "--estimate")) {
       a->estimate = 1;
+    } else if (ks_cli_flag(argv, i, "--patient")) {
+      a->patient = 1;
     } else if (ks_cli_flag(argv, i, "--json")) {
       a->json = 1;
     } else if (ks_cli_flag(argv, i, "--bench")) {
@@ -176,6 +179,10 @@ static int parse(int argc, char **argv, op_args *a) {
   }
   if (a->bench && !a->out) {
     ks_cli_error("option --bench: needs --out DIR");
+    return KS_EXIT_USAGE;
+  }
+  if (a->estimate && a->patient) {
+    ks_cli_error("options --estimate and --patient exclude each other");
     return KS_EXIT_USAGE;
   }
   if (a->quick && !a->bench) {
@@ -420,7 +427,7 @@ int ks_cmd_operator(int argc, char **argv) {
   o.R = a.R;
   o.threads = a.threads;
   o.conservative = a.nocorr ? -1 : 1;
-  o.fftw_flags = a.estimate ? FFTW_ESTIMATE : FFTW_MEASURE;
+  o.fftw_flags = a.estimate ? FFTW_ESTIMATE : a.patient ? FFTW_PATIENT : FFTW_MEASURE;
   size_t tot = ks_grid_size(&g);
   double *phi = malloc(sizeof(double) * tot), *J = malloc(sizeof(double) * tot);
   if (!phi || !J || ks_grid_fill_init(&g, &init, phi)) {
