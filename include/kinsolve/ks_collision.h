@@ -54,12 +54,16 @@ void ks_grid_moments_of(const ks_grid *g, const double *f, ks_grid_moments *out)
 /* Options; 0 means "choose automatically" (ks_collision_options_default
  * fills in the benchmark-chosen values). */
 typedef struct ks_collision_options {
-  int n_dirs;          /* directions n on the full S^{d-1} (d=2: angles;
-                          d=3: total sphere points); 0 = auto */
+  int n_dirs;          /* directions n on the full S^{d-1}; 0 = auto (16 for
+                          d = 2, 72 for d = 3).  d = 2: rounded up to a
+                          multiple of 4; d = 3: nt x nphi Gauss-Legendre x
+                          azimuth points, nt even ~ sqrt(n_dirs/2), nphi a
+                          multiple of 4 ~ 2 nt (actual count: get_options) */
   int n_rank;          /* terms of the low-rank expansion of the inelastic
                           r-coupling (alpha < 1); 0 = auto */
   double R;            /* truncation radius of g (<= 0: auto, from L) */
-  int threads;         /* OpenMP + FFTW threads; 0 = 1 */
+  int threads;         /* OpenMP threads over directions (+ FFTW threads for
+                          transforms >= 32768 points); 0 = 1 */
   unsigned fftw_flags; /* planner flags; 0 = FFTW_MEASURE */
   int conservative;    /* 1 (default): mass+momentum least-squares correction;
                           -1: off (0 = default) */
