@@ -269,7 +269,9 @@ int ks_cmd_dsmc(int argc, char **argv) {
 
   progress_state ps = {now_s(), now_s(), a.quiet, 0};
   const ks_dsmc_results *r = NULL;
+  const clock_t cpu0 = clock(); /* process CPU time, all threads */
   st = ks_dsmc_run(h, &r, progress, &ps);
+  const double cpu_s = (double)(clock() - cpu0) / CLOCKS_PER_SEC;
   if (st) {
     ks_cli_error("dsmc: run failed: %s", ks_strerror(st));
     ks_dsmc_free(&h);
@@ -332,6 +334,9 @@ int ks_cmd_dsmc(int argc, char **argv) {
     json_object_object_add(o, "wall_seconds", num(r->wall_seconds));
     json_object_object_add(o, "collisions_per_second",
                            num(r->wall_seconds > 0 ? r->collisions / r->wall_seconds : 0.0));
+    json_object_object_add(o, "cpu_seconds", num(cpu_s));
+    json_object_object_add(o, "collisions_per_cpu_second",
+                           num(cpu_s > 0 ? r->collisions / cpu_s : 0.0));
     json_object *fin = json_object_new_object();
     json_object_object_add(fin, "t", num(r->t[e]));
     json_object_object_add(fin, "T", num(r->T[e]));
