@@ -86,7 +86,7 @@ static int kidx(int j, int n) { return j < n / 2 ? j : j - n; }
 void ks_collision_options_default(const ks_grid *g, ks_collision_options *o) {
   memset(o, 0, sizeof *o);
   int d = g ? g->dim : 2;
-  o->n_dirs = d == 3 ? 72 : 16;
+  o->n_dirs = d == 3 ? 72 : 24;
   o->n_rank = 0; /* from the SVD tolerance */
   o->R = 0.0;
   o->threads = 1;

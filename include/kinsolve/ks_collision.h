@@ -54,7 +54,7 @@ void ks_grid_moments_of(const ks_grid *g, const double *f, ks_grid_moments *out)
 /* Options; 0 means "choose automatically" (ks_collision_options_default
  * fills in the benchmark-chosen values). */
 typedef struct ks_collision_options {
-  int n_dirs;          /* directions n on the full S^{d-1}; 0 = auto (16 for
+  int n_dirs;          /* directions n on the full S^{d-1}; 0 = auto (24 for
                           d = 2, 72 for d = 3).  d = 2: rounded up to a
                           multiple of 4; d = 3: nt x nphi Gauss-Legendre x
                           azimuth points, nt even ~ sqrt(n_dirs/2), nphi a

@@ -32,7 +32,7 @@ static const char help[] =
     "  --L X             box half-width, 0 < X <= 100 (default 1.15 sqrt(N) for d = 2,\n"
     "                    1.28 sqrt(N) for d = 3)\n"
     "  --R X             collision-cylinder radius, 0 < X <= 2L (default 2L/(1+sqrt 2))\n"
-    "  --dirs K          directions on the sphere, 4 <= K <= 4096 (default 16 for d = 2,\n"
+    "  --dirs K          directions on the sphere, 4 <= K <= 4096 (default 24 for d = 2,\n"
     "                    72 for d = 3; rounded to the quadrature's sizes)\n"
     "  --rank P          terms of the low-rank r-expansion, 0 <= P <= 200 (0 = from\n"
     "                    --lr-tol; alpha = 1 hard spheres always use 1)\n"
