@@ -289,7 +289,11 @@ static int scene_from_table(const ks_table *tab, const char *origin, ks_scene *s
     }
     p = e ? e + 1 : p + n;
   }
-  int rc = ks_scene_parse(text, origin, sc, msg, msglen);
+  int rc = KS_EINVAL;
+  if (!text[0])
+    snprintf(msg, msglen, "%s: not a kinsolve DSMC file (no '# scene:' header lines)", origin);
+  else
+    rc = ks_scene_parse(text, origin, sc, msg, msglen);
   free(text);
   return rc;
 }

@@ -14,3 +14,7 @@ endif()
 # comparison that passes, and one that must fail.
 add_test(NAME cli_scene COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_scene.sh ${KS_CLI} 48 400)
 set_tests_properties(cli_scene PROPERTIES LABELS long TIMEOUT 900)
+add_test(NAME cli_bad_input_solve COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input.sh ${KS_CLI} default solve)
+set_tests_properties(cli_bad_input_solve PROPERTIES LABELS quick)
+add_test(NAME cli_bad_input_scene COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input_scene.sh ${KS_CLI})
+set_tests_properties(cli_bad_input_scene PROPERTIES LABELS quick)
