@@ -59,6 +59,7 @@ struct ks_collision {
   ks_collision_options o;
   int d, n, nl, nthr, ndir, npair, nrot, nrep, rank;
   int *rowmap; /* d = 3: [nrot][n*n] source row of the table for rotation q */
+  int *modemap; /* d = 2: [nh] source mode for the 90-degree rotation, <0: -1-idx, conjugate */
   size_t ntot, nh;
   double ku, R, Rp, a, b, svd_tol;
   double *dir, *dw, *cax;
@@ -132,19 +133,21 @@ static int make_dirs(ks_collision *op, int want) {
   }
   op->ndir = M;
   op->npair = M / 2;
-  op->nrot = op->d == 3 ? 4 : 1;
+  op->nrot = op->d == 3 ? 4 : 2;
   op->nrep = op->npair / op->nrot;
   op->dir = calloc((size_t)3 * M, sizeof(double));
   op->dw = calloc((size_t)M, sizeof(double));
   if (!op->dir || !op->dw) return KS_ENOMEM;
   int k = 0;
   if (op->d == 2) {
-    for (int i = 0; i < M / 2; i++, k++) {
-      double t = 2 * M_PI * i / M, cx = cos(t), sy = sin(t);
-      if (i % (M / 4) == 0) { cx = i == 0 ? 1 : 0; sy = i == 0 ? 0 : 1; }
+    for (int i = 0; i < M / 4; i++) { /* angle t and its exact 90-degree rotation */
+      double t = 2 * M_PI * i / M, cx = i == 0 ? 1 : cos(t), sy = i == 0 ? 0 : sin(t);
       op->dir[3 * k] = cx;
       op->dir[3 * k + 1] = sy;
-      op->dw[k] = 2 * M_PI / M;
+      op->dw[k++] = 2 * M_PI / M;
+      op->dir[3 * k] = -sy;
+      op->dir[3 * k + 1] = cx;
+      op->dw[k++] = 2 * M_PI / M;
     }
   } else {
     gsl_integration_glfixed_table *t = gsl_integration_glfixed_table_alloc((size_t)nt);
@@ -418,6 +421,7 @@ void ks_collision_free(ks_collision **pop) {
   free(op->dw);
   free(op->cax);
   free(op->rowmap);
+  free(op->modemap);
   free(op);
   *pop = NULL;
 }
@@ -476,7 +480,20 @@ int ks_collision_create(const ks_grid *grid, const ks_model *model,
   op->svd_tol = o.lr_tol > 0 ? o.lr_tol : def.lr_tol;
   int rc = make_dirs(op, o.n_dirs);
   if (rc) goto fail;
-  if (op->nrot > 1) { /* A_{R^q n}(k) = A_n((R^T)^q k), R^T (k0, k1) = (k1, -k0) */
+  if (op->d == 2) { /* A_{Rn}(k0, k1) = A_n(k1, -k0), conjugate symmetry for -k0 < 0 */
+    const int n = op->n, nl = n / 2 + 1;
+    op->modemap = malloc(sizeof(int) * (size_t)n * nl);
+    if (!op->modemap) { rc = KS_ENOMEM; goto fail; }
+    for (int j0 = 0; j0 < n; j0++)
+      for (int j1 = 0; j1 < nl; j1++) {
+        int u = j1, v = -kidx(j0, n), m;
+        if (j0 == n / 2) v = n / 2; /* Nyquist: zero in every table */
+        if (v >= 0) m = ((u + n) % n) * nl + v;
+        else m = -1 - (((-u + n) % n) * nl + (-v));
+        op->modemap[j0 * nl + j1] = m;
+      }
+  }
+  if (op->d == 3) { /* A_{R^q n}(k) = A_n((R^T)^q k), R^T (k0, k1) = (k1, -k0) */
     const int n = op->n;
     op->rowmap = malloc(sizeof(int) * (size_t)op->nrot * n * n);
     if (!op->rowmap) { rc = KS_ENOMEM; goto fail; }
@@ -561,6 +578,13 @@ int ks_collision_create(const ks_grid *grid, const ks_model *model,
         const double complex *Ap = A + ((size_t)r * op->rank + p) * nh;
         const double complex *Wp = W + ((size_t)r * op->rank + p) * nh;
         const int *rm = op->rowmap ? op->rowmap + (size_t)q * rows : NULL;
+        if (op->modemap && q == 1) { /* conj on both factors leaves Re(conj(A) W) */
+          for (size_t k = 0; k < nh; k++) {
+            int mm = op->modemap[k], ks = mm >= 0 ? mm : -1 - mm;
+            op->lossk[k] += 2 * op->dw[i] * creal(conj(Ap[ks]) * Wp[ks]);
+          }
+          continue;
+        }
         for (size_t row = 0; row < rows; row++) {
           size_t kd = row * op->nl, ks = (rm ? (size_t)rm[row] : row) * op->nl;
           for (int jl = 0; jl < op->nl; jl++)
@@ -672,6 +696,22 @@ static int conserve(const ks_collision *op, const double *phi, double *J) {
   return KS_OK;
 }
 
+/* A G+, W G+, conj(A) G-, conj(W) G- for one mode (complex as 2 doubles). */
+static inline void factor_products(double ar, double ai, double wr, double wi,
+                                   const double *restrict gp, const double *restrict gm,
+                                   double *restrict s1, double *restrict s2,
+                                   double *restrict s3, double *restrict s4) {
+  const double pr = gp[0], pi = gp[1], mr = gm[0], mi = gm[1];
+  s1[0] = ar * pr - ai * pi;
+  s1[1] = ar * pi + ai * pr;
+  s2[0] = wr * pr - wi * pi;
+  s2[1] = wr * pi + wi * pr;
+  s3[0] = ar * mr + ai * mi;
+  s3[1] = ar * mi - ai * mr;
+  s4[0] = wr * mr + wi * mi;
+  s4[1] = wr * mi - wi * mr;
+}
+
 int ks_collision_apply(ks_collision *op, const double *phi, double D, double *J) {
   if (!op || !phi || !J || !(D >= 0.0) || !isfinite(D)) return KS_EINVAL;
   const size_t nh = op->nh, ntot = op->ntot;
@@ -736,20 +776,22 @@ int ks_collision_apply(ks_collision *op, const double *phi, double D, double *J)
       for (int p = 0; p < P; p++) {
         const double *restrict a2 = (const double *)(A + ((size_t)r * P + p) * nh);
         const double *restrict w2 = (const double *)(W + ((size_t)r * P + p) * nh);
-        for (int row = 0; row < rows; row++) {
-          const size_t kd = 2 * (size_t)row * nl, ks = 2 * (size_t)(rm ? rm[row] : row) * nl;
-          for (int jl = 0; jl < 2 * nl; jl += 2) {
-            const size_t k = kd + jl, kk = ks + jl;
-            const double ar = a2[kk], ai = a2[kk + 1], wr = w2[kk], wi = w2[kk + 1];
-            const double pr = gp[k], pi = gp[k + 1], mr = gm[k], mi = gm[k + 1];
-            s1[k] = ar * pr - ai * pi; /* A G+ */
-            s1[k + 1] = ar * pi + ai * pr;
-            s2[k] = wr * pr - wi * pi; /* W G+ */
-            s2[k + 1] = wr * pi + wi * pr;
-            s3[k] = ar * mr + ai * mi; /* conj(A) G- */
-            s3[k + 1] = ar * mi - ai * mr;
-            s4[k] = wr * mr + wi * mi; /* conj(W) G- */
-            s4[k + 1] = wr * mi - wi * mr;
+        if (op->modemap && q == 1) {
+          const int *mmap = op->modemap;
+          for (size_t k2 = 0; k2 < nh; k2++) {
+            const int mm = mmap[k2];
+            const size_t kk = 2 * (size_t)(mm >= 0 ? mm : -1 - mm), k = 2 * k2;
+            const double sg = mm >= 0 ? 1.0 : -1.0;
+            factor_products(a2[kk], sg * a2[kk + 1], w2[kk], sg * w2[kk + 1], gp + k, gm + k,
+                            s1 + k, s2 + k, s3 + k, s4 + k);
+          }
+        } else {
+          for (int row = 0; row < rows; row++) {
+            const size_t kd = 2 * (size_t)row * nl, ks = 2 * (size_t)(rm ? rm[row] : row) * nl;
+            for (int jl = 0; jl < 2 * nl; jl += 2)
+              factor_products(a2[ks + jl], a2[ks + jl + 1], w2[ks + jl], w2[ks + jl + 1],
+                              gp + kd + jl, gm + kd + jl, s1 + kd + jl, s2 + kd + jl,
+                              s3 + kd + jl, s4 + kd + jl);
           }
         }
         fftw_execute_dft_c2r(op->p_c2r1, (fftw_complex *)s1, u1);
