@@ -46,7 +46,7 @@
  * standard error sd/sqrt(R).  a2 and a3 are pooled ratio estimators,
  * a2 = ks_a2_from_raw(<m2>, <m4>) with <.> the ensemble mean: the mean of
  * per-trajectory ratios m4/m2^2 is biased by O(1/N) (from the fluctuations
- * of m2, e.g. -2/(N d) for a Gaussian with fixed energy), the pooled ratio
+ * of m2 in the denominator: -2/(N d) for Gaussian samples), the pooled ratio
  * only by O(1/(N R)).  Its standard error is the delta method with the
  * covariance of (m2, m4, m6) across trajectories.
  *
