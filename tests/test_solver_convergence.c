@@ -1,5 +1,5 @@
 /* test_solver_convergence.c — convergence of T(t) and a2(t) in the grid
- * size N (16 -> 64, L = 0.94 sqrt(N)) and in the CVODE rtol, for
+ * size N (16 -> 64, L = 2 + 0.7 sqrt(N)) and in the CVODE rtol, for
  * the heating branch (T0 = 10 < T_st, alpha = 0.8, d = 2) up to t = 4.
  * Errors against the finest grid / tightest rtol; the observed geometric
  * rate in N and the order in rtol are printed and asserted (errors must
@@ -16,7 +16,7 @@
 
 static int traj(int n, double rtol, double *T, double *a2) {
   ks_model m = ks_model_default();
-  ks_grid g = {2, n, 0.94 * sqrt((double)n)};
+  ks_grid g = {2, n, (2.0 + 0.7 * sqrt((double)n))};
   ks_solver_options o;
   ks_solver_options_default(&g, &o);
   o.rtol = rtol;
@@ -59,7 +59,7 @@ int main(void) {
   for (int i = 0; i < nn - 1; i++) {
     errs(T[i], a[i], T[nn - 1], a[nn - 1], &eT[i], &ea[i]);
     printf("   N=%2d L=%.3f  max|dT|/T = %.3e  max|da2| = %.3e\n", ns[i],
-           0.94 * sqrt((double)ns[i]), eT[i], ea[i]);
+           (2.0 + 0.7 * sqrt((double)ns[i])), eT[i], ea[i]);
   }
   double rate = log(eT[0] / eT[2]) / (ns[2] - ns[0]);
   printf("   observed geometric rate of T(t) (N 16 -> 32): error ~ exp(-%.3f N)\n", rate);

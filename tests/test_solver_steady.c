@@ -61,11 +61,11 @@ int main(int argc, char **argv) {
   ks_sonine_steady sst;
   KS_CHECK(ks_sonine_create(&m, &son) == KS_OK && ks_sonine_steady_state(son, &sst) == KS_OK,
            "sonine");
-  const double L = 0; /* 0.94 sqrt(N), the solver default in 2D */
+  const double L = 0; /* 2 + 0.7 sqrt(N), the solver default in 2D */
   ks_steady_result r[8];
   for (int i = 0; i < nn; i++) {
     ks_solver_state integ;
-    int rc = steady_at(ns[i], L > 0 ? L : 0.94 * sqrt((double)ns[i]), &m, sst.T_st, &r[i], i == nn - 1 ? &integ : NULL);
+    int rc = steady_at(ns[i], L > 0 ? L : (2.0 + 0.7 * sqrt((double)ns[i])), &m, sst.T_st, &r[i], i == nn - 1 ? &integ : NULL);
     KS_CHECK(rc == 0, "steady solve N=%d", ns[i]);
     if (rc) KS_TEST_DONE();
     char what[160];

@@ -30,7 +30,7 @@ static const char help[] =
     "                   T in units of T(0) (one run, T0 = 1); needs alpha < 1\n"
     "Grid and operator:\n"
     "  --grid N         points per axis, even, 8..512 (default 64 in 2D, 32 in 3D)\n"
-    "  --L L            half-width of the box [-L,L)^d, 2..100 (default 0.94 sqrt(N) in 2D,\n"
+    "  --L L            half-width of the box [-L,L)^d, 2..100 (default 2 + 0.7 sqrt(N) in 2D,\n"
     "                   the operator's rule ks_grid_default_L = 1.28 sqrt(N) in 3D)\n"
     "  --threads K      threads of the collision operator, 1..64 (default 1)\n"
     "Integrator:\n"
@@ -402,7 +402,7 @@ int ks_cmd_solve(int argc, char **argv) {
     return KS_EXIT_USAGE;
   }
   if (grid == 0) grid = c.m.dim == 3 ? 32 : 64;
-  if (L == 0) L = c.m.dim == 2 ? 0.94 * sqrt((double)grid) : ks_grid_default_L(c.m.dim, grid);
+  if (L == 0) L = c.m.dim == 2 ? (2.0 + 0.7 * sqrt((double)grid)) : ks_grid_default_L(c.m.dim, grid);
   if (grid % 2) {
     ks_cli_error("option --grid: value %d must be even; valid range: 8 <= value <= 512", grid);
     return KS_EXIT_USAGE;

@@ -20,7 +20,7 @@ static const char help[] =
     "Solves J[phi; Delta*] = 0 with unit mass, zero momentum and <c^2> = d/2 for (phi, Delta*)\n"
     "by KINSOL Newton-Krylov (GMRES, matrix-free); reports T_st, Delta*_st, a2_st, a3_st.\n\n"
     "  --grid N        points per axis, even, 8..512 (default 64 in 2D, 32 in 3D)\n"
-    "  --L L           half-width of the box, 2..100 (default 0.94 sqrt(N) in 2D,\n"
+    "  --L L           half-width of the box, 2..100 (default 2 + 0.7 sqrt(N) in 2D,\n"
     "                  ks_grid_default_L(3, N) in 3D)\n"
     "  --threads K     threads of the collision operator, 1..64 (default 1)\n"
     "  --T0 T          temperature of the Gaussian start, 1e-3..1e8 (default: Sonine T_st)\n"
@@ -74,7 +74,7 @@ int ks_cmd_steady(int argc, char **argv) {
     return KS_EXIT_USAGE;
   }
   if (grid == 0) grid = m.dim == 3 ? 32 : 64;
-  if (L == 0) L = m.dim == 2 ? 0.94 * sqrt((double)grid) : ks_grid_default_L(m.dim, grid);
+  if (L == 0) L = m.dim == 2 ? (2.0 + 0.7 * sqrt((double)grid)) : ks_grid_default_L(m.dim, grid);
   if (grid % 2) {
     ks_cli_error("option --grid: value %d must be even; valid range: 8 <= value <= 512", grid);
     return KS_EXIT_USAGE;
