@@ -35,6 +35,9 @@
  * reflections x, y, z and 90-degree rotations about z).  Directions come in
  * exact antipodal pairs; the factors for -n are the complex conjugates of
  * those for n, so one pass over the stored tables feeds four c2r transforms.
+ * A direction and its exact 90-degree rotations (about z in d = 3) share one
+ * table, read through a mode map (d = 2, with conjugate symmetry) or a row
+ * map (d = 3), since A_{Rn}(k) = A_n(R^T k).
  * Optional (lr_weight = 1): the SVD is weighted with e^{-r^2/8} e^{-y^2/8},
  * the square roots of the pair density and spectrum of a unit-temperature
  * state, which lowers the rank by about a third for near-Maxwellian phi. */
