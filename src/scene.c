@@ -60,6 +60,10 @@ static const key_def keys[] = {
     {"figure.translate_sonine", K_BOOL, 0, 1, 0, OFF(translate_sonine),
      "also draw the Sonine curve shifted onto the simulated steady point (Fig. 4)", NULL},
     {"compare.sigma", K_DOUBLE, 0, 100, 1, OFF(sigma), "pass threshold in standard errors", NULL},
+    {"compare.finite_n_T", K_DOUBLE, 0, 100, 0, OFF(finite_n_T),
+     "allowance c |T|/N for the O(1/N) bias of DSMC's T (0: none)", NULL},
+    {"compare.finite_n_a2", K_DOUBLE, 0, 100, 0, OFF(finite_n_a2),
+     "allowance c/N for the O(1/N) bias of DSMC's a2 (0: none)", NULL},
     {"out", K_STRING, 0, KS_SCENE_PATH_MAX - 1, 0, OFF(out), "output folder", NULL},
 };
 #define NKEYS ((int)(sizeof keys / sizeof keys[0]))
@@ -85,6 +89,8 @@ void ks_scene_defaults(ks_scene *sc) {
   sc->figure = KS_FIG_TEMPERATURE;
   sc->logy = 0;
   sc->sigma = 3.0;
+  sc->finite_n_T = 2.0;
+  sc->finite_n_a2 = 1.0;
   snprintf(sc->out, sizeof sc->out, "out");
 }
 
@@ -420,12 +426,14 @@ int ks_scene_format(const ks_scene *sc, char *buf, size_t len) {
                   "threads = %d\ndsmc.particles = %ld\ndsmc.runs = %ld\ndsmc.seed = %llu\n"
                   "dsmc.hist_bins = %d\n%s%s%sfigure = %s\nfigure.logy = %d\n"
                   "figure.xrange = %.17g:%.17g\nfigure.yrange = %.17g:%.17g\n"
-                  "figure.translate_sonine = %d\ncompare.sigma = %.17g\nout = %s\n",
+                  "figure.translate_sonine = %d\ncompare.sigma = %.17g\n"
+                  "compare.finite_n_T = %.17g\ncompare.finite_n_a2 = %.17g\nout = %s\n",
                   sc->tmax, sc->nout, mods, obs, clo, sc->grid, sc->L, sc->rtol, sc->atol,
                   sc->threads, sc->particles, sc->runs, (unsigned long long)sc->seed,
                   sc->hist_bins, sc->dsmc_data[0] ? "dsmc.data = " : "", sc->dsmc_data,
                   sc->dsmc_data[0] ? "\n" : "", fig[sc->figure], sc->logy, sc->xrange[0], sc->xrange[1],
-                  sc->yrange[0], sc->yrange[1], sc->translate_sonine, sc->sigma, sc->out);
+                  sc->yrange[0], sc->yrange[1], sc->translate_sonine, sc->sigma, sc->finite_n_T,
+                  sc->finite_n_a2, sc->out);
   return off;
 }
 
@@ -461,6 +469,8 @@ const char *ks_scene_keys_help(void) {
       "  figure.yrange           LO:HI (equal: automatic)                       default: 0:0\n"
       "  figure.translate_sonine 0 | 1 (Fig. 4's shifted Sonine curve)          default: 0\n"
       "  compare.sigma           pass threshold in standard errors, 0 < s <= 100  default: 3\n"
+      "  compare.finite_n_T      allowance c |T|/N for DSMC's O(1/N) bias of T, 0..100  default: 2\n"
+      "  compare.finite_n_a2     allowance c/N for DSMC's O(1/N) bias of a2, 0..100   default: 1\n"
       "  out                     output folder                                  default: out\n";
   return text;
 }

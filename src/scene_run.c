@@ -180,6 +180,8 @@ static int run_solver(run_ctx *c, const ks_scene_state *st, int n, const char *p
   o.rtol = sc->rtol;
   o.atol = sc->atol;
   o.threads = threads_of(sc);
+  o.steady_tol = 0.0; /* every output time is wanted, also after steady state */
+  o.s_max = 1e12;
   ks_solver *S = NULL;
   char m[256];
   int rc = ks_solver_create(&g, &sc->model, &o, &S);
@@ -632,15 +634,16 @@ static int write_curve(run_ctx *c, const ks_sonine *so, double dmin, double dmax
 
 /* ---- comparison ---------------------------------------------------------- */
 
-/* max over t of |x - y| / se and whether |x - y| <= sigma se + bound. */
+/* max over t of |x - y| / se and whether |x - y| <= sigma se + bound +
+ * allow, with allow = (rel |x| + abs) / N the finite-N allowance. */
 static void zscore(const double *x, const double *y, const double *se, const double *bound, int n,
-                   double sigma, double *zmax, int *pass) {
+                   double sigma, double rel, double abs_, long N, double *zmax, int *pass) {
   *zmax = 0.0;
   *pass = 1;
   for (int i = 0; i < n; i++) {
-    double d = fabs(x[i] - y[i]);
+    double d = fabs(x[i] - y[i]), allow = (rel * fabs(x[i]) + abs_) / (double)N;
     if (se[i] > 0) *zmax = fmax(*zmax, d / se[i]);
-    if (!(d <= sigma * se[i] + bound[i])) *pass = 0;
+    if (!(d <= sigma * se[i] + bound[i] + allow)) *pass = 0;
   }
 }
 
@@ -716,8 +719,9 @@ int ks_scene_run(const ks_scene *sc, ks_scene_result *res, ks_scene_log_fn log, 
     if (!rc && (sc->modules & KS_SCENE_DSMC)) rc = run_dsmc(&c, st, k, r->label, Td, Tdse, Ad, Adse, r);
     if (!rc && compare) {
       int pT, pA = 1;
-      zscore(Ts, Td, Tdse, bT, nt, sc->sigma, &r->max_z_T, &pT);
-      if (sc->observables & KS_OBS_A2) zscore(As, Ad, Adse, bA, nt, sc->sigma, &r->max_z_a2, &pA);
+      zscore(Ts, Td, Tdse, bT, nt, sc->sigma, sc->finite_n_T, 0.0, r->particles, &r->max_z_T, &pT);
+      if (sc->observables & KS_OBS_A2)
+        zscore(As, Ad, Adse, bA, nt, sc->sigma, 0.0, sc->finite_n_a2, r->particles, &r->max_z_a2, &pA);
       r->pass = pT && pA;
       res->compared = 1;
       if (!r->pass) res->pass = 0;
@@ -732,7 +736,8 @@ int ks_scene_run(const ks_scene *sc, ks_scene_result *res, ks_scene_log_fn log, 
     rc = path_of(sc, path, sizeof path, "compare.tsv", NULL);
     if (!rc) rc = ks_tsv_open(&f, path, 8, cols,
                               "solver vs DSMC per state: max over t of |solver - DSMC|/se; pass if\n"
-                              "|solver - DSMC| <= sigma se + bound at every t (bound: two-grid solver error)");
+                              "|solver - DSMC| <= sigma se + bound + allowance at every t (bound: two-grid\n"
+                              "solver error; allowance: finite-N bias of DSMC, c_T |T|/N and c_a2/N)");
     for (int k = 0; !rc && k < sc->n_states; k++) {
       const ks_scene_state_result *r = &res->st[k];
       double row[8] = {k, sc->states[k].T0, r->max_z_T,
@@ -835,9 +840,10 @@ int ks_scene_compare_file(const char *dsmc_path, const char *out, int threads, k
       r->solver_bound_a2 = fmax(r->solver_bound_a2, bA[i]);
     }
     int pT, pA = 1;
-    zscore(Ts, Td, Tdse, bT, nt, sc.sigma, &r->max_z_T, &pT);
+    zscore(Ts, Td, Tdse, bT, nt, sc.sigma, sc.finite_n_T, 0.0, sc.particles, &r->max_z_T, &pT);
     r->max_z_a2 = NAN;
-    if (has_a2) zscore(As, Ad, Adse, bA, nt, sc.sigma, &r->max_z_a2, &pA);
+    if (has_a2)
+      zscore(As, Ad, Adse, bA, nt, sc.sigma, 0.0, sc.finite_n_a2, sc.particles, &r->max_z_a2, &pA);
     r->pass = pT && pA;
     res->compared = 1;
     res->pass = r->pass;
@@ -849,7 +855,10 @@ int ks_scene_compare_file(const char *dsmc_path, const char *out, int threads, k
                           "a2_solver", "a2_dsmc", "a2_se", "z_a2", "bound_a2"};
     ks_tsv *f = NULL;
     char meta[KS_SCENE_PATH_MAX + 128];
-    snprintf(meta, sizeof meta, "kinsolve compare %s: z = |solver - DSMC|/se; sigma = %g", dsmc_path, sc.sigma);
+    snprintf(meta, sizeof meta,
+             "kinsolve compare %s: z = |solver - DSMC|/se; sigma = %g; finite-N allowance %g |T|/N, %g/N "
+             "(N = %ld)",
+             dsmc_path, sc.sigma, sc.finite_n_T, sc.finite_n_a2, sc.particles);
     rc = path_of(&sc, path, sizeof path, "compare", r->label);
     if (!rc) rc = ks_tsv_open(&f, path, has_a2 ? 11 : 6, cols, meta);
     for (int i = 0; !rc && i < nt; i++) {

@@ -74,7 +74,9 @@ typedef struct ks_scene {
   double xrange[2], yrange[2]; /* lo == hi: automatic */
   int translate_sonine;        /* Fig. 4: Sonine curve shifted onto the DSMC steady point */
   /* comparison */
-  double sigma;        /* pass if |solver - DSMC| <= sigma * se + solver bound */
+  double sigma;        /* pass if |solver - DSMC| <= sigma se + solver bound + finite-N allowance */
+  double finite_n_T;   /* allowance c_T |T| / N for DSMC's O(1/N) bias of T (measured, see README) */
+  double finite_n_a2;  /* allowance c_a2 / N for the bias of a2 */
   char out[KS_SCENE_PATH_MAX];
   char command[KS_SCENE_PATH_MAX]; /* the command that ran it (recorded in file headers; not a key) */
 } ks_scene;

@@ -248,6 +248,7 @@ int ks_cmd_compare(int argc, char **argv) {
           file, s->label, s->max_z_T, s->solver_bound_T, s->pass ? "pass" : "see below");
   if (isfinite(s->max_z_a2))
     fprintf(stderr, "  a2          %10.3f          %10.3g\n", s->max_z_a2, s->solver_bound_a2);
+  fprintf(stderr, "  criterion: |solver - DSMC| <= sigma se + solver bound + finite-N allowance, at every t\n");
   fprintf(stderr, "  overall: %s\n", res.pass ? "PASS" : "FAIL");
   if (json) {
     json_object *o = json_object_new_object();
