@@ -1,6 +1,6 @@
 /* test_solver_machinery.c — the CVODE machinery of the solver against exact
  * answers, with a test-only relaxation term in place of the collision
- * operator: J = nu (M_theta - phi), M_theta the unit-mass Gaussian with
+ * operator: J = nu (M_theta - phi), M_theta the Gaussian with the mass of phi and
  * <c^2> = d theta/2 and theta = 1 + k (Delta* - D0).  Then zeta = nu (1 - theta)
  * exactly while <c^2> = d/2, so Delta*(s) obeys the logistic law
  *   1/Delta* - 1/D0 = (1/Delta*_0 - 1/D0) exp(-nu k D0 s / 2),
@@ -28,9 +28,12 @@ static int relax_term(void *ctx, const double *phi, double dstar, double *J) {
   size_t np = ks_grid_size(&R->g);
   double th = 1.0 + R->k * (dstar - R->D0);
   if (!(th > 0)) return KS_ENUMERIC;
-  double sum = 0;
-  for (size_t i = 0; i < np; i++) sum += (J[i] = exp(-R->c2[i] / th));
-  double norm = 1.0 / (sum * ks_grid_cell(&R->g)); /* unit mass on the grid */
+  double sum = 0, mass = 0;
+  for (size_t i = 0; i < np; i++) {
+    sum += (J[i] = exp(-R->c2[i] / th));
+    mass += phi[i];
+  }
+  double norm = mass / sum; /* same grid mass as phi: conserves mass identically */
   for (size_t i = 0; i < np; i++) J[i] = R->nu * (norm * J[i] - phi[i]);
   return KS_OK;
 }

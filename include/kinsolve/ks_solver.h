@@ -26,7 +26,8 @@ typedef enum {
 } ks_solver_method;
 
 /* Optional replacement of the collision term (tests of the integrator):
- * J = term[phi] at Delta*, same conventions as ks_collision_apply. */
+ * J = term[phi] at Delta*, same conventions as ks_collision_apply.  It must
+ * conserve mass (and momentum) identically, like the spectral operator. */
 typedef int (*ks_solver_collision_fn)(void *ctx, const double *phi, double delta_star,
                                       double *J);
 
