@@ -4,7 +4,7 @@
 # T(t), stability.
 ks_add_test(test_solver_machinery test_solver_machinery.c quick)
 ks_add_test(test_solver_steady test_solver_steady.c long 32 48 64)
-ks_add_test(test_solver_elastic test_solver_elastic.c quick 2 64 8 20)
+ks_add_test(test_solver_elastic test_solver_elastic.c quick 2 64 9.2 10)
 ks_add_test(test_solver_sonine test_solver_sonine.c long 48)
 ks_add_test(test_solver_convergence test_solver_convergence.c long)
 ks_add_test(test_solver_stability test_solver_stability.c long 48 1000 10)
