@@ -69,7 +69,10 @@ int main(void) {
     KS_CHECK(ea[i + 1] < ea[i], "a2 error falls with N: %g !< %g", ea[i + 1], ea[i]);
   }
   KS_CHECK(rate > 0.1, "geometric rate %.3f > 0.1 per grid point", rate);
-  KS_CHECK_CLOSE("T(t): N=48 vs N=64 (rel)", eT[3], 0.0, 1e-5);
+  /* the geometric decrease continues to N = 48 (error vs N = 64) */
+  KS_CHECK(eT[3] < 0.1 * eT[2], "T error N=48 %.3e < 0.1 x N=32 %.3e", eT[3], eT[2]);
+  printf("%s T(t) N=48 vs N=64: %.3e (< 0.1 x N=32: %.3e)\n", eT[3] < 0.1 * eT[2] ? "ok  " : "FAIL",
+         eT[3], eT[2]);
   /* rtol convergence at N = 32 */
   const double rt[] = {1e-5, 1e-6, 1e-7, 1e-8};
   double Tr[NT], ar[NT], er[4], dum;
