@@ -43,7 +43,7 @@ static const key_def keys[] = {
     {"sonine.closures", K_BITS, 0, 0, 0, OFF(closures),
      "Sonine T(t) curves: any of hydro (abar2), a2zero, kinetic (a2(t) from 3.17)", closure_words},
     {"solver.grid", K_INT, 8, 512, 0, OFF(grid), "grid points per axis N", NULL},
-    {"solver.L", K_DOUBLE, 0, 100, 0, OFF(L), "half-width L of the velocity box [-L, L)^d (0 = ks_grid_default_L)", NULL},
+    {"solver.L", K_DOUBLE, 0, 100, 0, OFF(L), "half-width L of the velocity box [-L, L)^d (0 = ks_solver_default_L)", NULL},
     {"solver.rtol", K_DOUBLE, 1e-14, 1e-2, 0, OFF(rtol), "CVODE relative tolerance", NULL},
     {"solver.atol", K_DOUBLE, 1e-18, 1e-2, 0, OFF(atol), "CVODE absolute tolerance (phi / max phi0)", NULL},
     {"threads", K_INT, 0, 256, 0, OFF(threads), "threads (0 = all cores)", NULL},
@@ -453,7 +453,7 @@ const char *ks_scene_keys_help(void) {
       "  sonine.closures         any of hydro, a2zero, kinetic                  default: hydro\n"
       "  solver.grid             grid points per axis, 8..512                   default: 64\n"
       "  solver.L                box half-width L of [-L, L)^d, 0..100; 0 = the\n"
-      "                          operator's rule 1.15 sqrt(N) (2D), 1.28 sqrt(N) (3D)   default: 0\n"
+      "                          solver's rule 2 + 0.7 sqrt(N) (2D), 1.28 sqrt(N) (3D)   default: 0\n"
       "  solver.rtol             1e-14..1e-2                                    default: 1e-8\n"
       "  solver.atol             1e-18..1e-2                                    default: 1e-12\n"
       "  threads                 0 (all cores) .. 256                           default: 0\n"

@@ -174,7 +174,7 @@ static int run_sonine(run_ctx *c, const ks_sonine *so, const ks_scene_state *st,
 static int run_solver(run_ctx *c, const ks_scene_state *st, int n, const char *path,
                       double *T, double *a2, ks_scene_state_result *r) {
   const ks_scene *sc = c->sc;
-  ks_grid g = {sc->model.dim, n, sc->L > 0 ? sc->L : ks_grid_default_L(sc->model.dim, n)};
+  ks_grid g = {sc->model.dim, n, sc->L > 0 ? sc->L : ks_solver_default_L(sc->model.dim, n)};
   ks_solver_options o;
   ks_solver_options_default(&g, &o);
   o.rtol = sc->rtol;

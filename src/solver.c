@@ -998,3 +998,7 @@ int ks_solver_load_tsv(const ks_grid *g, const char *path, double *phi, char *ms
   }
   return KS_OK;
 }
+
+double ks_solver_default_L(int dim, int n) {
+  return dim == 2 ? 2.0 + 0.7 * sqrt((double)n) : ks_grid_default_L(dim, n);
+}

@@ -16,7 +16,7 @@
 
 static int traj(int n, double rtol, double *T, double *a2) {
   ks_model m = ks_model_default();
-  ks_grid g = {2, n, (2.0 + 0.7 * sqrt((double)n))};
+  ks_grid g = {2, n, ks_solver_default_L(2, n)};
   ks_solver_options o;
   ks_solver_options_default(&g, &o);
   o.rtol = rtol;
@@ -59,7 +59,7 @@ int main(void) {
   for (int i = 0; i < nn - 1; i++) {
     errs(T[i], a[i], T[nn - 1], a[nn - 1], &eT[i], &ea[i]);
     printf("   N=%2d L=%.3f  max|dT|/T = %.3e  max|da2| = %.3e\n", ns[i],
-           (2.0 + 0.7 * sqrt((double)ns[i])), eT[i], ea[i]);
+           ks_solver_default_L(2, ns[i]), eT[i], ea[i]);
   }
   double rate = log(eT[0] / eT[2]) / (ns[2] - ns[0]);
   printf("   observed geometric rate of T(t) (N 16 -> 32): error ~ exp(-%.3f N)\n", rate);

@@ -21,7 +21,7 @@
 #define NT 40
 
 static ks_solver *make(int n, const ks_model *m, int hcs) {
-  ks_grid g = {m->dim, n, (2.0 + 0.7 * sqrt((double)n))};
+  ks_grid g = {m->dim, n, ks_solver_default_L(m->dim, n)};
   ks_solver_options o;
   ks_solver_options_default(&g, &o);
   o.method = KS_SOLVER_BDF;

@@ -17,7 +17,7 @@
 static void one(int n, double send, double alpha, double T0, ks_init_kind kind) {
   ks_model m = ks_model_default();
   m.alpha = alpha;
-  ks_grid g = {2, n, (2.0 + 0.7 * sqrt((double)n))};
+  ks_grid g = {2, n, ks_solver_default_L(2, n)};
   ks_solver_options o;
   ks_solver_options_default(&g, &o);
   o.steady_tol = 0;
@@ -68,7 +68,7 @@ int main(int argc, char **argv) {
   /* a forced CVODE failure is a clear error, state kept */
   {
     ks_model m = ks_model_default();
-    ks_grid g = {2, n, (2.0 + 0.7 * sqrt((double)n))};
+    ks_grid g = {2, n, ks_solver_default_L(2, n)};
     ks_solver_options o;
     ks_solver_options_default(&g, &o);
     o.max_steps = 3;

@@ -7,7 +7,8 @@
  * c = v / v0 with v0 = sqrt(2T/m); Delta* = Delta / v0 = 1/sqrt(2T) (2.15).
  * Time t is in units of l/Delta with l = 1/(n sigma^{d-1}); the collision
  * rate is multiplied by the Enskog factor g_e.  The collision-counting time
- * s of (3.19) obeys ds/dt = g_e v0 / l = g_e / Delta* in these units.  */
+ * s of (3.19) obeys ds/dt = v0 / l = 1 / Delta* in these units (no g_e;
+ * dT/ds = -g_e zeta* T, eq. 3.18).  */
 #ifndef KS_MODEL_H
 #define KS_MODEL_H
 

@@ -60,7 +60,7 @@ typedef struct ks_scene {
   unsigned closures;   /* KS_SONINE_*_BIT */
   /* solver */
   int grid;
-  double L;            /* half-width of the velocity box; 0: ks_grid_default_L */
+  double L;            /* half-width of the velocity box; 0: ks_solver_default_L */
   double rtol, atol;
   int threads;         /* 0: all cores */
   /* DSMC */
@@ -144,6 +144,35 @@ int ks_scene_run(const ks_scene *sc, ks_scene_result *res, ks_scene_log_fn log, 
  * every time.  threads > 0 overrides the scene's thread count. */
 int ks_scene_compare_file(const char *dsmc_path, const char *out, int threads, ks_scene_result *res,
                           ks_scene_log_fn log, void *user, char *msg, size_t msglen);
+
+/* ---- steady states and lambda across alpha (README table) ------------ */
+
+typedef struct ks_steady_table_options {
+  int dim, grid;
+  double L;             /* 0: ks_solver_default_L */
+  long particles, runs; /* DSMC sizes (default 4000 x 250: small finite-N bias) */
+  uint64_t seed;
+  int threads;          /* 0: all cores */
+  unsigned modules;     /* KS_SCENE_* bits */
+} ks_steady_table_options;
+void ks_steady_table_options_default(ks_steady_table_options *o);
+
+typedef struct ks_steady_row {
+  double alpha;
+  double son_delta_star, son_T, son_a2, son_lambda, son_lambda_gauss;
+  double sol_delta_star, sol_T, sol_T_err, sol_a2, sol_a3, sol_lambda, sol_lambda_err, sol_zeta_end,
+      sol_wall;
+  long sol_rhs;
+  double mc_delta_star, mc_T, mc_T_se, mc_a2, mc_a2_se, mc_lambda, mc_lambda_se, mc_wall,
+      mc_collisions;
+} ks_steady_row;
+
+/* For each alpha: the Sonine steady state and lambda; the solver relaxed
+ * from a Gaussian at 1.5 T_st (Sonine) to |zeta| < 1e-10 with lambda from
+ * the decay of zeta(s); DSMC from the same start, plateau averages and a
+ * weighted fit of ln|T - T_st| against s. */
+int ks_steady_table(const double *alphas, int n, const ks_steady_table_options *o, ks_steady_row *rows,
+                    ks_scene_log_fn log, void *user, char *msg, size_t msglen);
 
 #ifdef __cplusplus
 }

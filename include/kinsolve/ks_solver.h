@@ -60,6 +60,11 @@ typedef struct ks_solver_options {
 
 void ks_solver_options_default(const ks_grid *g, ks_solver_options *o);
 
+/* The solver's box rule: L = 2 + 0.7 sqrt(N) in 2D (a finer spacing than the
+ * operator's ks_grid_default_L, which leaves the discrete steady state nearly
+ * non-unique at N <= 64), ks_grid_default_L in 3D. */
+double ks_solver_default_L(int dim, int n);
+
 typedef struct ks_solver ks_solver;
 
 int ks_solver_create(const ks_grid *g, const ks_model *m, const ks_solver_options *o,

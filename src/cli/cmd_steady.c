@@ -74,7 +74,7 @@ int ks_cmd_steady(int argc, char **argv) {
     return KS_EXIT_USAGE;
   }
   if (grid == 0) grid = m.dim == 3 ? 32 : 64;
-  if (L == 0) L = m.dim == 2 ? (2.0 + 0.7 * sqrt((double)grid)) : ks_grid_default_L(m.dim, grid);
+  if (L == 0) L = ks_solver_default_L(m.dim, grid);
   if (grid % 2) {
     ks_cli_error("option --grid: value %d must be even; valid range: 8 <= value <= 512", grid);
     return KS_EXIT_USAGE;

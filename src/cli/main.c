@@ -21,6 +21,7 @@ static const ks_command commands[] = {
     {"scene", ks_cmd_scene, "run a scene: built-in paper figure or a scene file (also --scene X)"},
     {"figures", ks_cmd_figures, "regenerate the paper's Figs. 1-4 (PNG + TSV)"},
     {"compare", ks_cmd_compare, "solver against a DSMC file, pass/fail at 3 sigma"},
+    {"table", ks_cmd_table, "steady states and lambda across alpha: Sonine, solver, DSMC"},
     {NULL, NULL, NULL}};
 
 static void usage(FILE *fp) {
