@@ -638,6 +638,54 @@ int ks_solver_set_state(ks_solver *S, const double *phi, double T0) {
   return ks_solver_restart(S, Y, ks_delta_star_from_T(T0), 0.0);
 }
 
+/* The filtered square keeps a grid a2 far from its exact value (-0.363 against
+ * -0.3 at N = 64).  Add mu M0 + beta c^2 M0 + gamma c^4 M0 (M0 = pi^{-d/2}
+ * e^{-c^2}) so that mass, <c^2> = d/2 and a2 = ks_init_a2 hold exactly on the
+ * grid; the change is smooth and of the size of the filter's error. */
+static int fix_moments(const ks_solver *S, double *phi, double a2) {
+  const ks_grid *g = &S->g;
+  const int d = g->dim, n = g->n;
+  const size_t np = S->np;
+  double *b = malloc(3 * np * sizeof(double));
+  if (!b) return KS_ENOMEM;
+  for (size_t i = 0; i < np; i++) {
+    size_t r = i;
+    double c2 = 0;
+    for (int k = 0; k < d; k++) {
+      double c = ks_grid_coord(g, (int)(r % n));
+      c2 += c * c;
+      r /= n;
+    }
+    double m0 = pow(M_PI, -0.5 * d) * exp(-c2);
+    b[i] = m0;
+    b[np + i] = c2 * m0;
+    b[2 * np + i] = c2 * c2 * m0;
+  }
+  ks_grid_moments mf, mb[3];
+  ks_grid_moments_of(g, phi, &mf);
+  for (int j = 0; j < 3; j++) ks_grid_moments_of(g, b + j * np, &mb[j]);
+  /* rows: mass, m2, m4; unknowns: coefficients of the three basis functions */
+  double A[3][3], rhs[3] = {1.0 - mf.mass, 0.5 * d - mf.m2, 0.25 * d * (d + 2) * (1.0 + a2) - mf.m4};
+  for (int j = 0; j < 3; j++) {
+    A[0][j] = mb[j].mass;
+    A[1][j] = mb[j].m2;
+    A[2][j] = mb[j].m4;
+  }
+  double det = A[0][0] * (A[1][1] * A[2][2] - A[1][2] * A[2][1]) - A[0][1] * (A[1][0] * A[2][2] - A[1][2] * A[2][0]) +
+               A[0][2] * (A[1][0] * A[2][1] - A[1][1] * A[2][0]);
+  int rc = fabs(det) > 0 ? KS_OK : KS_ENUMERIC;
+  for (int j = 0; !rc && j < 3; j++) {
+    double M[3][3];
+    memcpy(M, A, sizeof M);
+    for (int r = 0; r < 3; r++) M[r][j] = rhs[r];
+    double x = (M[0][0] * (M[1][1] * M[2][2] - M[1][2] * M[2][1]) - M[0][1] * (M[1][0] * M[2][2] - M[1][2] * M[2][0]) +
+                M[0][2] * (M[1][0] * M[2][1] - M[1][1] * M[2][0])) / det;
+    for (size_t i = 0; i < np; i++) phi[i] += x * b[j * np + i];
+  }
+  free(b);
+  return rc;
+}
+
 int ks_solver_init(ks_solver *S, const ks_init *init, double T0, char *msg, size_t msglen) {
   if (!S || !init) return KS_EINVAL;
   if (msg && msglen) msg[0] = 0;
@@ -653,6 +701,7 @@ int ks_solver_init(ks_solver *S, const ks_init *init, double T0, char *msg, size
   if (!rc && (init->kind == KS_INIT_SQUARE || init->kind == KS_INIT_FILE) &&
       S->o.init_filter_order > 0)
     filter_data(S, phi);
+  if (!rc && init->kind == KS_INIT_SQUARE) rc = fix_moments(S, phi, ks_init_a2(init, S->g.dim));
   if (!rc) {
     rc = ks_solver_set_state(S, phi, T0);
     if (rc && msg) snprintf(msg, msglen, "invalid initial state (%s)", ks_strerror(rc));
