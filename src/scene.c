@@ -501,7 +501,7 @@ static const char *const builtin_text[] = {
     /* Fig. 4: a2 against Delta*, alpha = 0.9, Gaussian and square starts */
     "name = fig4\nalpha = 0.9\nstate = gauss 1000\nstate = square 1000\nstate = gauss 20\n"
     "state = square 20\nmodules = solver, sonine, dsmc\nobservables = a2\ntmax = 10\nnout = 101\n"
-    "figure = a2_delta\nfigure.translate_sonine = 1\nout = out/fig4\n",
+    "figure = a2_delta\nfigure.translate_sonine = 1\nfigure.yrange = -0.1:0.02\nout = out/fig4\n",
 };
 
 const char *const *ks_scene_builtin_names(void) { return builtin_names; }

@@ -568,7 +568,14 @@ static int figure_a2_delta(run_ctx *c, const ks_scene_result *res, const ks_soni
     asim /= nsim;
   }
   if (son) {
-    append(s, len, &off, "set title 'Sonine theory (3.17), d = %d, α = %g' font ',10'\n", sc->model.dim, sc->model.alpha);
+    if (two || !(mc || sol))
+      append(s, len, &off, "set title 'Sonine theory (3.17), d = %d, α = %g' font ',10'\n", sc->model.dim,
+             sc->model.alpha);
+    else
+      append(s, len, &off,
+             "set title 'a₂ against Δ*, d = %d, α = %g: DSMC (symbols), Sonine ā₂ (dashed), translated ā₂ "
+             "(red), spectral solver (lines)' font ',10'\n",
+             sc->model.dim, sc->model.alpha);
     append(s, len, &off, "set arrow 1 from %.12g, graph 0 to %.12g, graph 1 nohead dt 3 lc rgb 'gray40'\n",
            st->delta_star_st, st->delta_star_st);
     append(s, len, &off, "plot '%s' using 1:2 with lines lw 2.5 dt %d lc rgb 'black' title 'ā₂(Δ*)'", curve,
