@@ -339,7 +339,7 @@ int ks_scene_set(ks_scene *sc, const char *assignment, int *states_reset, char *
     r.n_states = 0;
     *states_reset = 1;
   }
-  if (!strcmp(key, "dim")) r.n_states = 0, msg[0] = '\0';
+  if (!strcmp(key, "dim")) r.n_states = 0; /* re-added below for the new dimension */
   int rc = apply_key(&r, key, val, "--set: ", msg, msglen);
   if (!rc && !strcmp(key, "dim")) { /* states re-parsed for the new dimension */
     for (int i = 0; i < sc->n_states && !rc; i++) {

@@ -654,6 +654,26 @@ static void zscore(const double *x, const double *y, const double *se, const dou
   }
 }
 
+/* Two-grid error bound of the solver (fine Ts/As against coarse Tc/Ac, into
+ * bT/bA and the result's maxima) and the per-state verdict against DSMC. */
+static int judge(const ks_scene *sc, const double *Ts, const double *As, const double *Tc, const double *Ac,
+                 const double *Td, const double *Tdse, const double *Ad, const double *Adse, int nt,
+                 int with_a2, long N, double *bT, double *bA, ks_scene_state_result *r) {
+  r->solver_bound_T = r->solver_bound_a2 = 0.0;
+  for (int i = 0; i < nt; i++) {
+    bT[i] = fabs(Ts[i] - Tc[i]);
+    bA[i] = fabs(As[i] - Ac[i]);
+    r->solver_bound_T = fmax(r->solver_bound_T, bT[i]);
+    r->solver_bound_a2 = fmax(r->solver_bound_a2, bA[i]);
+  }
+  int pT, pA = 1;
+  zscore(Ts, Td, Tdse, bT, nt, sc->sigma, sc->finite_n_T, 0.0, N, &r->max_z_T, &pT);
+  r->max_z_a2 = NAN;
+  if (with_a2) zscore(As, Ad, Adse, bA, nt, sc->sigma, 0.0, sc->finite_n_a2, N, &r->max_z_a2, &pA);
+  r->pass = pT && pA;
+  return r->pass;
+}
+
 int ks_scene_run(const ks_scene *sc, ks_scene_result *res, ks_scene_log_fn log, void *user,
                  char *msg, size_t msglen) {
   if (!sc || !res || sc->n_states < 1) return KS_EINVAL;
@@ -714,22 +734,12 @@ int ks_scene_run(const ks_scene *sc, ks_scene_result *res, ks_scene_log_fn log, 
         /* error bound of the solver: the difference to a 3/4-size grid */
         const int n2 = 2 * ((3 * sc->grid / 4 + 1) / 2);
         rc = run_solver(&c, st, n2, NULL, Tc, Ac, NULL);
-        r->solver_bound_T = r->solver_bound_a2 = 0.0;
-        for (int i = 0; !rc && i < nt; i++) {
-          bT[i] = fabs(Ts[i] - Tc[i]);
-          bA[i] = fabs(As[i] - Ac[i]);
-          r->solver_bound_T = fmax(r->solver_bound_T, bT[i]);
-          r->solver_bound_a2 = fmax(r->solver_bound_a2, bA[i]);
-        }
       }
     }
     if (!rc && (sc->modules & KS_SCENE_DSMC)) rc = run_dsmc(&c, st, k, r->label, Td, Tdse, Ad, Adse, r);
     if (!rc && compare) {
-      int pT, pA = 1;
-      zscore(Ts, Td, Tdse, bT, nt, sc->sigma, sc->finite_n_T, 0.0, r->particles, &r->max_z_T, &pT);
-      if (sc->observables & KS_OBS_A2)
-        zscore(As, Ad, Adse, bA, nt, sc->sigma, 0.0, sc->finite_n_a2, r->particles, &r->max_z_a2, &pA);
-      r->pass = pT && pA;
+      judge(sc, Ts, As, Tc, Ac, Td, Tdse, Ad, Adse, nt, (sc->observables & KS_OBS_A2) != 0, r->particles, bT,
+            bA, r);
       res->compared = 1;
       if (!r->pass) res->pass = 0;
       logf_(&c, "  compare: max |solver - DSMC|/se: T %.2f, a2 %.2f -> %s", r->max_z_T, r->max_z_a2,
@@ -839,19 +849,7 @@ int ks_scene_compare_file(const char *dsmc_path, const char *out, int threads, k
   const int n2 = 2 * ((3 * sc.grid / 4 + 1) / 2);
   if (!rc) rc = run_solver(&c, &sc.states[0], n2, NULL, Tc, Ac, NULL);
   if (!rc) {
-    r->solver_bound_T = r->solver_bound_a2 = 0;
-    for (int i = 0; i < nt; i++) {
-      bT[i] = fabs(Ts[i] - Tc[i]);
-      bA[i] = fabs(As[i] - Ac[i]);
-      r->solver_bound_T = fmax(r->solver_bound_T, bT[i]);
-      r->solver_bound_a2 = fmax(r->solver_bound_a2, bA[i]);
-    }
-    int pT, pA = 1;
-    zscore(Ts, Td, Tdse, bT, nt, sc.sigma, sc.finite_n_T, 0.0, sc.particles, &r->max_z_T, &pT);
-    r->max_z_a2 = NAN;
-    if (has_a2)
-      zscore(As, Ad, Adse, bA, nt, sc.sigma, 0.0, sc.finite_n_a2, sc.particles, &r->max_z_a2, &pA);
-    r->pass = pT && pA;
+    judge(&sc, Ts, As, Tc, Ac, Td, Tdse, Ad, Adse, nt, has_a2, sc.particles, bT, bA, r);
     res->compared = 1;
     res->pass = r->pass;
     r->T_dsmc = Td[nt - 1];

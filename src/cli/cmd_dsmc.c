@@ -152,7 +152,7 @@ static void progress(long done, long total, void *user) {
   fflush(stderr);
 }
 
-static json_object *num(double x) { return json_object_new_double(x); }
+static json_object *num(double x) { return ks_cli_json_num(x); }
 
 static int write_main(const char *path, const char *meta, const ks_dsmc_results *r) {
   static const char *const cols[] = {"t",  "T",  "T_se",  "Delta_star", "a2", "a2_se",

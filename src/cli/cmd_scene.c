@@ -139,9 +139,8 @@ int ks_cmd_scene(int argc, char **argv) {
     ks_cli_error("scene %s: %s", sc.name, msg);
     return KS_EXIT_FAIL;
   }
-  fprintf(stderr, "scene %s done in %.1f s%s%s\n", sc.name, res.wall_total,
-          res.compared ? (res.pass ? "; solver and DSMC agree" : "; solver and DSMC DISAGREE") : "",
-          res.figure[0] ? "" : "");
+  fprintf(stderr, "scene %s done in %.1f s%s\n", sc.name, res.wall_total,
+          res.compared ? (res.pass ? "; solver and DSMC agree" : "; solver and DSMC DISAGREE") : "");
   if (json) ks_cli_print_json(result_json(&sc, &res));
   return (res.compared && !res.pass) ? KS_EXIT_FAIL : KS_EXIT_OK;
 }

@@ -556,7 +556,7 @@ int ks_cmd_solve(int argc, char **argv) {
     for (int i = 0; i < c.nT0; i++) {
       const run_result *r = &res[i];
       json_object *j = json_object_new_object();
-#define JD(k, x) json_object_object_add(j, k, isfinite(x) ? json_object_new_double(x) : NULL)
+#define JD(k, x) json_object_object_add(j, k, ks_cli_json_num(x))
       JD("T0", r->T0);
       JD("T_st", r->fin.T);
       JD("T_st_err", r->T_err);
@@ -583,19 +583,19 @@ int ks_cmd_solve(int argc, char **argv) {
     }
     json_object_object_add(o, "runs", arr);
     json_object_object_add(o, "dim", json_object_new_int(c.m.dim));
-    json_object_object_add(o, "alpha", json_object_new_double(c.m.alpha));
+    json_object_object_add(o, "alpha", ks_cli_json_num(c.m.alpha));
     json_object_object_add(o, "grid", json_object_new_int(grid));
-    json_object_object_add(o, "L", json_object_new_double(L));
+    json_object_object_add(o, "L", ks_cli_json_num(L));
     if (have_sst) {
-      json_object_object_add(o, "sonine_T_st", json_object_new_double(sst.T_st));
-      json_object_object_add(o, "sonine_a2_st", json_object_new_double(sst.a2_st));
-      json_object_object_add(o, "lambda_3_22", json_object_new_double(sst.lambda));
-      json_object_object_add(o, "lambda_3_24", json_object_new_double(sst.lambda_gauss));
+      json_object_object_add(o, "sonine_T_st", ks_cli_json_num(sst.T_st));
+      json_object_object_add(o, "sonine_a2_st", ks_cli_json_num(sst.a2_st));
+      json_object_object_add(o, "lambda_3_22", ks_cli_json_num(sst.lambda));
+      json_object_object_add(o, "lambda_3_24", ks_cli_json_num(sst.lambda_gauss));
     }
     if (hcs && son) {
       ks_sonine_steady hs;
       if (ks_sonine_steady_state(son, &hs) == KS_OK)
-        json_object_object_add(o, "a2_hcs_sonine", json_object_new_double(hs.a2_hcs));
+        json_object_object_add(o, "a2_hcs_sonine", ks_cli_json_num(hs.a2_hcs));
     }
     ks_cli_print_json(o);
   }

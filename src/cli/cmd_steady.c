@@ -157,24 +157,24 @@ int ks_cmd_steady(int argc, char **argv) {
             integ.T, res.T / integ.T - 1, integ.a2, res.a2 - integ.a2, integ.s);
   if (json) {
     json_object *o = json_object_new_object();
-    json_object_object_add(o, "T_st", json_object_new_double(res.T));
-    json_object_object_add(o, "Delta_star_st", json_object_new_double(res.delta_star));
-    json_object_object_add(o, "a2_st", json_object_new_double(res.a2));
-    json_object_object_add(o, "a3_st", json_object_new_double(res.a3));
-    json_object_object_add(o, "residual", json_object_new_double(res.res_norm));
-    json_object_object_add(o, "zeta_residual", json_object_new_double(res.zeta_residual));
+    json_object_object_add(o, "T_st", ks_cli_json_num(res.T));
+    json_object_object_add(o, "Delta_star_st", ks_cli_json_num(res.delta_star));
+    json_object_object_add(o, "a2_st", ks_cli_json_num(res.a2));
+    json_object_object_add(o, "a3_st", ks_cli_json_num(res.a3));
+    json_object_object_add(o, "residual", ks_cli_json_num(res.res_norm));
+    json_object_object_add(o, "zeta_residual", ks_cli_json_num(res.zeta_residual));
     json_object_object_add(o, "newton_iters", json_object_new_int64(res.newton_iters));
     json_object_object_add(o, "gmres_iters", json_object_new_int64(res.lin_iters));
-    json_object_object_add(o, "wall_s", json_object_new_double(wall));
+    json_object_object_add(o, "wall_s", ks_cli_json_num(wall));
     json_object_object_add(o, "grid", json_object_new_int(grid));
-    json_object_object_add(o, "L", json_object_new_double(L));
+    json_object_object_add(o, "L", ks_cli_json_num(L));
     if (have_sst) {
-      json_object_object_add(o, "sonine_T_st", json_object_new_double(sst.T_st));
-      json_object_object_add(o, "sonine_a2_st", json_object_new_double(sst.a2_st));
+      json_object_object_add(o, "sonine_T_st", ks_cli_json_num(sst.T_st));
+      json_object_object_add(o, "sonine_a2_st", ks_cli_json_num(sst.a2_st));
     }
     if (have_integ) {
-      json_object_object_add(o, "integration_T", json_object_new_double(integ.T));
-      json_object_object_add(o, "integration_a2", json_object_new_double(integ.a2));
+      json_object_object_add(o, "integration_T", ks_cli_json_num(integ.T));
+      json_object_object_add(o, "integration_a2", ks_cli_json_num(integ.a2));
     }
     ks_cli_print_json(o);
   }
