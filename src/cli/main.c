@@ -22,6 +22,7 @@ static const ks_command commands[] = {
     {"figures", ks_cmd_figures, "regenerate the paper's Figs. 1-4 (PNG + TSV)"},
     {"compare", ks_cmd_compare, "solver against a DSMC file, pass/fail at 3 sigma"},
     {"table", ks_cmd_table, "steady states and lambda across alpha: Sonine, solver, DSMC"},
+    {"bench", ks_cmd_bench, "run time against error of every module (TSV, PNG, tables)"},
     {NULL, NULL, NULL}};
 
 static void usage(FILE *fp) {
