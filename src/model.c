@@ -17,6 +17,7 @@ const char *ks_strerror(int status) {
   case KS_ENUMERIC: return "numerical failure (NaN/Inf or breakdown)";
   case KS_ECONV: return "no convergence";
   case KS_EUNSUPPORTED: return "not supported by this build";
+  case KS_EDOMAIN: return "velocity box too small for the tails";
   default: return "unknown error";
   }
 }

@@ -27,6 +27,7 @@
 
 #include <cvode/cvode.h>
 #include <cvode/cvode_ls.h>
+#include <cvode/cvode_proj.h>
 #include <math.h>
 #include <nvector/nvector_serial.h>
 #include <stdarg.h>
@@ -77,8 +78,9 @@ void ks_solver_options_default(const ks_grid *g, ks_solver_options *o) {
   o->filter_order = 36;
   o->init_filter_order = 8;
   o->drift_fix = 1;
-  o->absorb = 0.0;
-  o->absorb_r = 1.0;
+  o->project = 1;
+  o->absorb = KS_SOLVER_ABSORB;
+  o->absorb_r = KS_SOLVER_ABSORB_R;
   o->hcs = 0;
   o->steady_tol = 1e-7;
   o->s_max = 1e4;
@@ -91,8 +93,8 @@ const char *ks_solver_error(const ks_solver *S) { return S->err[0] ? S->err : "n
 const double *ks_solver_phi(const ks_solver *S) { return N_VGetArrayPointer(S->y); }
 const ks_grid *ks_solver_grid(const ks_solver *S) { return &S->g; }
 
-/* Solves the (d+1) x (d+1) system sum_v M[u][v] x[v] = r[u] (SPD). */
-static void solve_small(int k, double M[4][4], double *r, double *x) {
+/* Solves the k x k system sum_v M[u][v] x[v] = r[u] (SPD Gram matrix, k <= 5). */
+static void solve_small(int k, double M[5][5], double *r, double *x) {
   for (int u = 0; u < k; u++)
     for (int v = u + 1; v < k; v++) {
       double f = M[v][u] / M[u][u];
@@ -112,7 +114,7 @@ static void solve_small(int k, double M[4][4], double *r, double *x) {
  * scaled momentum grows like sqrt(T0/T) on the cooling branch). */
 static void conserve_fix(ks_solver *S, const double *phi, double *J) {
   const int d = S->g.dim, n = S->g.n, k = d + 1;
-  double M[4][4] = {{0}}, r[4] = {0}, x[4] = {0}, psi[4];
+  double M[5][5] = {{0}}, r[5] = {0}, x[5] = {0}, psi[5];
   for (size_t i = 0; i < S->np; i++) {
     double w = fabs(phi[i]);
     psi[0] = 1.0;
@@ -137,6 +139,69 @@ static void conserve_fix(ks_solver *S, const double *phi, double *J) {
     }
     J[i] += corr * fabs(phi[i]);
   }
+}
+
+/* CVODE projection (BDF): after each step the state is put back on the
+ * manifold mass = 1, momentum = 0, <c^2> = d/2 (the invariants of (3.5) in
+ * the scaled variables) by corr = |phi| (x0 + x.c + x2 c^2), and the
+ * error estimate loses its components along the same constraints.  Without
+ * it, the inexact Newton-Krylov solves leak ~rtol of mass and momentum per
+ * step, which accumulates over long runs. */
+static int project(sunrealtype s, N_Vector ycur, N_Vector corr, sunrealtype eps, N_Vector err,
+                   void *ud) {
+  (void)s;
+  (void)eps;
+  ks_solver *S = ud;
+  const int d = S->g.dim, n = S->g.n, k = d + 2;
+  const double *Y = N_VGetArrayPointer(ycur);
+  double *C = N_VGetArrayPointer(corr), *E = err ? N_VGetArrayPointer(err) : NULL;
+  double M[5][5] = {{0}}, r[5] = {0}, re[5] = {0}, x[5] = {0}, psi[5];
+  for (size_t i = 0; i < S->np; i++) {
+    double w = fabs(Y[i]);
+    psi[0] = 1.0;
+    size_t q = i;
+    for (int b = d - 1; b >= 0; b--) {
+      psi[b + 1] = S->c1[q % (size_t)n];
+      q /= (size_t)n;
+    }
+    psi[d + 1] = S->c2[i];
+    for (int u = 0; u < k; u++) {
+      r[u] -= psi[u] * Y[i];
+      if (E) re[u] -= psi[u] * E[i];
+      for (int v = 0; v < k; v++) M[u][v] += psi[u] * psi[v] * w;
+    }
+  }
+  if (!(M[0][0] > 0)) return 1;
+  r[0] += 1.0 / S->cell;
+  r[d + 1] += 0.5 * d / S->cell;
+  double Mc[5][5];
+  memcpy(Mc, M, sizeof M);
+  solve_small(k, Mc, r, x);
+  for (int u = 0; u < k; u++)
+    if (!isfinite(x[u])) return 1;
+  for (size_t i = 0; i < S->np; i++) {
+    double f = x[0] + x[d + 1] * S->c2[i];
+    size_t q = i;
+    for (int b = d - 1; b >= 0; b--) {
+      f += x[b + 1] * S->c1[q % (size_t)n];
+      q /= (size_t)n;
+    }
+    C[i] = f * fabs(Y[i]);
+  }
+  C[S->np] = C[S->np + 1] = 0.0;
+  if (E) {
+    solve_small(k, M, re, x);
+    for (size_t i = 0; i < S->np; i++) {
+      double f = x[0] + x[d + 1] * S->c2[i];
+      size_t q = i;
+      for (int b = d - 1; b >= 0; b--) {
+        f += x[b + 1] * S->c1[q % (size_t)n];
+        q /= (size_t)n;
+      }
+      E[i] += f * fabs(Y[i]);
+    }
+  }
+  return 0;
 }
 
 int ks_solver_collision_eval(ks_solver *S, const double *phi, double delta_star, double *out) {
@@ -199,11 +264,16 @@ static void moment_fix(ks_solver *S, const double *phi, double *D, int exact_dri
   }
 }
 
-/* Edge absorber A = -kappa w(c) phi, w = ((|c| - L)/(sqrt(d) L - L))^2 outside
- * the inscribed ball |c| = L, with its grid moments of 1, c, c^2 removed as
- * above (so it conserves mass, momentum and <c^2>).  Beyond |c| ~ R + S the
- * truncated operator has neither loss nor gain, so without it values there
- * are neutral (a continuum of steady states differing in the corners). */
+/* Edge absorber A = -kappa w(c) phi, w = ((|c| - r L)/(sqrt(d) L - r L))^2
+ * beyond |c| = r L (default kappa = 1, r = 0.8), with its grid moments of
+ * 1, c, c^2 removed as above (so it conserves mass, momentum and <c^2>).
+ * Beyond |c| ~ R + S the truncated operator has neither loss nor gain, so
+ * without it values there are neutral: a continuum of near-steady states
+ * differing in the corners.  Measured (N = 48, s = 1000): the Gibbs ringing
+ * of the filtered square start left 5e-7 of mass in the edge layer and a
+ * spurious T = 21.2651 at alpha = 0.8 (true 21.2552); heating from T0 = 10 at
+ * alpha = 0.99 grew edge mass 1.4e-4 and reached T = 8813 (true 7891).  With
+ * the absorber: 21.25521 and 7891.35, edge mass 2e-10 and 3e-9. */
 void ks_solver_absorber(ks_solver *S, const double *phi, double *A) {
   for (size_t i = 0; i < S->np; i++) A[i] = -S->absorb[i] * phi[i];
   moment_fix(S, phi, A, 0);
@@ -601,6 +671,7 @@ int ks_solver_restart(ks_solver *S, const double *phi, double delta_star, double
         if (!S->ls) return KS_ENOMEM;
         flag = CVodeSetLinearSolver(S->cv, S->ls, NULL);
         if (flag == CV_SUCCESS) flag = CVodeSetPreconditioner(S->cv, psetup, psolve);
+        if (flag == CV_SUCCESS && S->o.project) flag = CVodeSetProjFn(S->cv, project);
       } else {
         S->nls = SUNNonlinSol_FixedPoint(S->y, S->o.fp_accel, S->ctx);
         if (!S->nls) return KS_ENOMEM;
@@ -729,12 +800,19 @@ int ks_solver_get_state(ks_solver *S, ks_solver_state *st) {
   st->mass_err = mo.mass - 1.0;
   st->mom_err = sqrt(mo.mom[0] * mo.mom[0] + mo.mom[1] * mo.mom[1] + mo.mom[2] * mo.mom[2]);
   st->m2_err = mo.m2 - 0.5 * d;
-  double pmin = Y[0], pmax = Y[0], neg = 0;
+  double pmin = Y[0], pmax = Y[0], neg = 0, tail = 0;
+  const double edge = KS_SOLVER_TAIL_LAYER * S->g.L;
+  const int n = S->g.n;
   for (size_t i = 0; i < np; i++) {
     pmin = fmin(pmin, Y[i]);
     pmax = fmax(pmax, Y[i]);
     if (Y[i] < 0) neg -= Y[i];
+    size_t q = i;
+    double cm = 0;
+    for (int b = 0; b < d; b++, q /= (size_t)n) cm = fmax(cm, fabs(S->c1[q % (size_t)n]));
+    if (cm > edge) tail += fabs(Y[i]);
   }
+  st->tail_mass = tail * S->cell;
   st->min_phi = pmax > 0 ? pmin / pmax : pmin;
   st->neg_mass = neg * S->cell;
   /* exact zeta at the current state */

@@ -26,7 +26,8 @@ enum ks_status {
   KS_EIO = 3,         /* file or process I/O failed */
   KS_ENUMERIC = 4,    /* NaN/Inf or a numerical failure */
   KS_ECONV = 5,       /* an iteration did not converge */
-  KS_EUNSUPPORTED = 6 /* valid request that this build cannot do */
+  KS_EUNSUPPORTED = 6, /* valid request that this build cannot do */
+  KS_EDOMAIN = 7       /* the velocity box is too small for the distribution */
 };
 const char *ks_strerror(int status);
 

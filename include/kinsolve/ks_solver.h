@@ -31,6 +31,10 @@ typedef enum {
 typedef int (*ks_solver_collision_fn)(void *ctx, const double *phi, double delta_star,
                                       double *J);
 
+/* Default edge absorber: rate 1 beyond |c| = 0.8 L (src/solver.c). */
+#define KS_SOLVER_ABSORB 1.0
+#define KS_SOLVER_ABSORB_R 0.8
+
 typedef struct ks_solver_options {
   ks_solver_method method;
   double rtol, atol;   /* CVODE tolerances (atol on phi, scaled to max phi0) */
@@ -46,6 +50,8 @@ typedef struct ks_solver_options {
   int drift_fix;       /* 1 (default): conservative fixes: the drift's grid
                           moments of 1, c, c^2 set to their exact values and
                           J's moments of 1, c to 0 (src/solver.c); 0 = off */
+  int project;         /* 1 (default): BDF steps are projected onto mass = 1,
+                          momentum = 0, <c^2> = d/2 (CVodeSetProjFn) */
   double absorb;       /* rate of the edge absorber (default 0 = off),
                           moment-corrected (src/solver.c) */
   double absorb_r;     /* it acts beyond |c| = absorb_r L (default 1) */
@@ -92,6 +98,11 @@ int ks_solver_write_snapshot(const ks_solver *s, const char *path);
  * centre) and f[i] (mean of phi over grid points in the shell; 0 if empty). */
 int ks_solver_write_radial(const ks_solver *s, const char *path, int nbins);
 
+/* The edge layer of the box whose mass measures truncation of the tails,
+ * and the default threshold above which a run warns (or fails, strict). */
+#define KS_SOLVER_TAIL_LAYER 0.85
+#define KS_SOLVER_TAIL_WARN 1e-8
+
 typedef struct ks_solver_state {
   double s, t, T, delta_star;
   double zeta;      /* = -dlnT/ds = g_e zeta*_B (discrete) */
@@ -102,6 +113,7 @@ typedef struct ks_solver_state {
   double m2_err;    /* <c^2> - d/2 */
   double min_phi;   /* min phi / max phi */
   double neg_mass;  /* int max(-phi, 0) */
+  double tail_mass; /* int |phi| over the edge layer max_i |c_i| > KS_SOLVER_TAIL_LAYER L */
 } ks_solver_state;
 int ks_solver_get_state(ks_solver *s, ks_solver_state *st);
 /* Current phi (n^d values). */
@@ -138,6 +150,43 @@ void ks_solver_get_stats(const ks_solver *s, ks_solver_stats *st);
  * the standard error of lambda.  KS_EINVAL with fewer than 3 samples. */
 int ks_solver_fit_decay(const double *x, const double *y, int n, double ylo, double yhi,
                         double *lambda, double *err, int *used);
+
+/* ---- one relaxation run (src/solver_run.c) ---- */
+#define KS_SOLVER_RUN_NCOLS 13
+typedef struct ks_solver_run_options {
+  const double *times; /* rows at these physical times (ntimes > 0), else */
+  int ntimes;
+  double ds;           /* rows every ds in s until the solver stops (default 2) */
+  const double *snaps; /* snapshots at the first row with t >= snaps[k] */
+  int nsnaps;
+  int no_final_snapshot;
+  const char *out_dir; /* run_<index>.tsv, snapshot_<index>_<tag>.tsv, radial_... */
+  int index;
+  const char *comment; /* header comment of the TSV (may be NULL) */
+  double fit_lo, fit_hi; /* fit window of |zeta| for lambda (default 1e-8..1e-3) */
+  double tail_warn;    /* tail-mass threshold (default KS_SOLVER_TAIL_WARN; 0 = off) */
+  int strict;          /* 1: exceeding it stops the run with KS_EDOMAIN */
+} ks_solver_run_options;
+void ks_solver_run_options_default(ks_solver_run_options *o);
+
+typedef struct ks_solver_run_result {
+  ks_solver_state fin;   /* the last state */
+  ks_solver_stop stop;
+  int status;            /* KS_OK or the failure; the TSV is then marked incomplete */
+  double lambda, lambda_err; /* fit of zeta(s) ~ exp(-lambda s); NaN if no fit */
+  int lambda_used;
+  double T_err, a2_err;  /* remaining relaxation |X'|/lambda at the end */
+  double tail_max;       /* largest tail_mass seen */
+  int tail_flag;         /* tail_max exceeded tail_warn */
+  double wall;
+  ks_solver_stats stats;
+  char reason[1400];
+  char tsv[1200];
+} ks_solver_run_result;
+/* Runs the solver from its current state: rows at ntimes physical times or
+ * every ds in s until steady/s_max, writing the TSV atomically (marked
+ * incomplete on failure, rows so far kept).  Returns the status. */
+int ks_solver_run(ks_solver *s, const ks_solver_run_options *o, ks_solver_run_result *r);
 
 /* ---- direct steady state (KINSOL) ---- */
 typedef struct ks_steady_options {

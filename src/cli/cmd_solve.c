@@ -16,6 +16,8 @@
 #include <string.h>
 #include <time.h>
 
+#include <omp.h>
+
 #define MAX_T0 16
 #define MAX_TIMES 4096
 
@@ -32,16 +34,18 @@ static const char help[] =
     "  --grid N         points per axis, even, 8..512 (default 64 in 2D, 32 in 3D)\n"
     "  --L L            half-width of the box [-L,L)^d, 2..100 (default 2 + 0.7 sqrt(N) in 2D,\n"
     "                   the operator's rule ks_grid_default_L = 1.28 sqrt(N) in 3D)\n"
-    "  --threads K      threads of the collision operator, 1..64 (default 1)\n"
+    "  --threads K      threads, 0..64 (default 0 = all cores): the runs (one per T0)\n"
+    "                   go in parallel, spare threads go to each collision operator\n"
+    "  --dirs M         directions of the collision quadrature, 4..4096 (default: operator's)\n"
     "Integrator:\n"
     "  --method M       bdf (BDF + GMRES, default) | adams (Adams + fixed point)\n"
     "  --rtol R         relative tolerance, 1e-14..1e-2 (default 1e-8)\n"
     "  --atol A         absolute tolerance on phi relative to max phi, 1e-18..1e-2 (default 1e-12)\n"
     "  --filter P       exponential drift filter order (even, 0 = off, default 0)\n"
-    "  --absorb K       rate of the moment-free edge absorber, 0..1000\n"
-    "  --absorb-r X     the absorber acts beyond |c| = X L, 0.1..1.4 (default 1)\n"
-    "                   (default 0 = off)\n"
+    "  --absorb K       rate of the moment-free edge absorber, 0..1000 (default 1; 0 = off)\n"
+    "  --absorb-r X     the absorber acts beyond |c| = X L, 0.1..1.4 (default 0.8)\n"
     "  --init-filter P  filter order for square/file data (even, 0 = off, default 8)\n"
+    "  --fp-accel M     Anderson vectors of the Adams fixed-point solver, 0..20 (default 0)\n"
     "  --max-order Q    maximum method order, 0..12 (default 0 = CVODE's: 5 BDF, 12 Adams)\n"
     "  --max-steps K    CVODE steps per output interval, 1..1e9 (default 2e6)\n"
     "Output times (default: every --ds in s until steady state):\n"
@@ -56,36 +60,15 @@ static const char help[] =
     "                   written; the full-grid TSV is a valid --init file:PATH)\n"
     "  --out DIR        output folder (default out)\n"
     "  --no-plot        do not draw temperature.png\n"
+    "  --strict         fail (status 1) when the mass near the box edge exceeds 1e-8\n"
+    "                   (default: a warning): the box is too small for the tails\n"
     "  --json           summary as JSON on stdout\n"
     "  --verbose        integrator statistics on stderr\n";
 
 typedef struct {
   double T0;
-  ks_solver_state fin;
-  double T_err, a2_err, lambda, lambda_err, wall;
-  int lam_used, stop, status;
-  ks_solver_stats stats;
-  char reason[600];
-  char tsv[1200];
+  ks_solver_run_result rr;
 } run_result;
-
-static double now_s(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
-static int row_of(const ks_solver_state *st, double *row) {
-  double v[12] = {st->t,        st->s,       st->T,       st->delta_star,
-                  st->a2,       st->a3,      st->zeta_star, st->mass_err,
-                  st->min_phi,  st->mom_err, st->m2_err,  st->neg_mass};
-  memcpy(row, v, sizeof v);
-  return 12;
-}
-
-static const char *const cols[] = {"t",       "s",         "T",       "Delta_star",
-                                   "a2",      "a3",        "zeta_star", "mass_err",
-                                   "min_phi", "mom_err",   "m2_err",  "neg_mass"};
 
 typedef struct {
   ks_model m;
@@ -100,149 +83,66 @@ typedef struct {
   int nsnaps;
   double ds;
   const char *out;
-  int json, verbose, plot;
+  int json, verbose, plot, strict;
 } solve_cfg;
 
-static int snapshot(ks_solver *S, const solve_cfg *c, int irun, const char *tag) {
-  char name[256], path[1300];
-  snprintf(name, sizeof name, "snapshot_%d_%s.tsv", irun, tag);
-  if (ks_path_join(path, sizeof path, c->out, name)) return KS_EINVAL;
-  int rc = ks_solver_write_snapshot(S, path);
-  if (rc) return rc;
-  snprintf(name, sizeof name, "radial_%d_%s.tsv", irun, tag);
-  if (ks_path_join(path, sizeof path, c->out, name)) return KS_EINVAL;
-  return ks_solver_write_radial(S, path, c->g.n / 2);
+static double now_s(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
-static int one_run(const solve_cfg *c, int irun, run_result *r) {
-  double t0 = now_s();
-  r->status = KS_OK;
-  char msg[600] = "";
-  ks_solver *S = NULL;
-  int rc = ks_solver_create(&c->g, &c->m, &c->so, &S);
+/* Solver of run i, created and initialised from this (one) thread, as FFTW
+ * plans must be. */
+static int make_run(const solve_cfg *c, int threads, run_result *r, ks_solver **out) {
+  char msg[512] = "";
+  ks_solver_options so = c->so;
+  so.threads = threads;
+  int rc = ks_solver_create(&c->g, &c->m, &so, out);
   if (rc) {
-    snprintf(r->reason, sizeof r->reason, "solver set-up failed (%s)", ks_strerror(rc));
+    snprintf(r->rr.reason, sizeof r->rr.reason, "solver set-up failed (%s)", ks_strerror(rc));
     return rc;
   }
-  rc = ks_solver_init(S, &c->init, r->T0, msg, sizeof msg);
+  rc = ks_solver_init(*out, &c->init, r->T0, msg, sizeof msg);
   if (rc) {
-    snprintf(r->reason, sizeof r->reason, "initial state: %s", msg);
-    ks_solver_free(&S);
-    return rc;
+    snprintf(r->rr.reason, sizeof r->rr.reason, "initial state: %s", msg);
+    ks_solver_free(out);
   }
-  char name[128], comment[600];
-  snprintf(name, sizeof name, "run_%d.tsv", irun);
-  ks_path_join(r->tsv, sizeof r->tsv, c->out, name);
+  return rc;
+}
+
+static int one_run(const solve_cfg *c, int irun, ks_solver *S, run_result *r) {
+  char comment[600];
   snprintf(comment, sizeof comment,
            "kinsolve solve: dim=%d alpha=%.17g ge=%.17g grid=%d L=%.17g T0=%.17g hcs=%d "
-           "method=%s rtol=%g atol=%g filter=%d\n"
+           "method=%s rtol=%g atol=%g filter=%d dirs=%d\n"
            "units: m = Delta = 1, t in l/Delta, s of (3.19); zeta_star = -dlnT/ds / g_e; "
-           "min_phi = min/max; mass_err = int phi - 1",
+           "min_phi = min/max; mass_err = int phi - 1; tail_mass = int |phi| where "
+           "max_i |c_i| > %g L",
            c->m.dim, c->m.alpha, c->m.ge, c->g.n, c->g.L, r->T0, c->so.hcs,
            c->so.method == KS_SOLVER_BDF ? "bdf" : "adams", c->so.rtol, c->so.atol,
-           c->so.filter_order);
-  ks_tsv *tsv = NULL;
-  rc = ks_tsv_open(&tsv, r->tsv, 12, cols, comment);
-  if (rc) {
-    snprintf(r->reason, sizeof r->reason, "cannot write %s", r->tsv);
-    ks_solver_free(&S);
-    return rc;
-  }
-  int cap = 1024, nh = 0;
-  double *hs = malloc(cap * sizeof(double)), *hz = malloc(cap * sizeof(double));
-  double *ha = malloc(cap * sizeof(double));
-  ks_solver_state st;
-  double row[12];
-  int isnap = 0, k = 0;
-  const char *fail = NULL;
-  for (;;) {
-    rc = ks_solver_get_state(S, &st);
-    if (rc) {
-      fail = "state evaluation failed";
-      break;
-    }
-    row_of(&st, row);
-    if (nh > 0 && st.s == hs[nh - 1]) break; /* nothing advanced (s_max) */
-    if ((rc = ks_tsv_row(tsv, row)) != KS_OK) {
-      fail = "non-finite values in the state";
-      break;
-    }
-    if (nh == cap) {
-      cap *= 2;
-      hs = realloc(hs, cap * sizeof(double));
-      hz = realloc(hz, cap * sizeof(double));
-      ha = realloc(ha, cap * sizeof(double));
-    }
-    hs[nh] = st.s;
-    hz[nh] = st.zeta;
-    ha[nh++] = st.a2;
-    while (isnap < c->nsnaps && c->snaps[isnap] <= st.t * (1 + 1e-12)) {
-      char tag[32];
-      snprintf(tag, sizeof tag, "t%g", c->snaps[isnap]);
-      snapshot(S, c, irun, tag);
-      isnap++;
-    }
-    if (r->stop != KS_SOLVER_REACHED) break;
-    if (c->ntimes > 0 && k >= c->ntimes) break;
-    ks_solver_stop why;
-    int by_t = c->ntimes > 0;
-    double target = by_t ? c->times[k++] : st.s + c->ds;
-    rc = by_t ? ks_solver_advance_t(S, target, &why) : ks_solver_advance_s(S, target, &why);
-    if (rc) {
-      fail = ks_solver_error(S);
-      /* write the state at the last successful step */
-      if (ks_solver_get_state(S, &st) == KS_OK && row_of(&st, row) && st.s > hs[nh - 1])
-        ks_tsv_row(tsv, row);
-      break;
-    }
-    r->stop = why;
-  }
-  r->fin = st;
-  ks_solver_get_stats(S, &r->stats);
-  if (fail) {
-    snprintf(r->reason, sizeof r->reason, "%s", fail);
-    r->status = rc ? rc : KS_ENUMERIC;
-    ks_tsv_finish(tsv, r->reason);
-  } else {
-    const char *why = r->stop == KS_SOLVER_STEADY ? "# stopped: steady state (|zeta| < tol)"
-                      : r->stop == KS_SOLVER_SMAX ? "# stopped: s_max"
-                                                  : "# stopped: last output time";
-    ks_tsv_comment(tsv, why + 2);
-    rc = ks_tsv_finish(tsv, NULL);
-    if (rc) snprintf(r->reason, sizeof r->reason, "cannot publish %s", r->tsv);
-    r->status = rc;
-  }
-  ks_tsv_free(&tsv);
-  snapshot(S, c, irun, "final");
-  /* late-time decay of zeta ~ exp(-lambda s): window 1e-8 < |zeta| < 1e-3 */
-  r->lambda = NAN;
-  r->lambda_err = NAN;
-  if (!c->so.hcs &&
-      ks_solver_fit_decay(hs, hz, nh, fmax(1e-8, 30 * c->so.steady_tol), 1e-3, &r->lambda,
-                          &r->lambda_err, &r->lam_used) != KS_OK) {
-    r->lambda = NAN;
-  }
-  /* steady-state error estimates: remaining relaxation X(inf) - X ~ -X'/lambda */
-  r->T_err = NAN;
-  r->a2_err = NAN;
-  if (nh >= 2 && isfinite(r->lambda) && r->lambda > 0) {
-    r->T_err = fabs(st.zeta) * st.T / r->lambda;
-    double da2 = (ha[nh - 1] - ha[nh - 2]) / (hs[nh - 1] - hs[nh - 2]);
-    if (isfinite(da2)) r->a2_err = fabs(da2) / r->lambda;
-  }
-  free(hs);
-  free(hz);
-  free(ha);
-  ks_solver_free(&S);
-  r->wall = now_s() - t0;
-  return r->status;
+           c->so.filter_order, c->so.collision.n_dirs, KS_SOLVER_TAIL_LAYER);
+  ks_solver_run_options ro;
+  ks_solver_run_options_default(&ro);
+  ro.times = c->times;
+  ro.ntimes = c->ntimes;
+  ro.ds = c->ds;
+  ro.snaps = c->snaps;
+  ro.nsnaps = c->nsnaps;
+  ro.out_dir = c->out;
+  ro.index = irun;
+  ro.comment = comment;
+  ro.fit_lo = fmax(1e-8, 30 * c->so.steady_tol);
+  ro.fit_hi = c->so.hcs ? 0.0 : 1e-3;
+  ro.strict = c->strict;
+  return ks_solver_run(S, &ro, &r->rr);
 }
 
 /* Sonine T(t) at the run's rows; writes sonine_<i>.tsv.  Returns KS_OK or a
  * status (the overlay is then omitted). */
 static int sonine_curve(const solve_cfg *c, int irun, const run_result *r, ks_sonine *son,
                         double *tend) {
-  FILE *fp = fopen(r->tsv, "r");
+  FILE *fp = fopen(r->rr.tsv, "r");
   if (!fp) return KS_EIO;
   int cap = 1024, n = 0;
   double *t = malloc(cap * sizeof(double));
@@ -339,10 +239,10 @@ int ks_cmd_solve(int argc, char **argv) {
   c.out = "out";
   c.plot = 1;
   int grid = 0, have_T0 = 0, hcs = 0, method = 1, nout = 200, have_smax = 0;
-  int filter = 0, init_filter = 8, threads = 1, have_tmax = 0;
+  int filter = 0, init_filter = 8, threads = 0, have_tmax = 0;
   long max_steps = 2000000;
-  int max_order = 0;
-  double absorb = 0.0, absorb_r = 1.0, L = 0, rtol = 1e-8, atol = 1e-12, tmax = 0, smax = 2000, steady_tol = 1e-7;
+  int max_order = 0, fp_accel = 0, dirs = 0;
+  double absorb = KS_SOLVER_ABSORB, absorb_r = KS_SOLVER_ABSORB_R, L = 0, rtol = 1e-8, atol = 1e-12, tmax = 0, smax = 2000, steady_tol = 1e-7;
   const char *init = "gauss";
   int rc = 0;
   for (int i = 1; i < argc; i++) {
@@ -361,9 +261,10 @@ int ks_cmd_solve(int argc, char **argv) {
     else if (ks_cli_flag(argv, i, "--verbose")) c.verbose = 1;
     else if (ks_cli_flag(argv, i, "--hcs")) hcs = 1;
     else if (ks_cli_flag(argv, i, "--no-plot")) c.plot = 0;
+    else if (ks_cli_flag(argv, i, "--strict")) c.strict = 1;
     else if (OPT("--grid")) rc = rc ? rc : ks_cli_int("--grid", v, 8, 512, &grid);
     else if (OPT("--L")) rc = rc ? rc : ks_cli_double("--L", v, 2, 100, KS_CLI_CLOSED, &L);
-    else if (OPT("--threads")) rc = rc ? rc : ks_cli_int("--threads", v, 1, 64, &threads);
+    else if (OPT("--threads")) rc = rc ? rc : ks_cli_int("--threads", v, 0, 64, &threads);
     else if (OPT("--T0")) {
       rc = rc ? rc : ks_cli_double_list("--T0", v, 1e-6, 1e8, KS_CLI_CLOSED, c.T0, MAX_T0, &c.nT0);
       have_T0 = 1;
@@ -378,6 +279,8 @@ int ks_cmd_solve(int argc, char **argv) {
     else if (OPT("--absorb-r")) rc = rc ? rc : ks_cli_double("--absorb-r", v, 0.1, 1.4, KS_CLI_HI_OPEN, &absorb_r);
     else if (OPT("--init-filter")) rc = rc ? rc : ks_cli_int("--init-filter", v, 0, 256, &init_filter);
     else if (OPT("--max-order")) rc = rc ? rc : ks_cli_int("--max-order", v, 0, 12, &max_order);
+    else if (OPT("--fp-accel")) rc = rc ? rc : ks_cli_int("--fp-accel", v, 0, 20, &fp_accel);
+    else if (OPT("--dirs")) rc = rc ? rc : ks_cli_int("--dirs", v, 4, 4096, &dirs);
     else if (OPT("--max-steps")) rc = rc ? rc : ks_cli_long("--max-steps", v, 1, 1000000000L, &max_steps);
     else if (OPT("--tmax")) {
       rc = rc ? rc : ks_cli_double("--tmax", v, 0, 1e12, KS_CLI_LO_OPEN, &tmax);
@@ -402,6 +305,7 @@ int ks_cmd_solve(int argc, char **argv) {
     return KS_EXIT_USAGE;
   }
   if (grid == 0) grid = c.m.dim == 3 ? 32 : 64;
+  if (threads == 0) threads = omp_get_num_procs();
   if (L == 0) L = ks_solver_default_L(c.m.dim, grid);
   if (grid % 2) {
     ks_cli_error("option --grid: value %d must be even; valid range: 8 <= value <= 512", grid);
@@ -465,6 +369,8 @@ int ks_cmd_solve(int argc, char **argv) {
   c.so.atol = atol;
   c.so.max_steps = max_steps;
   c.so.max_order = max_order;
+  c.so.fp_accel = fp_accel;
+  if (dirs) c.so.collision.n_dirs = dirs;
   c.so.threads = threads;
   c.so.filter_order = filter;
   c.so.init_filter_order = init_filter;
@@ -495,30 +401,51 @@ int ks_cmd_solve(int argc, char **argv) {
   int have_son[MAX_T0] = {0};
   int failed = 0;
   memset(res, 0, sizeof res);
+  /* the runs are independent: up to `threads` of them at once, the rest of
+     the threads inside each collision operator */
+  int outer = c.nT0 < threads ? c.nT0 : threads, inner = threads / outer;
+  ks_solver *sv[MAX_T0] = {NULL};
+  int rcs[MAX_T0] = {0};
   for (int i = 0; i < c.nT0; i++) {
     res[i].T0 = c.T0[i];
+    rcs[i] = make_run(&c, inner, &res[i], &sv[i]);
+  }
+  double wall0 = now_s();
+#pragma omp parallel for schedule(dynamic, 1) num_threads(outer)
+  for (int i = 0; i < c.nT0; i++) {
     if (c.verbose)
       fprintf(stderr, "kinsolve: run %d: T0 = %g on %d^%d, L = %g ...\n", i, c.T0[i], grid,
               c.m.dim, L);
-    int r = one_run(&c, i, &res[i]);
-    if (r) {
+    if (!rcs[i]) rcs[i] = one_run(&c, i, sv[i], &res[i]);
+    ks_solver_free(&sv[i]);
+  }
+  double wall_all = now_s() - wall0;
+  for (int i = 0; i < c.nT0; i++) {
+    const ks_solver_run_result *rr = &res[i].rr;
+    if (rcs[i]) {
       failed = 1;
-      ks_cli_error("run T0 = %g: %s (rows written so far kept in %s)", c.T0[i], res[i].reason,
-                   res[i].tsv);
+      ks_cli_error("run T0 = %g: %s (rows written so far kept in %s)", c.T0[i], rr->reason,
+                   rr->tsv[0] ? rr->tsv : "no file");
     }
-    if (son && !hcs && !r) {
+    if (rr->tail_flag && !rcs[i])
+      fprintf(stderr,
+              "kinsolve: warning: run T0 = %g: mass %.2e near the box edge (threshold %.1e): "
+              "the box may be too small for the tails; raise --L/--grid (--strict makes "
+              "this an error)\n",
+              c.T0[i], rr->tail_max, KS_SOLVER_TAIL_WARN);
+    if (son && !hcs && !rcs[i]) {
       double tend;
       have_son[i] = sonine_curve(&c, i, &res[i], son, &tend) == KS_OK;
     }
     if (c.verbose) {
-      const ks_solver_stats *s = &res[i].stats;
+      const ks_solver_stats *s = &rr->stats;
       fprintf(stderr,
-              "  CVODE: steps %ld, rhs evals %ld, collision evals %ld, nonlinear iters %ld "
+              "  run %d CVODE: steps %ld, rhs evals %ld, collision evals %ld, nonlinear iters %ld "
               "(conv. fails %ld), error-test fails %ld, linear iters %ld, prec. solves %ld, "
               "roots %ld, last step %.3g, last order %d; wall %.3f s\n",
-              s->steps, s->rhs_evals, s->collision_evals, s->nonlin_iters, s->nonlin_fails,
+              i, s->steps, s->rhs_evals, s->collision_evals, s->nonlin_iters, s->nonlin_fails,
               s->err_fails, s->lin_iters, s->prec_solves, s->roots, s->last_step, s->last_order,
-              res[i].wall);
+              rr->wall);
     }
   }
   if (c.plot) plot(&c, res, have_son);
@@ -532,11 +459,11 @@ int ks_cmd_solve(int argc, char **argv) {
   for (int i = 0; i < c.nT0; i++) {
     const run_result *r = &res[i];
     fprintf(stderr, "%10g %14.9g %10.2g %10.7f %12.8f %10.2g %10.6f %10.6f %10.2g %7s %8ld %8.2f\n",
-            r->T0, r->fin.T, r->T_err, r->fin.delta_star, r->fin.a2, r->a2_err, r->fin.a3,
-            r->lambda, r->lambda_err,
-            r->status ? "FAILED" : r->stop == KS_SOLVER_STEADY ? "steady"
-                                   : r->stop == KS_SOLVER_SMAX ? "s_max" : "t_end",
-            r->stats.rhs_evals, r->wall);
+            r->T0, r->rr.fin.T, r->rr.T_err, r->rr.fin.delta_star, r->rr.fin.a2, r->rr.a2_err, r->rr.fin.a3,
+            r->rr.lambda, r->rr.lambda_err,
+            r->rr.status ? "FAILED" : r->rr.stop == KS_SOLVER_STEADY ? "steady"
+                                   : r->rr.stop == KS_SOLVER_SMAX ? "s_max" : "t_end",
+            r->rr.stats.rhs_evals, r->rr.wall);
   }
   if (have_sst)
     fprintf(stderr,
@@ -547,9 +474,10 @@ int ks_cmd_solve(int argc, char **argv) {
     ks_sonine_steady hs;
     if (ks_sonine_steady_state(son, &hs) == KS_OK)
       fprintf(stderr, "HCS a2: solver %.8f, van Noije-Ernst (Sonine, Delta* -> 0) %.8f\n",
-              res[0].fin.a2, hs.a2_hcs);
+              res[0].rr.fin.a2, hs.a2_hcs);
   }
-  fprintf(stderr, "outputs in %s/\n", c.out);
+  fprintf(stderr, "wall %.2f s for %d run(s) on %d thread(s); outputs in %s/\n", wall_all, c.nT0,
+          threads, c.out);
   if (c.json) {
     json_object *o = json_object_new_object();
     json_object *arr = json_object_new_array();
@@ -558,27 +486,28 @@ int ks_cmd_solve(int argc, char **argv) {
       json_object *j = json_object_new_object();
 #define JD(k, x) json_object_object_add(j, k, ks_cli_json_num(x))
       JD("T0", r->T0);
-      JD("T_st", r->fin.T);
-      JD("T_st_err", r->T_err);
-      JD("Delta_star_st", r->fin.delta_star);
-      JD("a2_st", r->fin.a2);
-      JD("a2_st_err", r->a2_err);
-      JD("a3_st", r->fin.a3);
-      JD("zeta_star_end", r->fin.zeta_star);
-      JD("lambda_fit", r->lambda);
-      JD("lambda_fit_err", r->lambda_err);
-      JD("s_end", r->fin.s);
-      JD("t_end", r->fin.t);
-      JD("mass_err", r->fin.mass_err);
-      JD("min_phi", r->fin.min_phi);
-      JD("wall_s", r->wall);
+      JD("T_st", r->rr.fin.T);
+      JD("T_st_err", r->rr.T_err);
+      JD("Delta_star_st", r->rr.fin.delta_star);
+      JD("a2_st", r->rr.fin.a2);
+      JD("a2_st_err", r->rr.a2_err);
+      JD("a3_st", r->rr.fin.a3);
+      JD("zeta_star_end", r->rr.fin.zeta_star);
+      JD("lambda_fit", r->rr.lambda);
+      JD("lambda_fit_err", r->rr.lambda_err);
+      JD("s_end", r->rr.fin.s);
+      JD("t_end", r->rr.fin.t);
+      JD("mass_err", r->rr.fin.mass_err);
+      JD("min_phi", r->rr.fin.min_phi);
+      JD("wall_s", r->rr.wall);
+      JD("tail_mass_max", r->rr.tail_max);
 #undef JD
-      json_object_object_add(j, "rhs_evals", json_object_new_int64(r->stats.rhs_evals));
-      json_object_object_add(j, "steps", json_object_new_int64(r->stats.steps));
+      json_object_object_add(j, "rhs_evals", json_object_new_int64(r->rr.stats.rhs_evals));
+      json_object_object_add(j, "steps", json_object_new_int64(r->rr.stats.steps));
       json_object_object_add(j, "stop", json_object_new_string(
-          r->status ? "failed" : r->stop == KS_SOLVER_STEADY ? "steady"
-                                 : r->stop == KS_SOLVER_SMAX ? "s_max" : "t_end"));
-      if (r->status) json_object_object_add(j, "error", json_object_new_string(r->reason));
+          r->rr.status ? "failed" : r->rr.stop == KS_SOLVER_STEADY ? "steady"
+                                 : r->rr.stop == KS_SOLVER_SMAX ? "s_max" : "t_end"));
+      if (r->rr.status) json_object_object_add(j, "error", json_object_new_string(r->rr.reason));
       json_object_array_add(arr, j);
     }
     json_object_object_add(o, "runs", arr);
@@ -586,6 +515,8 @@ int ks_cmd_solve(int argc, char **argv) {
     json_object_object_add(o, "alpha", ks_cli_json_num(c.m.alpha));
     json_object_object_add(o, "grid", json_object_new_int(grid));
     json_object_object_add(o, "L", ks_cli_json_num(L));
+    json_object_object_add(o, "threads", json_object_new_int(threads));
+    json_object_object_add(o, "wall_s", ks_cli_json_num(wall_all));
     if (have_sst) {
       json_object_object_add(o, "sonine_T_st", ks_cli_json_num(sst.T_st));
       json_object_object_add(o, "sonine_a2_st", ks_cli_json_num(sst.a2_st));

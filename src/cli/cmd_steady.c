@@ -26,7 +26,7 @@ static const char help[] =
     "  --T0 T          temperature of the Gaussian start, 1e-3..1e8 (default: Sonine T_st)\n"
     "  --pre-s S       CVODE integration before Newton, 0..1000 (default 10)\n"
     "  --tol E         KINSOL residual tolerance, 1e-15..1e-3 (default 1e-11)\n"
-    "  --absorb K      edge absorber rate outside |c| = L, 0..1000 (default 0 = off)\n"
+    "  --absorb K      edge absorber rate beyond |c| = 0.8 L, 0..1000 (default 1; 0 = off)\n"
     "  --check         also integrate to |zeta| < 1e-10 and compare\n"
     "  --out DIR       output folder (default out)\n"
     "  --json          summary as JSON on stdout\n";
@@ -40,7 +40,7 @@ static double now_s(void) {
 int ks_cmd_steady(int argc, char **argv) {
   ks_model m = ks_model_default();
   int grid = 0, threads = 1, json = 0, check = 0, rc = 0;
-  double absorb = 0.0, L = 0, T0 = 0, pre_s = 10, tol = 1e-11;
+  double absorb = KS_SOLVER_ABSORB, L = 0, T0 = 0, pre_s = 10, tol = 1e-11;
   const char *out = "out";
   for (int i = 1; i < argc; i++) {
     const char *v;
