@@ -1,15 +1,16 @@
 /* table.c — the steady state and the hydrodynamic decay rate lambda, for a
  * list of alpha, from the three modules side by side: the Sonine theory
  * (steady state of Sec. III, lambda of (3.21)-(3.22)), the spectral solver
- * (relaxation to the steady state, fit of zeta(s) ~ exp(-lambda s)) and
- * DSMC (plateau average; weighted fit of ln|T - T_st| against s). */
+ * (relaxation to the steady state, fit of zeta(s) ~ exp(-lambda s) in the
+ * linear regime) and DSMC (plateau average; joint fit of
+ * T(s) = T_st + A exp(-lambda s) in the linear regime, jackknife errors). */
 #include "kinsolve/ks_collision.h"
 #include "kinsolve/ks_dsmc.h"
+#include "kinsolve/ks_io.h"
 #include "kinsolve/ks_scene.h"
 #include "kinsolve/ks_solver.h"
 #include "kinsolve/ks_sonine.h"
 
-#include <gsl/gsl_fit.h>
 #include <math.h>
 #include <omp.h>
 #include <stdarg.h>
@@ -34,6 +35,11 @@ void ks_steady_table_options_default(ks_steady_table_options *o) {
   o->seed = 11;
   o->threads = 0;
   o->modules = KS_SCENE_SOLVER | KS_SCENE_SONINE | KS_SCENE_DSMC;
+  o->T0_factor = 1.3;
+  o->window_hi = 0.05;
+  o->batches = 10;
+  o->fit_order = 1;
+  o->curves_dir = NULL;
 }
 
 static void say(ks_scene_log_fn log, void *user, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
@@ -47,23 +53,162 @@ static void say(ks_scene_log_fn log, void *user, const char *fmt, ...) {
   log(line, user);
 }
 
-/* Solver: relax from a Gaussian at T0 to |zeta| < 1e-10, sampling zeta(s). */
+/* ---- fits ---------------------------------------------------------------
+ *
+ * Why these windows (measured, d = 2; relax_solver_<alpha>.tsv from
+ * `kinsolve table --curves` holds the curves): along the solver's relaxation
+ * the local decay rate -d ln|T - T_st|/ds approaches lambda as
+ * lambda (1 + c x), x = (T - T_st)/T_st, with c ~ 0.2 at alpha = 0.99 (0.6 %
+ * high at x = 3 %, 0.15 % at x = 1 %, flat to 1e-4 below x = 1e-3); the
+ * decay rate of zeta approaches it from below at a similar rate.  Below that
+ * the solver's zeta has a numerical floor (|zeta| ~ 1e-8 at alpha = 0.99,
+ * N = 64, from a slow drift of <c^2>), where ln|zeta| stops being linear.
+ *
+ * Solver: linear fit of ln zeta against s over the contiguous samples with
+ * 300 zeta_floor <= zeta <= 1e-3 lambda_Sonine (zeta ~ lambda x: x <= 1e-3);
+ * zeta_floor = max |zeta| over s >= 20/lambda_Sonine, where the true zeta is
+ * below 1e-9 lambda.  Error: the larger of the fit's standard error and the
+ * difference of the fits over the two halves of the window (which bounds
+ * what is left of the nonlinear and floor effects).
+ *
+ * DSMC: T(s) = T_st + A exp(-lambda s), jointly in (T_st, A, lambda), weighted
+ * by 1/se^2, over every sample from the first one with |T - T_st|/T_st <=
+ * window_hi to the end of the run (plateau included, which pins T_st: no
+ * lower noise bound is needed, and no separately estimated T_st enters).
+ * For fixed lambda the model is linear in (T_st, A), so chi^2 is minimised
+ * over lambda alone (variable projection).  The same fit on the solver's own
+ * T(s) (sol_lambda_tfit) measures the bias of the window.  Errors: time
+ * samples share trajectories and are correlated, so the chi^2 error (from the
+ * curvature of the profile chi^2, inflated by chi^2/dof when > 1) is compared
+ * with a jackknife over independent batches of trajectories, and the larger
+ * is quoted. */
+
+typedef struct {
+  double lambda, se, T_st, A, B, chi2;
+  int n;
+} expfit;
+
+/* chi^2 of the weighted linear fit y = sum_{k<=K} c_k exp(-k lam (x - x0)),
+ * K = 1 or 2 (normal equations, Gaussian elimination with pivoting). */
+static double expfit_chi2(const double *x, const double *y, const double *w, int n, int K, double lam,
+                          double *coef) {
+  const int m = K + 1;
+  double M[3][4] = {{0}};
+  for (int i = 0; i < n; i++) {
+    double e = exp(-lam * (x[i] - x[0])), f[3] = {1.0, e, e * e};
+    for (int a = 0; a < m; a++) {
+      for (int b = 0; b < m; b++) M[a][b] += w[i] * f[a] * f[b];
+      M[a][m] += w[i] * f[a] * y[i];
+    }
+  }
+  for (int c = 0; c < m; c++) {
+    int p = c;
+    for (int r = c + 1; r < m; r++)
+      if (fabs(M[r][c]) > fabs(M[p][c])) p = r;
+    if (!(fabs(M[p][c]) > 0)) return INFINITY;
+    for (int j = 0; j <= m; j++) {
+      double t = M[c][j];
+      M[c][j] = M[p][j];
+      M[p][j] = t;
+    }
+    for (int r = 0; r < m; r++) {
+      if (r == c) continue;
+      double q = M[r][c] / M[c][c];
+      for (int j = c; j <= m; j++) M[r][j] -= q * M[c][j];
+    }
+  }
+  double c3[3] = {0, 0, 0};
+  for (int a = 0; a < m; a++) c3[a] = M[a][m] / M[a][a];
+  double chi2 = 0;
+  for (int i = 0; i < n; i++) {
+    double e = exp(-lam * (x[i] - x[0]));
+    double r = y[i] - c3[0] - c3[1] * e - c3[2] * e * e;
+    chi2 += w[i] * r * r;
+  }
+  if (coef)
+    for (int a = 0; a < 3; a++) coef[a] = c3[a];
+  return chi2;
+}
+
+/* Minimises chi^2 over lambda in [lam0/1.6, 1.6 lam0] (excludes the lambda/2 alias of the
+ * second-order model): a log scan brackets the
+ * minimum, golden sections refine it. */
+static int expfit_run(const double *x, const double *y, const double *w, int n, int K, double lam0, expfit *f) {
+  if (n < 5) return KS_EINVAL;
+  const int nscan = 81;
+  double best = INFINITY;
+  int kb = -1;
+  for (int k = 0; k < nscan; k++) {
+    double lam = lam0 * pow(2.56, (double)k / (nscan - 1)) / 1.6;
+    double c = expfit_chi2(x, y, w, n, K, lam, NULL);
+    if (c < best) best = c, kb = k;
+  }
+  if (kb <= 0 || kb >= nscan - 1) return KS_ECONV; /* minimum at the edge of the range */
+  double lo = lam0 * pow(2.56, (kb - 1.0) / (nscan - 1)) / 1.6, hi = lam0 * pow(2.56, (kb + 1.0) / (nscan - 1)) / 1.6;
+  const double g = 0.5 * (sqrt(5.0) - 1.0);
+  double p = hi - g * (hi - lo), q = lo + g * (hi - lo);
+  double cp = expfit_chi2(x, y, w, n, K, p, NULL), cq = expfit_chi2(x, y, w, n, K, q, NULL);
+  for (int it = 0; it < 200 && hi - lo > 1e-12 * lam0; it++) {
+    if (cp < cq) {
+      hi = q, q = p, cq = cp;
+      p = hi - g * (hi - lo);
+      cp = expfit_chi2(x, y, w, n, K, p, NULL);
+    } else {
+      lo = p, p = q, cp = cq;
+      q = lo + g * (hi - lo);
+      cq = expfit_chi2(x, y, w, n, K, q, NULL);
+    }
+  }
+  double lam = 0.5 * (lo + hi), cf[3] = {NAN, NAN, NAN};
+  double c = expfit_chi2(x, y, w, n, K, lam, cf);
+  double h = 1e-3 * lam;
+  double cpp = (expfit_chi2(x, y, w, n, K, lam + h, NULL) - 2.0 * c + expfit_chi2(x, y, w, n, K, lam - h, NULL)) / (h * h);
+  f->lambda = lam;
+  f->T_st = cf[0];
+  f->A = cf[1];
+  f->B = cf[2];
+  f->chi2 = c;
+  f->n = n;
+  /* the profile chi^2 rises by 1 at one standard error */
+  f->se = cpp > 0 ? sqrt(2.0 / cpp) : NAN;
+  return isfinite(c) ? KS_OK : KS_ENUMERIC;
+}
+
+/* First sample, from which on the T(s) fit runs: |T - Tst|/Tst <= xhi. */
+static int window_start(const double *T, int n, double Tst, double xhi) {
+  for (int i = 0; i < n; i++)
+    if (fabs(T[i] - Tst) <= xhi * Tst) return i;
+  return n;
+}
+
+static void curve_path(char *buf, size_t len, const char *dir, const char *what, double alpha) {
+  char name[96];
+  snprintf(name, sizeof name, "relax_%s_%g.tsv", what, alpha);
+  ks_path_join(buf, len, dir, name);
+}
+
+static double fin(double v) { return isfinite(v) ? v : -999.0; /* TSV rows must be finite */ }
+
+/* Solver: relax from a Gaussian at T0 to s = 25/lambda_Sonine, sampling
+ * (s, T, zeta, a2, a3) every 0.025/lambda_Sonine. */
 static int solver_row(const ks_model *m, const ks_steady_table_options *o, double T0, double lam0,
                       ks_steady_row *r, char *msg, size_t msglen) {
   ks_grid g = {m->dim, o->grid, o->L > 0 ? o->L : ks_solver_default_L(m->dim, o->grid)};
   ks_solver_options so;
   ks_solver_options_default(&g, &so);
   so.threads = o->threads > 0 ? o->threads : omp_get_num_procs();
-  so.steady_tol = 1e-10;
-  so.s_max = 60.0 / lam0 + 100.0;
+  so.steady_tol = 0.0;
+  const double s_end = 25.0 / lam0, ds = 0.025 / lam0;
+  so.s_max = s_end + 2.0 * ds;
+  const int cap = (int)(s_end / ds) + 8;
   ks_solver *S = NULL;
   int rc = ks_solver_create(&g, m, &so, &S);
   ks_init gauss = {KS_INIT_GAUSS, {1, 1, 1}, ""};
   if (!rc) rc = ks_solver_init(S, &gauss, T0, msg, msglen);
-  const int cap = 4000;
-  double *hs = malloc(sizeof(double) * cap), *hz = malloc(sizeof(double) * cap);
-  if (!hs || !hz) rc = KS_ENOMEM;
-  const double ds = 0.05 / lam0;
+  double *buf = malloc(sizeof(double) * cap * 6);
+  double *hs = buf, *hT = buf + cap, *hz = buf + 2 * cap, *ha2 = buf + 3 * cap, *ha3 = buf + 4 * cap,
+         *hw = buf + 5 * cap;
+  if (!buf && !rc) rc = KS_ENOMEM;
   int n = 0;
   ks_solver_state st;
   const double t0 = wall();
@@ -71,76 +216,183 @@ static int solver_row(const ks_model *m, const ks_steady_table_options *o, doubl
     rc = ks_solver_get_state(S, &st);
     if (rc) break;
     hs[n] = st.s;
-    hz[n++] = st.zeta;
+    hT[n] = st.T;
+    hz[n] = st.zeta;
+    ha2[n] = st.a2;
+    ha3[n++] = st.a3;
+    if (st.s >= s_end) break;
     ks_solver_stop why;
     rc = ks_solver_advance_s(S, st.s + ds, &why);
     if (rc) snprintf(msg, msglen, "solver: %s", ks_solver_error(S));
-    if (why != KS_SOLVER_REACHED) {
-      if (!rc) rc = ks_solver_get_state(S, &st);
-      break;
-    }
+    if (why != KS_SOLVER_REACHED) break;
   }
+  r->sol_wall = wall() - t0;
   if (!rc) {
-    r->sol_T = st.T;
-    r->sol_delta_star = st.delta_star;
-    r->sol_a2 = st.a2;
-    r->sol_a3 = st.a3;
-    r->sol_zeta_end = st.zeta;
-    int used = 0;
-    if (ks_solver_fit_decay(hs, hz, n, 1e-9, 1e-3, &r->sol_lambda, &r->sol_lambda_err, &used) != KS_OK)
-      r->sol_lambda = r->sol_lambda_err = NAN;
-    /* remaining relaxation of T: |dT/ds| / lambda = |zeta| T / lambda */
-    r->sol_T_err = fabs(st.zeta) * st.T / (r->sol_lambda > 0 ? r->sol_lambda : lam0);
     ks_solver_stats stats;
     ks_solver_get_stats(S, &stats);
     r->sol_rhs = stats.rhs_evals;
+    r->sol_zeta_end = hz[n - 1];
+    double floor = 0;
+    for (int i = 0; i < n; i++)
+      if (hs[i] >= 20.0 / lam0) floor = fmax(floor, fabs(hz[i]));
+    r->sol_zeta_floor = floor;
+    const double zhi = 1e-3 * lam0, zlo = fmax(300.0 * floor, 1e-14);
+    int i0 = 0;
+    while (i0 < n && !(hz[i0] > 0 && hz[i0] <= zhi)) i0++;
+    int i1 = i0;
+    while (i1 + 1 < n && hz[i1 + 1] >= zlo && hz[i1 + 1] <= zhi) i1++;
+    int used = 0, k = i1 - i0 + 1;
+    double lam = NAN, se = NAN, la = NAN, lb = NAN, ea, eb;
+    if (i0 < n && k >= 6 && ks_solver_fit_decay(hs + i0, hz + i0, k, zlo, zhi, &lam, &se, &used) == KS_OK &&
+        ks_solver_fit_decay(hs + i0, hz + i0, k / 2, zlo, zhi, &la, &ea, NULL) == KS_OK &&
+        ks_solver_fit_decay(hs + i0 + k / 2, hz + i0 + k / 2, k - k / 2, zlo, zhi, &lb, &eb, NULL) == KS_OK) {
+      r->sol_lambda = lam;
+      r->sol_lambda_err = fmax(se, fabs(la - lb));
+      r->sol_fit_points = used;
+      /* the steady state: the end of the window plus the remaining linear
+       * decay, delta T / T = zeta / lambda */
+      r->sol_T = hT[i1] * (1.0 - hz[i1] / lam);
+      r->sol_T_err = floor * r->sol_T / lam + fabs(hz[i1] / lam) * 1e-3 * r->sol_T;
+      r->sol_a2 = ha2[i1];
+      r->sol_a3 = ha3[i1];
+      r->sol_delta_star = ks_delta_star_from_T(r->sol_T);
+      /* the DSMC procedure on the solver's own T(s), over the DSMC's range */
+      int m2 = 0;
+      while (m2 < n && hs[m2] <= 20.0 / lam0 + 0.5 * ds) m2++;
+      int j0 = window_start(hT, m2, r->sol_T, o->window_hi);
+      for (int i = 0; i < n; i++) hw[i] = 1.0;
+      expfit f;
+      if (m2 - j0 >= 5 && expfit_run(hs + j0, hT + j0, hw + j0, m2 - j0, o->fit_order, lam0, &f) == KS_OK)
+        r->sol_lambda_tfit = f.lambda;
+    } else {
+      snprintf(msg, msglen,
+               "solver: no linear decay window for the lambda fit (alpha = %g: %d samples between "
+               "%.3g and %.3g)",
+               m->alpha, k, zlo, zhi);
+      rc = KS_ECONV;
+    }
   }
-  r->sol_wall = wall() - t0;
-  free(hs);
-  free(hz);
+  if (!rc && o->curves_dir) {
+    char path[4096], meta[256];
+    curve_path(path, sizeof path, o->curves_dir, "solver", m->alpha);
+    snprintf(meta, sizeof meta,
+             "kinsolve table: solver relaxation, d = %d, alpha = %g, N = %d, L = %g, T0 = %g; "
+             "lam_zeta = -dln(zeta)/ds, lam_T = -dln|T - T_st|/ds (centred), x = T/T_st - 1",
+             m->dim, m->alpha, g.n, g.L, T0);
+    const char *cols[] = {"s", "T", "zeta", "a2", "x", "lam_zeta", "lam_T"};
+    ks_tsv *f = NULL;
+    int wrc = ks_tsv_open(&f, path, 7, cols, meta);
+    for (int i = 0; !wrc && i < n; i++) {
+      double lz = NAN, lt = NAN;
+      if (i > 0 && i + 1 < n) {
+        double h2 = hs[i + 1] - hs[i - 1];
+        if (hz[i - 1] > 0 && hz[i + 1] > 0) lz = -log(hz[i + 1] / hz[i - 1]) / h2;
+        double d0 = hT[i - 1] - r->sol_T, d1 = hT[i + 1] - r->sol_T;
+        if (d0 > 0 && d1 > 0) lt = -log(d1 / d0) / h2;
+      }
+      double row[7] = {hs[i], hT[i], hz[i], ha2[i], hT[i] / r->sol_T - 1.0, fin(lz), fin(lt)};
+      wrc = ks_tsv_row(f, row);
+    }
+    if (!wrc) wrc = ks_tsv_finish(f, NULL);
+    ks_tsv_free(&f);
+    if (wrc) {
+      snprintf(msg, msglen, "could not write %s", path);
+      rc = wrc;
+    }
+  }
+  free(buf);
   ks_solver_free(&S);
   return rc;
 }
 
-/* DSMC: Gaussian start at T0, run to s ~ 30/lambda.  Steady values: mean
- * of the outputs with s > 20/lambda; as those are correlated in time, the
- * mean per-time standard error is quoted (an upper bound for the error of
- * the mean).  lambda: weighted fit of ln|T - T_st| against s over
- * 0.5% < |T/T_st - 1| < 30%, errors inflated by the reduced chi^2. */
+/* DSMC: Gaussian start at T0, run to s ~ 20/lambda_Sonine in independent
+ * batches (seeds seed + b).  Steady values: mean of the outputs with
+ * s > 10/lambda (|T/T_st - 1| < 1e-5 there); as those are correlated in
+ * time, the mean per-time standard error is quoted (an upper bound for the
+ * error of the mean).  lambda: the joint fit described above. */
 static int dsmc_row(const ks_model *m, const ks_steady_table_options *o, double T0, double Tst0,
                     double lam0, ks_steady_row *r, char *msg, size_t msglen) {
   ks_dsmc_options d = ks_dsmc_options_default();
   d.model = *m;
   d.particles = o->particles;
-  d.runs = o->runs;
-  d.seed = o->seed;
   d.threads = o->threads > 0 ? o->threads : omp_get_num_procs();
   d.init.kind = KS_INIT_GAUSS;
   d.init.temp[0] = d.init.temp[1] = d.init.temp[2] = 1.0;
   d.T0 = T0;
-  /* t from s: ds/dt = sqrt(2T) ~ sqrt(2 T_st) */
-  d.tmax = 30.0 / lam0 / sqrt(2.0 * Tst0);
-  d.nout = 120;
-  ks_dsmc *h = NULL;
-  int rc = ks_dsmc_create(&d, &h, msg, msglen);
-  const ks_dsmc_results *res = NULL;
-  if (!rc) rc = ks_dsmc_run(h, &res, NULL, NULL);
-  if (rc) {
+  /* t from s: ds/dt = sqrt(2T) ~ sqrt(2 T_st) (a little above, as T > T_st) */
+  const double s_end = 20.0 / lam0;
+  d.tmax = s_end / sqrt(2.0 * Tst0);
+  d.nout = 200;
+  const int nt = d.nout + 1;
+  int B = o->batches > 0 ? o->batches : 1;
+  if (B > o->runs / 2) B = (int)(o->runs / 2);
+  if (B < 1) B = 1;
+  /* per batch b: T, se, a2, a2 se, s; then the pooled (all) and leave-one-out (lo) curves */
+  double *mem = malloc(sizeof(double) * ((size_t)B * 5 * nt + 8 * (size_t)nt + B));
+  if (!mem) return KS_ENOMEM;
+  double *bT = mem, *bTse = bT + (size_t)B * nt, *ba2 = bTse + (size_t)B * nt, *ba2se = ba2 + (size_t)B * nt,
+         *bs = ba2se + (size_t)B * nt;
+  double *T = bs + (size_t)B * nt, *Tse = T + nt, *a2 = Tse + nt, *a2se = a2 + nt, *s = a2se + nt, *w = s + nt,
+         *loT = w + nt, *low = loT + nt, *Rb = low + nt;
+  int rc = KS_OK;
+  r->mc_wall = 0;
+  r->mc_collisions = 0;
+  for (int b = 0; b < B && !rc; b++) {
+    d.runs = o->runs / B + (b < o->runs % B ? 1 : 0);
+    d.seed = o->seed + (uint64_t)b;
+    Rb[b] = (double)d.runs;
+    ks_dsmc *h = NULL;
+    rc = ks_dsmc_create(&d, &h, msg, msglen);
+    const ks_dsmc_results *res = NULL;
+    if (!rc) rc = ks_dsmc_run(h, &res, NULL, NULL);
+    if (!rc && res->nt != nt) rc = KS_EINVAL;
+    for (int i = 0; !rc && i < nt; i++) {
+      bT[(size_t)b * nt + i] = res->T[i];
+      bTse[(size_t)b * nt + i] = res->T_se[i];
+      ba2[(size_t)b * nt + i] = res->a2[i];
+      ba2se[(size_t)b * nt + i] = res->a2_se[i];
+      bs[(size_t)b * nt + i] = res->s[i];
+    }
+    if (!rc) {
+      r->mc_wall += res->wall_seconds;
+      r->mc_collisions += res->collisions;
+    }
     ks_dsmc_free(&h);
+  }
+  if (rc) {
+    free(mem);
     return rc;
+  }
+  const double R = (double)o->runs;
+  for (int i = 0; i < nt; i++) {
+    double t = 0, v = 0, u = 0, q = 0, ss = 0;
+    for (int b = 0; b < B; b++) {
+      size_t j = (size_t)b * nt + i;
+      t += Rb[b] * bT[j];
+      v += Rb[b] * Rb[b] * bTse[j] * bTse[j];
+      u += Rb[b] * ba2[j];
+      q += Rb[b] * Rb[b] * ba2se[j] * ba2se[j];
+      ss += Rb[b] * bs[j];
+    }
+    T[i] = t / R;
+    Tse[i] = sqrt(v) / R;
+    a2[i] = u / R;
+    a2se[i] = sqrt(q) / R;
+    s[i] = ss / R;
+    w[i] = Tse[i] > 0 ? 1.0 / (Tse[i] * Tse[i]) : 0.0;
   }
   double sT = 0, sa = 0, seT = 0, sea = 0;
   int np = 0;
-  for (int i = 0; i < res->nt; i++)
-    if (res->s[i] > 20.0 / lam0) {
-      sT += res->T[i];
-      sa += res->a2[i];
-      seT += res->T_se[i];
-      sea += res->a2_se[i];
+  for (int i = 0; i < nt; i++)
+    if (s[i] > 0.5 * s_end) {
+      sT += T[i];
+      sa += a2[i];
+      seT += Tse[i];
+      sea += a2se[i];
       np++;
     }
   if (np < 3) {
-    ks_dsmc_free(&h);
+    free(mem);
     snprintf(msg, msglen, "DSMC: plateau too short");
     return KS_ECONV;
   }
@@ -149,31 +401,67 @@ static int dsmc_row(const ks_model *m, const ks_steady_table_options *o, double 
   r->mc_a2 = sa / np;
   r->mc_a2_se = sea / np;
   r->mc_delta_star = ks_delta_star_from_T(r->mc_T);
-  double *x = malloc(sizeof(double) * res->nt * 3), *y = x ? x + res->nt : NULL, *w = x ? x + 2 * res->nt : NULL;
-  int k = 0;
-  for (int i = 0; x && i < res->nt; i++) {
-    double dev = res->T[i] - r->mc_T, rel = fabs(dev) / r->mc_T;
-    if (rel > 0.005 && rel < 0.3 && fabs(dev) > 5.0 * res->T_se[i]) {
-      x[k] = res->s[i];
-      y[k] = log(fabs(dev));
-      double sig = hypot(res->T_se[i], r->mc_T_se) / fabs(dev);
-      w[k++] = 1.0 / (sig * sig);
+  int i0 = window_start(T, nt, r->mc_T, o->window_hi);
+  expfit f = {0};
+  r->mc_lambda = r->mc_lambda_se = r->mc_lambda_jk_se = r->mc_lambda_fit_se = r->mc_chi2_dof = r->mc_T_fit = NAN;
+  if (nt - i0 - np >= 5 && expfit_run(s + i0, T + i0, w + i0, nt - i0, o->fit_order, lam0, &f) == KS_OK) {
+    r->mc_lambda = f.lambda;
+    r->mc_T_fit = f.T_st;
+    r->mc_fit_points = f.n;
+    r->mc_chi2_dof = f.chi2 / (f.n - 2 - o->fit_order);
+    r->mc_lambda_fit_se = f.se * sqrt(fmax(1.0, r->mc_chi2_dof));
+    if (B >= 3) {
+      /* jackknife: the same fit (same window) on the ensemble without batch b */
+      double sum = 0, sum2 = 0;
+      int ok = 1;
+      for (int b = 0; b < B && ok; b++) {
+        for (int i = 0; i < nt; i++) {
+          double t = 0, v = 0;
+          for (int c = 0; c < B; c++) {
+            if (c == b) continue;
+            size_t j = (size_t)c * nt + i;
+            t += Rb[c] * bT[j];
+            v += Rb[c] * Rb[c] * bTse[j] * bTse[j];
+          }
+          loT[i] = t / (R - Rb[b]);
+          low[i] = v > 0 ? (R - Rb[b]) * (R - Rb[b]) / v : 0.0;
+        }
+        expfit g;
+        ok = expfit_run(s + i0, loT + i0, low + i0, nt - i0, o->fit_order, lam0, &g) == KS_OK;
+        sum += g.lambda;
+        sum2 += g.lambda * g.lambda;
+      }
+      if (ok) {
+        double mean = sum / B;
+        r->mc_lambda_jk_se = sqrt(fmax(0.0, (B - 1.0) / B * (sum2 - B * mean * mean)));
+      }
+    }
+    r->mc_lambda_se = isfinite(r->mc_lambda_jk_se) ? fmax(r->mc_lambda_jk_se, r->mc_lambda_fit_se) : r->mc_lambda_fit_se;
+  }
+  if (o->curves_dir) {
+    char path[4096], meta[320];
+    curve_path(path, sizeof path, o->curves_dir, "dsmc", m->alpha);
+    snprintf(meta, sizeof meta,
+             "kinsolve table: DSMC relaxation, d = %d, alpha = %g, N = %ld x R = %ld in %d batches, seed %llu, "
+             "T0 = %g; x = T/T_st - 1 (plateau T_st); fit = T_st + A exp(-lambda s) (-999 outside the window)",
+             m->dim, m->alpha, o->particles, o->runs, B, (unsigned long long)o->seed, T0);
+    const char *cols[] = {"s", "T", "T_se", "a2", "a2_se", "x", "fit"};
+    ks_tsv *tf = NULL;
+    int wrc = ks_tsv_open(&tf, path, 7, cols, meta);
+    for (int i = 0; !wrc && i < nt; i++) {
+      double fit = isfinite(r->mc_lambda) && i >= i0 ? f.T_st + f.A * exp(-f.lambda * (s[i] - s[i0])) + f.B * exp(-2.0 * f.lambda * (s[i] - s[i0])) : NAN;
+      double row[7] = {s[i], T[i], Tse[i], a2[i], a2se[i], T[i] / r->mc_T - 1.0, fin(fit)};
+      wrc = ks_tsv_row(tf, row);
+    }
+    if (!wrc) wrc = ks_tsv_finish(tf, NULL);
+    ks_tsv_free(&tf);
+    if (wrc) {
+      free(mem);
+      snprintf(msg, msglen, "could not write %s", path);
+      return wrc;
     }
   }
-  r->mc_lambda = r->mc_lambda_se = NAN;
-  if (k >= 3) {
-    double c0, c1, cov00, cov01, cov11, chisq;
-    if (gsl_fit_wlinear(x, 1, w, 1, y, 1, k, &c0, &c1, &cov00, &cov01, &cov11, &chisq) == 0) {
-      r->mc_lambda = -c1;
-      /* inflate by the reduced chi^2 when the points scatter more than their errors */
-      double red = k > 2 ? chisq / (k - 2) : 1.0;
-      r->mc_lambda_se = sqrt(cov11 * fmax(1.0, red));
-    }
-  }
-  free(x);
-  r->mc_wall = res->wall_seconds;
-  r->mc_collisions = res->collisions;
-  ks_dsmc_free(&h);
+  free(mem);
   return KS_OK;
 }
 
@@ -203,22 +491,31 @@ int ks_steady_table(const double *alphas, int n, const ks_steady_table_options *
       snprintf(msg, msglen, "alpha = %g has no finite steady state", alphas[k]);
       return KS_EINVAL;
     }
-    /* both branches would do; start above T_st (the cooling branch) */
-    const double T0 = 1.5 * st.T_st;
+    /* both branches would do; start above T_st (the cooling branch, where
+     * the solver is robust), close to it so that the linear regime is long */
+    const double T0 = o->T0_factor * st.T_st;
     r->sol_T = r->sol_a2 = r->sol_lambda = r->mc_T = r->mc_a2 = r->mc_lambda = NAN;
     r->sol_delta_star = r->mc_delta_star = r->sol_a3 = r->sol_T_err = r->sol_lambda_err = NAN;
     r->mc_T_se = r->mc_a2_se = r->mc_lambda_se = NAN;
+    r->sol_lambda_tfit = r->sol_zeta_floor = r->mc_lambda_jk_se = r->mc_lambda_fit_se = NAN;
+    r->mc_chi2_dof = r->mc_T_fit = NAN;
     if (o->modules & KS_SCENE_SOLVER) {
       rc = solver_row(&m, o, T0, st.lambda, r, msg, msglen);
       if (rc) return rc;
-      say(log, user, "alpha = %g solver: T_st = %.8g, a2_st = %.6g, lambda = %.6g (%.1f s)", alphas[k],
-          r->sol_T, r->sol_a2, r->sol_lambda, r->sol_wall);
+      say(log, user,
+          "alpha = %g solver: T_st = %.8g, a2_st = %.6g, lambda = %.6g +- %.2g (%d points, zeta floor %.2g; "
+          "T-window fit %.6g; (3.22) %.6g) (%.1f s)",
+          alphas[k], r->sol_T, r->sol_a2, r->sol_lambda, r->sol_lambda_err, r->sol_fit_points, r->sol_zeta_floor,
+          r->sol_lambda_tfit, r->son_lambda, r->sol_wall);
     }
     if (o->modules & KS_SCENE_DSMC) {
       rc = dsmc_row(&m, o, T0, st.T_st, st.lambda, r, msg, msglen);
       if (rc) return rc;
-      say(log, user, "alpha = %g DSMC: T_st = %.6g +- %.2g, a2_st = %.5g +- %.2g, lambda = %.4g +- %.2g (%.1f s)",
-          alphas[k], r->mc_T, r->mc_T_se, r->mc_a2, r->mc_a2_se, r->mc_lambda, r->mc_lambda_se, r->mc_wall);
+      say(log, user,
+          "alpha = %g DSMC: T_st = %.6g +- %.2g (fit %.6g), a2_st = %.5g +- %.2g, lambda = %.5g +- %.2g "
+          "(jackknife %.2g, chi2 %.2g, chi2/dof %.2f, %d points) (%.1f s)",
+          alphas[k], r->mc_T, r->mc_T_se, r->mc_T_fit, r->mc_a2, r->mc_a2_se, r->mc_lambda, r->mc_lambda_se,
+          r->mc_lambda_jk_se, r->mc_lambda_fit_se, r->mc_chi2_dof, r->mc_fit_points, r->mc_wall);
     }
   }
   return KS_OK;

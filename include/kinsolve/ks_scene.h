@@ -154,6 +154,16 @@ typedef struct ks_steady_table_options {
   uint64_t seed;
   int threads;          /* 0: all cores */
   unsigned modules;     /* KS_SCENE_* bits */
+  double T0_factor;     /* both solver and DSMC start from a Gaussian at
+                           T0_factor * T_st(Sonine) (default 1.3) */
+  double window_hi;     /* DSMC lambda fit: samples with |T - T_st|/T_st
+                           <= window_hi onwards (default 0.05, measured on the
+                           solver's own curve, see src/table.c) */
+  int fit_order;        /* 1: T_st + A e^{-lambda s}; 2: + B e^{-2 lambda s}, the
+                           leading nonlinear term (default 1) */
+  int batches;          /* DSMC ensemble split into this many independent
+                           batches for the jackknife error (default 10) */
+  const char *curves_dir; /* non-NULL: write relax_{solver,dsmc}_<alpha>.tsv there */
 } ks_steady_table_options;
 void ks_steady_table_options_default(ks_steady_table_options *o);
 
@@ -162,15 +172,26 @@ typedef struct ks_steady_row {
   double son_delta_star, son_T, son_a2, son_lambda, son_lambda_gauss;
   double sol_delta_star, sol_T, sol_T_err, sol_a2, sol_a3, sol_lambda, sol_lambda_err, sol_zeta_end,
       sol_wall;
+  double sol_lambda_tfit; /* the DSMC fit procedure applied to the solver's T(s):
+                             its difference to sol_lambda is that window's bias */
+  double sol_zeta_floor;  /* |zeta| the solver settles at (numerical floor) */
+  int sol_fit_points;
   long sol_rhs;
   double mc_delta_star, mc_T, mc_T_se, mc_a2, mc_a2_se, mc_lambda, mc_lambda_se, mc_wall,
       mc_collisions;
+  double mc_lambda_jk_se;  /* jackknife over the independent batches */
+  double mc_lambda_fit_se; /* from the chi^2 curvature, inflated by chi^2/dof when > 1 */
+  double mc_chi2_dof, mc_T_fit; /* fit quality; T_st from the joint fit */
+  int mc_fit_points;
 } ks_steady_row;
 
-/* For each alpha: the Sonine steady state and lambda; the solver relaxed
- * from a Gaussian at 1.5 T_st (Sonine) to |zeta| < 1e-10 with lambda from
- * the decay of zeta(s); DSMC from the same start, plateau averages and a
- * weighted fit of ln|T - T_st| against s. */
+/* For each alpha: the Sonine steady state and lambda (3.22); the solver
+ * relaxed from a Gaussian at T0_factor T_st (Sonine) to s = 25/lambda, lambda
+ * from the linear-regime decay of zeta(s) (window 300 zeta_floor < |zeta| <
+ * 1e-3 lambda); DSMC from the same start in independent batches, plateau
+ * averages, and a joint weighted fit T(s) = T_st + A exp(-lambda s) over the
+ * samples from |T - T_st|/T_st <= window_hi on, with the larger of the
+ * jackknife and the chi^2 error.  Details in src/table.c. */
 int ks_steady_table(const double *alphas, int n, const ks_steady_table_options *o, ks_steady_row *rows,
                     ks_scene_log_fn log, void *user, char *msg, size_t msglen);
 

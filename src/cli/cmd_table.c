@@ -18,21 +18,27 @@ static void to_stderr(const char *line, void *user) {
 
 static const char table_help[] =
     "Usage: kinsolve table [--alphas LIST] [--dim D] [--grid N] [--particles N] [--runs R]\n"
-    "                      [--seed S] [--no-dsmc] [--no-solver] [--threads T] [--out DIR] [--json]\n\n"
+    "                      [--batches B] [--seed S] [--t0-factor F] [--window X] [--curves]\n"
+    "                      [--no-dsmc] [--no-solver] [--threads T] [--out DIR] [--json]\n\n"
     "Steady state (Delta*_st, T_st, a2_st) and the hydrodynamic decay rate lambda\n"
     "for each alpha from the Sonine theory (Sec. III, (3.21)-(3.22)), the spectral\n"
-    "solver (relaxation from a Gaussian at 1.5 T_st to |zeta| < 1e-10; lambda from\n"
-    "zeta(s) ~ exp(-lambda s)) and DSMC (same start; plateau averages; weighted fit\n"
-    "of ln|T - T_st| against s).  Defaults: alphas 0.3,0.5,0.7,0.8,0.9,0.95,0.99,\n"
-    "grid 64, DSMC N = 4000 particles x R = 250 runs (N = 4000 keeps the O(1/N)\n"
-    "bias of DSMC below its error bar).  Writes DIR/steady_table.tsv and\n"
-    "DIR/steady_table.md (default DIR = out/table).\n";
+    "solver and DSMC, both started from a Gaussian at F T_st (default F = 1.3).\n"
+    "Solver: relaxation to s = 25/lambda; lambda from the linear-regime decay of\n"
+    "zeta(s) (300 zeta_floor < zeta < 1e-3 lambda), error = max(fit error, half-window\n"
+    "difference).  DSMC: B independent batches (default 10) run to s = 20/lambda;\n"
+    "plateau averages; joint fit T(s) = T_st + A exp(-lambda s) from |T/T_st - 1| <= X\n"
+    "on (default X = 0.05), error = max(jackknife over batches, chi^2 error).  The same\n"
+    "T(s) fit on the solver's curve (sol_lambda_tfit) measures the bias of that window.\n"
+    "Defaults: alphas 0.3,0.5,0.7,0.8,0.9,0.95,0.99, grid 64, DSMC N = 4000 particles x\n"
+    "R = 250 runs (N = 4000 keeps the O(1/N) bias of DSMC below its error bar).  Writes\n"
+    "DIR/steady_table.tsv and DIR/steady_table.md (default DIR = out/table); --curves\n"
+    "also writes the relaxation curves DIR/relax_{solver,dsmc}_<alpha>.tsv.\n";
 
 int ks_cmd_table(int argc, char **argv) {
   ks_steady_table_options o;
   ks_steady_table_options_default(&o);
   double alphas[32] = {0.3, 0.5, 0.7, 0.8, 0.9, 0.95, 0.99};
-  int na = 7, json = 0, orc = 0, threads = 0;
+  int na = 7, json = 0, orc = 0, threads = 0, curves = 0;
   const char *out = "out/table";
   for (int i = 1; i < argc; i++) {
     const char *v;
@@ -57,6 +63,16 @@ int ks_cmd_table(int argc, char **argv) {
       long seed;
       if (r < 0 || ks_cli_long("--seed", v, 0, 2147483647, &seed)) return KS_EXIT_USAGE;
       o.seed = (uint64_t)seed;
+    } else if ((r = ks_cli_match(argc, argv, &i, "--batches", &v)) != 0) {
+      if (r < 0 || ks_cli_int("--batches", v, 1, 1000, &o.batches)) return KS_EXIT_USAGE;
+    } else if ((r = ks_cli_match(argc, argv, &i, "--t0-factor", &v)) != 0) {
+      if (r < 0 || ks_cli_double("--t0-factor", v, 1.0, 100.0, KS_CLI_LO_OPEN, &o.T0_factor)) return KS_EXIT_USAGE;
+    } else if ((r = ks_cli_match(argc, argv, &i, "--window", &v)) != 0) {
+      if (r < 0 || ks_cli_double("--window", v, 0.0, 1.0, KS_CLI_LO_OPEN, &o.window_hi)) return KS_EXIT_USAGE;
+    } else if ((r = ks_cli_match(argc, argv, &i, "--fit-order", &v)) != 0) {
+      if (r < 0 || ks_cli_int("--fit-order", v, 1, 2, &o.fit_order)) return KS_EXIT_USAGE;
+    } else if (ks_cli_flag(argv, i, "--curves")) {
+      curves = 1;
     } else if (ks_cli_flag(argv, i, "--no-dsmc")) {
       o.modules &= ~KS_SCENE_DSMC;
     } else if (ks_cli_flag(argv, i, "--no-solver")) {
@@ -69,6 +85,7 @@ int ks_cmd_table(int argc, char **argv) {
   }
   o.threads = threads;
   if (ks_cli_make_outdir(out)) return KS_EXIT_FAIL;
+  if (curves) o.curves_dir = out;
   ks_steady_row rows[32];
   char msg[1024];
   if (ks_steady_table(alphas, na, &o, rows, to_stderr, NULL, msg, sizeof msg)) {
@@ -78,15 +95,19 @@ int ks_cmd_table(int argc, char **argv) {
   const char *cols[] = {"alpha", "son_Delta_star", "son_T", "son_a2", "son_lambda", "son_lambda_gauss",
                         "sol_Delta_star", "sol_T", "sol_T_err", "sol_a2", "sol_a3", "sol_lambda",
                         "sol_lambda_err", "mc_Delta_star", "mc_T", "mc_T_se", "mc_a2", "mc_a2_se",
-                        "mc_lambda", "mc_lambda_se"};
+                        "mc_lambda", "mc_lambda_se", "sol_lambda_tfit", "sol_zeta_floor", "mc_lambda_jk_se",
+                        "mc_lambda_fit_se", "mc_chi2_dof", "mc_T_fit"};
+  enum { NC = 26 };
   char path[4096], meta[512];
   snprintf(meta, sizeof meta,
-           "kinsolve table: d = %d, solver grid %d, DSMC N = %ld x R = %ld, seed %llu; kinsolve %s\n"
-           "son = Sonine theory, sol = spectral solver, mc = DSMC; NaN = not run",
-           o.dim, o.grid, o.particles, o.runs, (unsigned long long)o.seed, ks_version());
+           "kinsolve table: d = %d, solver grid %d, DSMC N = %ld x R = %ld in %d batches, seed %llu, "
+           "T0 = %g T_st, DSMC window %g; kinsolve %s\n"
+           "son = Sonine theory, sol = spectral solver, mc = DSMC; -999 = not run",
+           o.dim, o.grid, o.particles, o.runs, o.batches, (unsigned long long)o.seed, o.T0_factor, o.window_hi,
+           ks_version());
   ks_path_join(path, sizeof path, out, "steady_table.tsv");
   ks_tsv *f = NULL;
-  int rc = ks_tsv_open(&f, path, 20, cols, meta);
+  int rc = ks_tsv_open(&f, path, NC, cols, meta);
   char *md = malloc(65536);
   int off = md ? snprintf(md, 65536,
                           "| α | Δ*_st Sonine | Δ*_st solver | Δ*_st DSMC | T_st Sonine | T_st solver | T_st DSMC | "
@@ -96,20 +117,21 @@ int ks_cmd_table(int argc, char **argv) {
   if (!md) rc = KS_ENOMEM;
   for (int k = 0; !rc && k < na; k++) {
     const ks_steady_row *r = &rows[k];
-    double row[20] = {r->alpha, r->son_delta_star, r->son_T, r->son_a2, r->son_lambda, r->son_lambda_gauss,
+    double row[NC] = {r->alpha, r->son_delta_star, r->son_T, r->son_a2, r->son_lambda, r->son_lambda_gauss,
                       r->sol_delta_star, r->sol_T, r->sol_T_err, r->sol_a2, r->sol_a3, r->sol_lambda,
                       r->sol_lambda_err, r->mc_delta_star, r->mc_T, r->mc_T_se, r->mc_a2, r->mc_a2_se,
-                      r->mc_lambda, r->mc_lambda_se};
-    for (int j = 0; j < 20; j++)
+                      r->mc_lambda, r->mc_lambda_se, r->sol_lambda_tfit, r->sol_zeta_floor, r->mc_lambda_jk_se,
+                      r->mc_lambda_fit_se, r->mc_chi2_dof, r->mc_T_fit};
+    for (int j = 0; j < NC; j++)
       if (!isfinite(row[j])) row[j] = -999; /* TSV rows must be finite: -999 marks "not run" */
     rc = ks_tsv_row(f, row);
     off += snprintf(md + off, 65536 - off,
                     "| %g | %.5f | %.5f | %.5f ± %.5f | %.4f | %.4f | %.3f ± %.3f | %.4f | %.4f | %.4f ± %.4f | %.5f | "
-                    "%.5f | %.4f ± %.4f |\n",
+                    "%.5f ± %.5f | %.5f ± %.5f |\n",
                     r->alpha, r->son_delta_star, r->sol_delta_star, r->mc_delta_star,
                     r->mc_delta_star * 0.5 * r->mc_T_se / r->mc_T, r->son_T, r->sol_T, r->mc_T, r->mc_T_se,
-                    r->son_a2, r->sol_a2, r->mc_a2, r->mc_a2_se, r->son_lambda, r->sol_lambda, r->mc_lambda,
-                    r->mc_lambda_se);
+                    r->son_a2, r->sol_a2, r->mc_a2, r->mc_a2_se, r->son_lambda, r->sol_lambda, r->sol_lambda_err,
+                    r->mc_lambda, r->mc_lambda_se);
   }
   if (!rc) rc = ks_tsv_finish(f, NULL);
   ks_tsv_free(&f);
@@ -137,7 +159,11 @@ int ks_cmd_table(int argc, char **argv) {
       json_object_object_add(j, "dsmc_a2_st", ks_cli_json_num(r->mc_a2));
       json_object_object_add(j, "sonine_lambda", ks_cli_json_num(r->son_lambda));
       json_object_object_add(j, "solver_lambda", ks_cli_json_num(r->sol_lambda));
+      json_object_object_add(j, "solver_lambda_err", ks_cli_json_num(r->sol_lambda_err));
+      json_object_object_add(j, "solver_lambda_tfit", ks_cli_json_num(r->sol_lambda_tfit));
       json_object_object_add(j, "dsmc_lambda", ks_cli_json_num(r->mc_lambda));
+      json_object_object_add(j, "dsmc_lambda_se", ks_cli_json_num(r->mc_lambda_se));
+      json_object_object_add(j, "dsmc_lambda_jk_se", ks_cli_json_num(r->mc_lambda_jk_se));
       json_object_array_add(a, j);
     }
     ks_cli_print_json(a);
