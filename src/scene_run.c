@@ -497,15 +497,18 @@ static int figure_temperature(run_ctx *c, const ks_scene_result *res, const char
   ranges(sc, s, len, &off);
   append(s, len, &off, "plot ");
   int first = 1;
+  /* legend grouped as in the paper: DSMC symbols (black, error bars of one
+   * standard error) for every T(0) first, then the lines */
+  for (int k = 0; (sc->modules & KS_SCENE_DSMC) && k < sc->n_states; k++) {
+    char p[KS_SCENE_PATH_MAX + 256];
+    path_of(sc, p, sizeof p, "dsmc", res->st[k].label);
+    append(s, len, &off, "%s'%s' using 1:2:3 with yerrorbars pt %d ps 1.0 lc rgb 'black' title 'DSMC, T(0) = %g mΔ² (±1 s.e.)'",
+           first ? "" : ", ", p, 6 + 2 * (k % 4), sc->states[k].T0);
+    first = 0;
+  }
   for (int k = 0; k < sc->n_states; k++) {
     const char *lab = res->st[k].label;
     char p[KS_SCENE_PATH_MAX + 256];
-    if (sc->modules & KS_SCENE_DSMC) {
-      path_of(sc, p, sizeof p, "dsmc", lab);
-      append(s, len, &off, "%s'%s' using 1:2:3 with yerrorbars pt %d ps 1.0 lc rgb 'black' title 'DSMC, T0 = %g'",
-             first ? "" : ", ", p, 6 + 2 * (k % 4), sc->states[k].T0);
-      first = 0;
-    }
     if (sc->modules & KS_SCENE_SONINE) {
       path_of(sc, p, sizeof p, "sonine", lab);
       if (sc->closures & KS_SONINE_HYDRO_BIT) {
@@ -574,17 +577,23 @@ static int figure_a2_delta(run_ctx *c, const ks_scene_result *res, const ks_soni
     else
       append(s, len, &off,
              "set title 'a₂ against Δ*, d = %d, α = %g: DSMC (symbols), Sonine ā₂ (dashed), translated ā₂ "
-             "(red), spectral solver (lines)' font ',10'\n",
+             "(red), spectral solver (dash-dot)' font ',10'\n",
              sc->model.dim, sc->model.alpha);
     append(s, len, &off, "set arrow 1 from %.12g, graph 0 to %.12g, graph 1 nohead dt 3 lc rgb 'gray40'\n",
            st->delta_star_st, st->delta_star_st);
+    append(s, len, &off, "set label 1 'Δ*_st' at %.12g, graph 0.96 offset 0.5, 0 font ',9'\n", st->delta_star_st);
     append(s, len, &off, "plot '%s' using 1:2 with lines lw 2.5 dt %d lc rgb 'black' title 'ā₂(Δ*)'", curve,
            mc ? 2 : 1);
     if (mc && sc->translate_sonine && nsim)
       append(s, len, &off, ", '%s' using ($1 + %.12g):($2 + %.12g) with lines lw 2 lc rgb 'red' title "
              "'ā₂ translated onto the simulated steady point'",
              curve, dsim - st->delta_star_st, asim - st->a2_st);
-    append(s, len, &off, ", '-' with points pt 6 ps 2.5 lw 2 lc rgb 'blue' title 'Sonine steady state'");
+    append(s, len, &off, ", '-' with points pt 6 ps 2.5 lw 2 lc rgb 'blue' title 'Sonine steady state: Δ*_st = %.4f, a₂,st = %.4f'",
+           st->delta_star_st, st->a2_st);
+    if (mc && sc->translate_sonine && nsim)
+      append(s, len, &off, ", '+' using (%.12g):(%.12g) every ::0::0 with points pt 2 ps 2.5 lw 2 lc rgb 'red' "
+             "title 'DSMC steady point: Δ* = %.4f, a₂ = %.4f'",
+             dsim, asim, dsim, asim);
     if (two || !sol)
       for (int k = 0; k < res->n_states; k++) {
         path_of(sc, p, sizeof p, "sonine_traj", res->st[k].label);
