@@ -11,7 +11,6 @@
 #include "kinsolve/ks_dsmc.h"
 #include "kinsolve/ks_io.h"
 #include "kinsolve/ks_model.h"
-#include "kinsolve/ks_scene.h"
 #include "kinsolve/ks_solver.h"
 #include "kinsolve/ks_sonine.h"
 
@@ -455,7 +454,7 @@ static int part_operator(bctx *c) {
   char script[12288];
   snprintf(script, sizeof script,
            "set multiplot layout 1,2 title 'collision operator, alpha = 0.8 (medians, one thread)'\n"
-           "set logscale xy\nset grid\nset key bottom left font ',9'\nset format y '10^{%%L}'\n"
+           "set logscale xy\nset grid\nset key bottom left font ',9'\nset format y '1e%%L'\n"
            "set xlabel 'wall ms per apply'\nf = '%s'\n"
            "set ylabel 'Gaussian moment error (M2, M4)'\n"
            "plot for [n in '32 48 64 96 128'] f u ($1==2&&$2==n+0?$7:1/0):($14>1e-16?$14:1e-16) w lp t 'd=2 N='.n, \\\n"
@@ -709,7 +708,7 @@ static double out_time(int k) { return KS_BENCH_TMAX * (k + 1) / KS_BENCH_NT; }
 
 /* One default-scene solve (alpha = 0.8, d = 2, Gaussian at T0) on N with
  * rtol: T, a2 at the output times, then on to the steady state. */
-static int solve_once(bctx *c, int N, double rtol, double T0, solve_out *r) {
+static int solve_once(bctx *c, int N, double rtol, double T0, int to_steady, solve_out *r) {
   ks_grid g = {2, N, ks_solver_default_L(2, N)};
   ks_model m = ks_model_default();
   m.alpha = KS_BENCH_ALPHA;
@@ -737,7 +736,7 @@ static int solve_once(bctx *c, int N, double rtol, double T0, solve_out *r) {
     r->a2[k] = st.a2;
   }
   double w2 = wall_now();
-  if (!rc && why == KS_SOLVER_REACHED) rc = ks_solver_advance_s(S, so.s_max, &why);
+  if (!rc && to_steady && why == KS_SOLVER_REACHED) rc = ks_solver_advance_s(S, so.s_max, &why);
   if (!rc) rc = ks_solver_get_state(S, &st);
   double w3 = wall_now();
   if (rc) {
@@ -807,7 +806,7 @@ static int ref_make(bctx *c, int nref, const double *T0s, int ns, solve_out *ref
   int rc = KS_OK;
   for (int s = 0; s < ns && !rc; s++) {
     say(c, "solver: computing the reference N=%d rtol=1e-10 T0=%g (cached in the output folder)", nref, T0s[s]);
-    rc = solve_once(c, nref, KS_BENCH_REF_RTOL, T0s[s], &ref[s]);
+    rc = solve_once(c, nref, KS_BENCH_REF_RTOL, T0s[s], 1, &ref[s]);
     if (!rc) say(c, "solver: reference T0=%g: T_st %.10g a2_st %.8g (%.1f s)", T0s[s], ref[s].Tst, ref[s].a2st,
                  ref[s].wall_total);
   }
@@ -846,15 +845,16 @@ static int part_solver(bctx *c) {
   c->sum->sol_ref_n = nref;
   c->sum->sol_ref_rtol = KS_BENCH_REF_RTOL;
   static const char *const cols[] = {"N", "L", "rtol", "T0", "wall_s_med", "wall_s_min", "wall_s_max",
-                                     "setup_s_med", "wall_total_s_med", "cpu_total_s_med", "rhs_evals",
+                                     "setup_s_med", "wall_total_s_first", "cpu_total_s_first", "rhs_evals",
                                      "err_T", "err_a2", "err_Tst", "err_a2st", "ref_N"};
   char path[4096], extra[1024];
   snprintf(extra, sizeof extra,
            "full solve of the default scene: d = 2, alpha = 0.8, Gaussian start at T0, one thread, "
            "ks_solver_options_default except rtol and steady_tol = %g, L = ks_solver_default_L\n"
            "wall_s: init + advance_t through %d output times t = %g k/%d, k = 1..%d (median, min, max of "
-           "the repeats); setup_s: ks_solver_create (FFTW planning); wall_total_s: create + times + "
-           "advance to the steady state\n"
+           "the repeats); setup_s: ks_solver_create (FFTW planning); wall_total_s_first, cpu_total_s_first: "
+           "create + times + advance to the steady state, first run only (the repeats stop after the "
+           "times; every run gives the same numbers); rhs_evals: first run\n"
            "err_T = max_t |T - T_ref|/T_ref, err_a2 = max_t |a2 - a2_ref|, err_Tst = |T_st - T_st,ref|/T_st,ref, "
            "err_a2st = |a2_st - a2_st,ref|; reference N = ref_N, rtol 1e-10 (bench_solver_ref_N<ref_N>.tsv)",
            KS_BENCH_STEADY_TOL, KS_BENCH_NT, KS_BENCH_TMAX, KS_BENCH_NT, KS_BENCH_NT);
@@ -863,7 +863,7 @@ static int part_solver(bctx *c) {
   if (rc) return rc;
   strbuf md = {0};
   sb_printf(&md, "### Full solve: run time against error (default scene α = 0.8, d = 2, one thread)\n\n"
-                 "From `bench_solver.tsv`. Wall: median of %d runs, both scenes (T0 = %s) added; "
+                 "From `bench_solver.tsv`. Wall: median of %d runs, summed over the scenes (T0 = %s); "
                  "errors: the larger over the scenes, against N = %d, rtol = 1e-10. "
                  "T(t), a₂(t) at %d times in (0, %g].\n\n"
                  "| N | rtol | wall s | RHS evals | err T(t) | err a₂(t) | err T_st | err a₂,st |\n"
@@ -880,23 +880,38 @@ static int part_solver(bctx *c) {
       double sumw = 0, eT = 0, ea = 0, eTs = 0, eas = 0;
       long rhs = 0;
       for (int s = 0; s < ns && !rc; s++) {
-        double *ws = tw, *su = tw + rep, *wt = tw + 2 * rep, *cp = tw + 3 * rep;
+        double *ws = tw, *su = tw + rep;
+        /* the first run goes on to the steady state (errors, wall_total); the
+           repeats time create + init + outputs only (the results are identical) */
+        double Tst = NAN, a2st = NAN, wtot = NAN, ctot = NAN;
+        long rhs1 = 0;
+        int steady = 0;
         for (int k = 0; k < rep && !rc; k++) {
-          rc = solve_once(c, Ns[iN], Rs[iR], T0s[s], r);
+          rc = solve_once(c, Ns[iN], Rs[iR], T0s[s], k == 0, r);
           ws[k] = r->wall_t;
           su[k] = r->setup_s;
-          wt[k] = r->wall_total;
-          cp[k] = r->cpu_total;
+          if (k == 0) {
+            Tst = r->Tst;
+            a2st = r->a2st;
+            wtot = r->wall_total;
+            ctot = r->cpu_total;
+            rhs1 = r->rhs;
+            steady = r->steady_reached;
+          }
         }
         if (rc) break;
+        r->Tst = Tst;
+        r->a2st = a2st;
+        r->rhs = rhs1;
+        r->steady_reached = steady;
         double e[4] = {0, 0, fabs(r->Tst - ref[s].Tst) / ref[s].Tst, fabs(r->a2st - ref[s].a2st)};
         for (int k = 0; k < KS_BENCH_NT; k++) {
           e[0] = fmax(e[0], fabs(r->T[k] - ref[s].T[k]) / ref[s].T[k]);
           e[1] = fmax(e[1], fabs(r->a2[k] - ref[s].a2[k]));
         }
-        stat3 w = stat_of(ws, rep), sw = stat_of(su, rep), tt = stat_of(wt, rep), cc = stat_of(cp, rep);
+        stat3 w = stat_of(ws, rep), sw = stat_of(su, rep);
         double row[16] = {Ns[iN], ks_solver_default_L(2, Ns[iN]), Rs[iR], T0s[s], w.med, w.min, w.max, sw.med,
-                          tt.med, cc.med, (double)r->rhs, e[0], e[1], e[2], e[3], nref};
+                          wtot, ctot, (double)r->rhs, e[0], e[1], e[2], e[3], nref};
         rc = ks_tsv_row(t, row);
         say(c, "solver: N=%d rtol=%g T0=%g: %.2f s (min %.2f max %.2f), err T %.2e a2 %.2e T_st %.2e a2_st %.2e%s",
             Ns[iN], Rs[iR], T0s[s], w.med, w.min, w.max, e[0], e[1], e[2], e[3],
@@ -943,12 +958,12 @@ static int part_solver(bctx *c) {
   char script[12288];
   snprintf(script, sizeof script,
            "set multiplot layout 1,2 title 'full solve, alpha = 0.8, d = 2 (points: rtol 1e-6 ... 1e-9)'\n"
-           "set logscale xy\nset grid\nset key bottom left font ',9'\nset format y '10^{%%L}'\nf = '%s'\n"
+           "set logscale xy\nset grid\nset key bottom left font ',9'\nset format y '1e%%L'\nf = '%s'\n"
            "set xlabel 'wall s (median; init + 40 output times)'\n"
            "set ylabel 'max_t |T - T_ref| / T_ref'\n"
            "plot for [n in '24 32 48 64'] f u ($1==n+0&&$4==200?$5:1/0):($12>1e-16?$12:1e-16) w lp pt 7 t 'N='.n.' T0=200', \\\n"
            "     for [n in '24 32 48 64'] f u ($1==n+0&&$4==10?$5:1/0):($12>1e-16?$12:1e-16) w lp pt 6 dt 2 t 'N='.n.' T0=10'\n"
-           "set ylabel '|T_{st} - T_{st,ref}| / T_{st,ref}'\n"
+           "set ylabel '|T_st - T_st,ref| / T_st,ref'\n"
            "plot for [n in '24 32 48 64'] f u ($1==n+0&&$4==200?$5:1/0):($14>1e-16?$14:1e-16) w lp pt 7 t 'N='.n.' T0=200', \\\n"
            "     for [n in '24 32 48 64'] f u ($1==n+0&&$4==10?$5:1/0):($14>1e-16?$14:1e-16) w lp pt 6 dt 2 t 'N='.n.' T0=10'\n"
            "unset multiplot\n",
@@ -1149,8 +1164,8 @@ static int part_dsmc(bctx *c) {
            "set logscale xy\nset xlabel 'wall s (median)'\nset ylabel 'standard error of T at t = 4'\n"
            "plot for [n in '250 1000 4000'] f u ($1==n+0?$4:1/0):10 w lp pt 7 t 'N = '.n\n"
            "unset logscale\nset xlabel '1/N'\nset ylabel 'steady T (plateau mean)'\n"
-           "Ti = %.17g\nb = %.17g\nset xrange [0:*]\n"
-           "plot g u (1.0/$1):4:5 w yerrorbars pt 7 t 'DSMC', Ti - b*x w l t 'T_{inf} - b/N'\n"
+           "Ti = %.17g\nb = %.17g\nset offsets graph 0, graph 0.08, graph 0.08, graph 0.08\nset xrange [0:*]\n"
+           "plot g u (1.0/$1):4:5 w yerrorbars pt 7 t 'DSMC', Ti - b*x w l t 'T_inf - b/N'\n"
            "unset multiplot\n",
            path, bpath, c->sum->mc_T_inf, c->sum->mc_b);
   plot(c, "bench_dsmc.png", 1400, 600, script);
@@ -1160,9 +1175,66 @@ static int part_dsmc(bctx *c) {
 /* ------------------------------------------------------------------ */
 /* Sonine theory against the solver                                   */
 
-static void son_log(const char *line, void *user) {
-  const bctx *c = user;
-  say(c, "sonine: %s", line);
+typedef struct {
+  double T, a2, lambda, lambda_se, zeta_end, zeta_floor, wall;
+  int fit_points;
+} son_solver_row;
+
+/* The solver's steady state and lambda at one alpha: relaxation from a
+ * Gaussian at 1.3 T_st(Sonine) with |zeta| < 1e-10 as the stop, zeta(s)
+ * sampled every 0.5/lambda0; lambda from ks_solver_fit_decay over
+ * max(1e-9, 300 zeta_floor) < |zeta| < 1e-3, zeta_floor = max |zeta| over
+ * the last 5 samples: the late, linear decay above the numerical noise. */
+static int son_solver(bctx *c, double alpha, int grid, double T0, double lam0, double *hs, double *hz,
+                      int cap, son_solver_row *r) {
+  ks_grid g = {2, grid, ks_solver_default_L(2, grid)};
+  ks_model m = ks_model_default();
+  m.alpha = alpha;
+  ks_solver_options so;
+  ks_solver_options_default(&g, &so);
+  so.threads = c->o->threads;
+  so.steady_tol = 1e-10;
+  so.s_max = 30.0 / lam0 + 20.0;
+  ks_solver *S = NULL;
+  ks_init gauss = {.kind = KS_INIT_GAUSS};
+  char emsg[256] = "";
+  double w0 = wall_now();
+  int rc = ks_solver_create(&g, &m, &so, &S);
+  if (!rc) rc = ks_solver_init(S, &gauss, T0, emsg, sizeof emsg);
+  const double ds = 0.5 / lam0;
+  int n = 0;
+  ks_solver_state st;
+  while (!rc && n < cap) {
+    rc = ks_solver_get_state(S, &st);
+    if (rc) break;
+    hs[n] = st.s;
+    hz[n++] = st.zeta;
+    ks_solver_stop why;
+    rc = ks_solver_advance_s(S, st.s + ds, &why);
+    if (!rc && why != KS_SOLVER_REACHED) {
+      rc = ks_solver_get_state(S, &st);
+      break;
+    }
+  }
+  if (rc) {
+    set_msg(c, "sonine: solver at alpha = %g: %s: %s", alpha, ks_strerror(rc),
+            emsg[0] ? emsg : (S ? ks_solver_error(S) : ""));
+  } else {
+    r->T = st.T;
+    r->a2 = st.a2;
+    r->zeta_end = st.zeta;
+    int used = 0;
+    double floor = fabs(st.zeta);
+    for (int i = n > 5 ? n - 5 : 0; i < n; i++) floor = fmax(floor, fabs(hz[i]));
+    r->zeta_floor = floor;
+    if (ks_solver_fit_decay(hs, hz, n, fmax(1e-9, 300 * floor), 1e-3, &r->lambda, &r->lambda_se,
+                            &used) != KS_OK)
+      r->lambda = r->lambda_se = NAN;
+    r->fit_points = used;
+  }
+  r->wall = wall_now() - w0;
+  ks_solver_free(&S);
+  return rc;
 }
 
 static int part_sonine(bctx *c) {
@@ -1170,16 +1242,11 @@ static int part_sonine(bctx *c) {
   static const double Af[] = {0.3, 0.5, 0.7, 0.8, 0.9, 0.95, 0.99}, Aq[] = {0.5, 0.8};
   const int nA = o->quick ? 2 : 7;
   const double *As = o->quick ? Aq : Af;
-  const int grid = o->quick ? 32 : 64;
-  ks_steady_row *rows = calloc((size_t)nA, sizeof *rows);
-  double *us = malloc(sizeof(double) * o->repeat);
-  if (!rows || !us) {
-    free(rows);
-    free(us);
-    return KS_ENOMEM;
-  }
+  const int grid = o->quick ? 48 : 64, cap = 8000;
+  double *us = malloc(sizeof(double) * o->repeat), *hs = malloc(sizeof(double) * cap),
+         *hz = malloc(sizeof(double) * cap);
+  int rc = (us && hs && hz) ? KS_OK : KS_ENOMEM;
   /* timing of the theory itself: workspace creation + steady state */
-  int rc = KS_OK;
   for (int k = 0; k < o->repeat && !rc; k++) {
     ks_model m = ks_model_default();
     ks_sonine *s = NULL;
@@ -1192,69 +1259,99 @@ static int part_sonine(bctx *c) {
   }
   stat3 sus = stat_of(us, o->repeat);
   free(us);
-  ks_steady_table_options to;
-  ks_steady_table_options_default(&to);
-  to.grid = grid;
-  to.modules = KS_SCENE_SOLVER | KS_SCENE_SONINE;
-  to.threads = o->threads;
-  say(c, "sonine: solver steady states at N = %d for %d values of alpha (ks_steady_table)", grid, nA);
-  if (!rc) rc = ks_steady_table(As, nA, &to, rows, son_log, c, c->msg, c->msglen);
   static const char *const cols[] = {"alpha", "T_sonine", "T_solver", "rel_err_T", "a2_sonine", "a2_solver",
                                      "err_a2", "lambda_sonine", "lambda_solver", "lambda_solver_se",
-                                     "rel_err_lambda", "solver_wall_s", "sonine_us_med"};
-  char path[4096], extra[600];
+                                     "rel_err_lambda", "zeta_floor", "fit_points", "solver_wall_s",
+                                     "sonine_us_med"};
+  char path[4096], extra[900];
   snprintf(extra, sizeof extra,
-           "Sonine model error against the solver (ks_steady_table): d = 2, solver N = %d, L = "
-           "ks_solver_default_L, relaxed from a Gaussian at 1.5 T_st to |zeta| < 1e-10, lambda from the "
-           "decay of zeta(s); rel_err_T = (T_sonine - T_solver)/T_solver, err_a2 = a2_sonine - a2_solver, "
-           "rel_err_lambda likewise; sonine_us_med: ks_sonine_create + steady state (alpha = 0.8), median "
-           "of the repeats, microseconds",
+           "Sonine model error against the solver: d = 2; Sonine: ks_sonine_steady_state (T_st, a2_st, lambda "
+           "of (3.22)); solver: N = %d, L = ks_solver_default_L, ks_solver_options_default, relaxed from a "
+           "Gaussian at 1.3 T_st(Sonine) to |zeta| < 1e-10 (or s = 30/lambda + 20), zeta(s) sampled every "
+           "0.5/lambda; lambda_solver: ks_solver_fit_decay over max(1e-9, 300 zeta_floor) < |zeta| < 1e-3, "
+           "zeta_floor = max |zeta| over the last 5 samples (the numerical noise floor) "
+           "(-1: no fit window)\n"
+           "rel_err_T = (T_sonine - T_solver)/T_solver, err_a2 = a2_sonine - a2_solver, rel_err_lambda likewise "
+           "(-1 without a fit); sonine_us_med: ks_sonine_create + steady state at alpha = 0.8, median of the "
+           "repeats, microseconds",
            grid);
   ks_tsv *t = NULL;
-  if (!rc) rc = open_tsv(c, "bench_sonine.tsv", 13, cols, extra, &t, path, sizeof path);
+  if (!rc) rc = open_tsv(c, "bench_sonine.tsv", 15, cols, extra, &t, path, sizeof path);
   if (rc) {
-    free(rows);
+    free(hs);
+    free(hz);
     return rc;
   }
   strbuf md = {0};
   sb_printf(&md, "### Sonine theory against the solver (d = 2, solver N = %d)\n\n"
-                 "From `bench_sonine.tsv`. The theory takes %.3g µs (workspace + steady state, median).\n\n"
+                 "From `bench_sonine.tsv`. The theory takes %.3g µs (workspace + steady state, median). "
+                 "Errors: Sonine − solver (relative for T_st and λ).\n\n"
                  "| α | T_st Sonine | T_st solver | rel. error | a₂,st Sonine | a₂,st solver | error | λ Sonine | λ solver | rel. error |\n"
                  "|---|---|---|---|---|---|---|---|---|---|\n",
             grid, sus.med);
   double mT = 0, ma = 0, ml = 0;
+  int nok = 0;
   for (int k = 0; k < nA && !rc; k++) {
-    ks_steady_row *r = &rows[k];
-    double eT = (r->son_T - r->sol_T) / r->sol_T, ea = r->son_a2 - r->sol_a2;
-    double el = (r->son_lambda - r->sol_lambda) / r->sol_lambda;
-    double lse = isfinite(r->sol_lambda_err) ? r->sol_lambda_err : -1;
-    if (!isfinite(el)) el = -1;
-    double row[13] = {r->alpha, r->son_T, r->sol_T, eT, r->son_a2, r->sol_a2, ea, r->son_lambda,
-                      isfinite(r->sol_lambda) ? r->sol_lambda : -1, lse, el, r->sol_wall, sus.med};
+    ks_model m = ks_model_default();
+    m.alpha = As[k];
+    ks_sonine *so = NULL;
+    ks_sonine_steady st;
+    rc = ks_sonine_create(&m, &so);
+    if (!rc) rc = ks_sonine_steady_state(so, &st);
+    ks_sonine_free(&so);
+    if (rc) break;
+    son_solver_row r;
+    int r1 = son_solver(c, As[k], grid, 1.3 * st.T_st, st.lambda, hs, hz, cap, &r);
+    if (r1) {
+      char line[700];
+      snprintf(line, sizeof line, "alpha = %g: no solver result (%s)", As[k], c->msg ? c->msg : "");
+      say(c, "%s", line);
+      rc = ks_tsv_comment(t, line);
+      if (c->msg) c->msg[0] = 0;
+      continue;
+    }
+    nok++;
+    double eT = (st.T_st - r.T) / r.T, ea = st.a2_st - r.a2;
+    double el = isfinite(r.lambda) ? (st.lambda - r.lambda) / r.lambda : -1;
+    double row[15] = {As[k], st.T_st, r.T, eT, st.a2_st, r.a2, ea, st.lambda, isfinite(r.lambda) ? r.lambda : -1,
+                      isfinite(r.lambda_se) ? r.lambda_se : -1, el, r.zeta_floor, r.fit_points, r.wall, sus.med};
     rc = ks_tsv_row(t, row);
+    say(c, "sonine: alpha = %g: T_st %.8g (Sonine %.6g, %+.2e), a2_st %.6f (Sonine %.6f), lambda %.6g +- %.2g "
+           "(Sonine %.6g; %d points), zeta floor %.1e, %.1f s",
+        As[k], r.T, st.T_st, eT, r.a2, st.a2_st, r.lambda, r.lambda_se, st.lambda, r.fit_points,
+        r.zeta_floor, r.wall);
     mT = fmax(mT, fabs(eT));
     ma = fmax(ma, fabs(ea));
-    if (el != -1) ml = fmax(ml, fabs(el));
-    sb_printf(&md, "| %g | %.6g | %.8g | %+.2e | %.4f | %.4f | %+.4f | %.5f | %.5f | %+.2e |\n", r->alpha, r->son_T,
-              r->sol_T, eT, r->son_a2, r->sol_a2, ea, r->son_lambda, r->sol_lambda, el);
+    if (isfinite(r.lambda)) ml = fmax(ml, fabs(el));
+    if (isfinite(r.lambda))
+      sb_printf(&md, "| %g | %.6g | %.8g | %+.2e | %.4f | %.4f | %+.4f | %.5f | %.5f | %+.2e |\n", As[k], st.T_st,
+                r.T, eT, st.a2_st, r.a2, ea, st.lambda, r.lambda, el);
+    else
+      sb_printf(&md, "| %g | %.6g | %.8g | %+.2e | %.4f | %.4f | %+.4f | %.5f | no fit | – |\n", As[k], st.T_st,
+                r.T, eT, st.a2_st, r.a2, ea, st.lambda);
   }
-  free(rows);
+  free(hs);
+  free(hz);
+  if (!rc && !nok) {
+    set_msg(c, "sonine: the solver failed for every alpha");
+    rc = KS_ECONV;
+  }
   if (!rc) {
     c->sum->son_max_rel_err_T = mT;
     c->sum->son_max_abs_err_a2 = ma;
     c->sum->son_max_rel_err_lambda = ml;
   }
   rc = close_tsv(c, &t, rc, path);
-  sb_printf(&md, "\nλ solver: fit of ζ(s) ∝ e^{−λ s} (a failed fit shows as a large error; see the table "
-                 "notes in README.md for α = 0.99).\n\n![sonine](bench_sonine.png)\n\n");
+  sb_printf(&md, "\nλ solver: fit of ζ(s) ∝ e^{−λ s} over the late decay above the numerical floor of ζ.\n\n"
+                 "![sonine](bench_sonine.png)\n\n");
   if (!rc) rc = write_md(c, "bench_sonine.md", &md);
   sb_free(&md);
   if (rc) return rc;
   char script[12288];
   snprintf(script, sizeof script,
            "set title 'first Sonine approximation against the solver (d = 2)'\nset grid\nset logscale y\n"
-           "set format y '10^{%%L}'\nset key top left\nset xlabel 'alpha'\nset ylabel 'model error'\nf = '%s'\n"
-           "plot f u 1:(abs($4)) w lp pt 7 t '|T_{st}| rel.', f u 1:(abs($7)) w lp pt 5 t '|a_{2,st}| abs.', "
+           "set format y '1e%%L'\nset key top left\nset xlabel 'alpha'\nset ylabel 'model error'\nf = '%s'\n"
+           "plot f u 1:(abs($4)) w lp pt 7 t '|T_st| rel.', f u 1:(abs($7)) w lp pt 5 t '|a2_st| abs.', "
            "f u 1:($11==-1?1/0:abs($11)) w lp pt 9 t '|lambda| rel.'\n",
            path);
   plot(c, "bench_sonine.png", 900, 600, script);
