@@ -360,6 +360,10 @@ static int part_operator(bctx *c) {
             rep);
   double *tw = malloc(sizeof(double) * rep), *tc = malloc(sizeof(double) * rep);
   double mref[4] = {0, 0, 0, 0};
+  /* cheapest d = 2 configuration per accuracy level (max of both errors) */
+  static const double lev[3] = {1e-3, 1e-5, 1e-8};
+  double bw[3] = {INFINITY, INFINITY, INFINITY};
+  int bN[3] = {0, 0, 0}, bD[3] = {0, 0, 0};
   char emsg[256];
   ks_init big;
   if (!tw || !tc) rc = KS_ENOMEM;
@@ -433,6 +437,12 @@ static int part_operator(bctx *c) {
         else
           sb_printf(&md, "| %d | %d | %d | %d | %.3g | %.3g | %.3g | %.2f | %.1e | – |\n", d, N, tm.dirs,
                     tm.rank, tm.wall.med, tm.cpu.med, tm.fft_ms, ratio, eg);
+        for (int l = 0; l < 3 && d == 2; l++)
+          if (fmax(eg, er) <= lev[l] && tm.wall.med < bw[l]) {
+            bw[l] = tm.wall.med;
+            bN[l] = N;
+            bD[l] = tm.dirs;
+          }
         if (d == 2 && N == 64 && tm.dirs == 24) {
           c->sum->op_ms_n64 = tm.wall.med;
           c->sum->op_cpu_ms_n64 = tm.cpu.med;
@@ -447,6 +457,12 @@ static int part_operator(bctx *c) {
   free(tc);
   if (rc && c->msg && !c->msg[0]) set_msg(c, "operator benchmark: %s", ks_strerror(rc));
   rc = close_tsv(c, &t, rc, path);
+  sb_printf(&md, "\nCheapest measured d = 2 configuration for each accuracy level (Gauss and ref. error both ≤ level):\n\n"
+                 "| level | N | dirs | ms wall |\n|---|---|---|---|\n");
+  for (int l = 0; l < 3; l++) {
+    if (isfinite(bw[l])) sb_printf(&md, "| %.0e | %d | %d | %.3g |\n", lev[l], bN[l], bD[l], bw[l]);
+    else sb_printf(&md, "| %.0e | none of the measured | | |\n", lev[l]);
+  }
   sb_printf(&md, "\n![operator](bench_operator.png)\n\n");
   if (!rc) rc = write_md(c, "bench_operator.md", &md);
   sb_free(&md);
