@@ -1044,6 +1044,8 @@ static int part_dsmc(bctx *c) {
                  "|---|---|---|---|---|---|---|\n",
             o->threads, rep);
   double *v = malloc(sizeof(double) * rep * 6);
+  double best_wc = INFINITY;
+  long best_N = 0, best_R = 0;
   if (!v) rc = KS_ENOMEM;
   for (int iN = 0; iN < nN && !rc; iN++)
     for (int iR = 0; iR < nR && !rc; iR++) {
@@ -1078,7 +1080,16 @@ static int part_dsmc(bctx *c) {
           sw.med, sw.min, sw.max, sse.med, wc);
       sb_printf(&md, "| %ld | %ld | %.3g | %.3g | %.2g | %.2g | %.2g |\n", Ns[iN], Rs[iR], sw.med, scs.med,
                 sse.med, srs.med, wc);
+      if (wc < best_wc) {
+        best_wc = wc;
+        best_N = Ns[iN];
+        best_R = Rs[iR];
+      }
     }
+  if (!rc && isfinite(best_wc))
+    sb_printf(&md, "\nSmallest wall × (se/T)² (least statistical error for a given wall time): N = %ld, R = %ld. "
+                   "The finite-N bias below adds b/N to the error of a steady T, independent of R.\n",
+              best_N, best_R);
   rc = close_tsv(c, &t, rc, path);
   /* finite-N bias of the steady temperature */
   static const long BNf[] = {250, 1000, 4000}, BNq[] = {250, 1000};

@@ -27,7 +27,7 @@ static const char help[] =
     "  --quick           reduced set, small problems (about 2 minutes on 2 cores); the\n"
     "                    solver part uses a cached N = 96 reference when the folder has\n"
     "                    one, else computes an N = 48 reference\n"
-    "  --out DIR         output folder (default data/bench)\n"
+    "  --out DIR         output folder (default data/bench, relative to the current folder)\n"
     "  --repeat K        timed repeats per point, 5 <= K <= 1000 (default 5)\n"
     "  --only LIST       comma-separated parts: operator,scaling,threads,solver,dsmc,sonine\n"
     "                    (default: all)\n"
