@@ -1203,7 +1203,7 @@ static int part_dsmc(bctx *c) {
 /* Sonine theory against the solver                                   */
 
 typedef struct {
-  double T, a2, lambda, lambda_se, zeta_end, zeta_floor, wall;
+  double T, a2, lambda, lambda_se, lambda_halves, zeta_end, zeta_floor, wall;
   int fit_points;
 } son_solver_row;
 
@@ -1254,10 +1254,19 @@ static int son_solver(bctx *c, double alpha, int grid, double T0, double lam0, d
     double floor = fabs(st.zeta);
     for (int i = n > 5 ? n - 5 : 0; i < n; i++) floor = fmax(floor, fabs(hz[i]));
     r->zeta_floor = floor;
-    if (ks_solver_fit_decay(hs, hz, n, fmax(1e-9, 300 * floor), 1e-3, &r->lambda, &r->lambda_se,
-                            &used) != KS_OK)
+    const double ylo = fmax(1e-9, 300 * floor), yhi = 1e-3, ymid = sqrt(ylo * yhi);
+    if (ks_solver_fit_decay(hs, hz, n, ylo, yhi, &r->lambda, &r->lambda_se, &used) != KS_OK)
       r->lambda = r->lambda_se = NAN;
     r->fit_points = used;
+    /* systematic part: the two halves of the window (in log |zeta|) fitted separately */
+    double l1, e1, l2, e2;
+    int u1, u2;
+    r->lambda_halves = NAN;
+    if (isfinite(r->lambda) && ks_solver_fit_decay(hs, hz, n, ylo, ymid, &l1, &e1, &u1) == KS_OK &&
+        ks_solver_fit_decay(hs, hz, n, ymid, yhi, &l2, &e2, &u2) == KS_OK) {
+      r->lambda_halves = 0.5 * fabs(l1 - l2);
+      r->lambda_se = fmax(r->lambda_se, r->lambda_halves);
+    }
   }
   r->wall = wall_now() - w0;
   ks_solver_free(&S);
@@ -1297,7 +1306,8 @@ static int part_sonine(bctx *c) {
            "Gaussian at 1.3 T_st(Sonine) to |zeta| < 1e-10 (or s = 30/lambda + 20), zeta(s) sampled every "
            "0.5/lambda; lambda_solver: ks_solver_fit_decay over max(1e-9, 300 zeta_floor) < |zeta| < 1e-3, "
            "zeta_floor = max |zeta| over the last 5 samples (the numerical noise floor) "
-           "(-1: no fit window)\n"
+           "(-1: no fit window); lambda_solver_se = max(fit standard error, half the difference of the fits "
+           "over the lower and upper halves of the window in log |zeta|)\n"
            "rel_err_T = (T_sonine - T_solver)/T_solver, err_a2 = a2_sonine - a2_solver, rel_err_lambda likewise "
            "(-1 without a fit); sonine_us_med: ks_sonine_create + steady state at alpha = 0.8, median of the "
            "repeats, microseconds",
@@ -1351,8 +1361,8 @@ static int part_sonine(bctx *c) {
     ma = fmax(ma, fabs(ea));
     if (isfinite(r.lambda)) ml = fmax(ml, fabs(el));
     if (isfinite(r.lambda))
-      sb_printf(&md, "| %g | %.6g | %.8g | %+.2e | %.4f | %.4f | %+.4f | %.5f | %.5f | %+.2e |\n", As[k], st.T_st,
-                r.T, eT, st.a2_st, r.a2, ea, st.lambda, r.lambda, el);
+      sb_printf(&md, "| %g | %.6g | %.8g | %+.2e | %.4f | %.4f | %+.4f | %.5f | %.5f ± %.1g | %+.2e |\n", As[k],
+                st.T_st, r.T, eT, st.a2_st, r.a2, ea, st.lambda, r.lambda, r.lambda_se, el);
     else
       sb_printf(&md, "| %g | %.6g | %.8g | %+.2e | %.4f | %.4f | %+.4f | %.5f | no fit | – |\n", As[k], st.T_st,
                 r.T, eT, st.a2_st, r.a2, ea, st.lambda);
@@ -1369,7 +1379,8 @@ static int part_sonine(bctx *c) {
     c->sum->son_max_rel_err_lambda = ml;
   }
   rc = close_tsv(c, &t, rc, path);
-  sb_printf(&md, "\nλ solver: fit of ζ(s) ∝ e^{−λ s} over the late decay above the numerical floor of ζ.\n\n"
+  sb_printf(&md, "\nλ solver: fit of ζ(s) ∝ e^{−λ s} over the late decay above the numerical floor of ζ; ± the larger of "
+                 "the fit error and half the difference between the two halves of the fit window.\n\n"
                  "![sonine](bench_sonine.png)\n\n");
   if (!rc) rc = write_md(c, "bench_sonine.md", &md);
   sb_free(&md);

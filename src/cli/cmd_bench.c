@@ -173,13 +173,15 @@ int ks_cmd_bench(int argc, char **argv) {
     add_num(th, "speedup_fft_d3", s.thr_speedup_fft);
     json_object_object_add(j, "threads", th);
     json_object *so = json_object_new_object();
-    json_object_object_add(so, "ref_N", json_object_new_int(s.sol_ref_n));
+    json_object_object_add(so, "ref_N", s.sol_ref_n ? json_object_new_int(s.sol_ref_n) : NULL);
     add_num(so, "ref_rtol", s.sol_ref_rtol);
     add_num(so, "best_wall_s_err_1e-4", s.sol_best_wall_1e4);
-    json_object_object_add(so, "best_N_err_1e-4", json_object_new_int(s.sol_best_n_1e4));
+    json_object_object_add(so, "best_N_err_1e-4",
+                           isfinite(s.sol_best_wall_1e4) ? json_object_new_int(s.sol_best_n_1e4) : NULL);
     add_num(so, "best_rtol_err_1e-4", s.sol_best_rtol_1e4);
     add_num(so, "best_wall_s_err_1e-6", s.sol_best_wall_1e6);
-    json_object_object_add(so, "best_N_err_1e-6", json_object_new_int(s.sol_best_n_1e6));
+    json_object_object_add(so, "best_N_err_1e-6",
+                           isfinite(s.sol_best_wall_1e6) ? json_object_new_int(s.sol_best_n_1e6) : NULL);
     add_num(so, "best_rtol_err_1e-6", s.sol_best_rtol_1e6);
     json_object_object_add(j, "solver", so);
     json_object *mc = json_object_new_object();
