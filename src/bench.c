@@ -712,6 +712,7 @@ static int part_threads(bctx *c) {
 #define KS_BENCH_TMAX 10.0
 #define KS_BENCH_STEADY_TOL 1e-10
 #define KS_BENCH_REF_RTOL 1e-10
+#define KS_BENCH_STEADY_DS 150.0
 
 typedef struct {
   double T[KS_BENCH_NT], a2[KS_BENCH_NT], Tst, a2st;
@@ -752,7 +753,9 @@ static int solve_once(bctx *c, int N, double rtol, double T0, int to_steady, sol
     r->a2[k] = st.a2;
   }
   double w2 = wall_now();
-  if (!rc && to_steady && why == KS_SOLVER_REACHED) rc = ks_solver_advance_s(S, so.s_max, &why);
+  /* on to the steady stop, but at most KS_BENCH_STEADY_DS further in s (lambda ~ 0.25 at alpha = 0.8:
+     e^{-37} below any numerical floor of zeta, so a stop that the floor prevents costs a bounded time) */
+  if (!rc && to_steady && why == KS_SOLVER_REACHED) rc = ks_solver_advance_s(S, st.s + KS_BENCH_STEADY_DS, &why);
   if (!rc) rc = ks_solver_get_state(S, &st);
   double w3 = wall_now();
   if (rc) {
@@ -869,7 +872,7 @@ static int part_solver(bctx *c) {
            "ks_solver_options_default except rtol and steady_tol = %g, L = ks_solver_default_L\n"
            "wall_s: init + advance_t through %d output times t = %g k/%d, k = 1..%d (median, min, max of "
            "the repeats); setup_s: ks_solver_create (FFTW planning); wall_total_s_first, cpu_total_s_first: "
-           "create + times + advance to the steady state, first run only (the repeats stop after the "
+           "create + times + advance to the steady state (|zeta| < steady_tol, or at most 150 further in s), first run only (the repeats stop after the "
            "times; every run gives the same numbers); rhs_evals: first run\n"
            "err_T = max_t |T - T_ref|/T_ref, err_a2 = max_t |a2 - a2_ref|, err_Tst = |T_st - T_st,ref|/T_st,ref, "
            "err_a2st = |a2_st - a2_st,ref|; reference N = ref_N, rtol 1e-10 (bench_solver_ref_N<ref_N>.tsv)",
