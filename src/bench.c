@@ -855,10 +855,10 @@ static int part_solver(bctx *c) {
   solve_out ref[2];
   int nref = 96;
   int have = o->reuse_reference && ref_load(c, 96, T0s, ns, ref);
-  if (!have && o->quick) {
-    nref = 48;
-    have = o->reuse_reference && ref_load(c, 48, T0s, ns, ref);
-  }
+  /* without a cached N = 96 reference, --quick computes an N = 48 one afresh
+     (about 7 s; it is written out for inspection but never read back, so it
+     cannot go stale) */
+  if (!have && o->quick) nref = 48;
   int rc = have ? KS_OK : ref_make(c, nref, T0s, ns, ref);
   if (rc) return rc;
   c->sum->sol_ref_n = nref;
@@ -1206,7 +1206,7 @@ static int part_dsmc(bctx *c) {
 /* Sonine theory against the solver                                   */
 
 typedef struct {
-  double T, a2, lambda, lambda_se, lambda_halves, zeta_end, zeta_floor, wall;
+  double T, a2, lambda, lambda_se, lambda_halves, zeta_floor, wall;
   int fit_points;
 } son_solver_row;
 
@@ -1252,7 +1252,6 @@ static int son_solver(bctx *c, double alpha, int grid, double T0, double lam0, d
   } else {
     r->T = st.T;
     r->a2 = st.a2;
-    r->zeta_end = st.zeta;
     int used = 0;
     double floor = fabs(st.zeta);
     for (int i = n > 5 ? n - 5 : 0; i < n; i++) floor = fmax(floor, fabs(hz[i]));
