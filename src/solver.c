@@ -78,9 +78,11 @@ void ks_solver_options_default(const ks_grid *g, ks_solver_options *o) {
   o->filter_order = 36;
   o->init_filter_order = 8;
   o->drift_fix = 1;
+  o->drift_form = 1;
   o->project = 1;
   o->absorb = KS_SOLVER_ABSORB;
   o->absorb_r = KS_SOLVER_ABSORB_R;
+  o->absorb_heat = KS_SOLVER_ABSORB_HEAT;
   o->hcs = 0;
   o->steady_tol = 1e-7;
   o->s_max = 1e4;
@@ -273,55 +275,85 @@ static void moment_fix(ks_solver *S, const double *phi, double *D, int exact_dri
  * of the filtered square start left 5e-7 of mass in the edge layer and a
  * spurious T = 21.2651 at alpha = 0.8 (true 21.2552); heating from T0 = 10 at
  * alpha = 0.99 grew edge mass 1.4e-4 and reached T = 8813 (true 7891).  With
- * the absorber: 21.25521 and 7891.35, edge mass 2e-10 and 3e-9. */
-void ks_solver_absorber(ks_solver *S, const double *phi, double *A) {
-  for (size_t i = 0; i < S->np; i++) A[i] = -S->absorb[i] * phi[i];
+ * the absorber: 21.25521 and 7891.35, edge mass 2e-10 and 3e-9.
+ * On the heating branch (zeta < 0) the drift contracts the distribution:
+ * the flow enters the box through its edge, and whatever the periodic
+ * edge holds is carried inward and amplified.  The rate therefore grows
+ * with the contraction, kappa = absorb + absorb_heat max(0, -zeta).
+ * Measured (alpha = 0.8, T0 = 1, N = 64) against DSMC N = 1000 x 200 at
+ * t = 1.2: T 11.228 +- 0.016, a2 -0.0694 +- 0.0017; kappa = 1: a2 = +0.028,
+ * a3 = -1.49 (edge mass 1e-4 carried in); kappa = 1000 (r = 0.6): T 11.235,
+ * a2 -0.0699. */
+void ks_solver_absorber(ks_solver *S, const double *phi, double rate, double *A) {
+  for (size_t i = 0; i < S->np; i++) A[i] = -rate * S->absorb[i] * phi[i];
   moment_fix(S, phi, A, 0);
 }
 
-/* Index decomposition helpers for the r2c layout n x ... x (n/2+1). */
-static void drift(ks_solver *S, const double *phi, double *D) {
+/* Index along axis a of the complex coefficient k (r2c layout n x ... x (n/2+1)). */
+static int kindex(const ks_solver *S, size_t k, int a) {
   const int n = S->g.n, d = S->g.dim, nh = n / 2 + 1;
+  if (a == d - 1) return (int)(k % (size_t)nh);
+  size_t q = k / (size_t)nh;
+  for (int b = d - 2; b > a; b--) q /= (size_t)n;
+  return (int)(q % (size_t)n);
+}
+
+/* Drift filter factor times 1/n^d at coefficient k. */
+static double kfilter(const ks_solver *S, size_t k) {
+  const int n = S->g.n, d = S->g.dim, nh = n / 2 + 1;
+  size_t q = k;
+  double f = S->sig[q % (size_t)nh];
+  q /= (size_t)nh;
+  for (int b = d - 2; b >= 0; b--) {
+    f *= S->sig[q % (size_t)n];
+    q /= (size_t)n;
+  }
+  return f / (double)S->np;
+}
+
+/* Coordinate ct along axis a at grid point i (row-major). */
+static double ct_at(const ks_solver *S, size_t i, int a) {
+  const int n = S->g.n, d = S->g.dim;
+  for (int b = d - 1; b > a; b--) i /= (size_t)n;
+  return S->ct[i % (size_t)n];
+}
+
+/* div(c phi) in the skew-symmetric form
+ *   D = (1/2) [sum_a d_a(ct_a phi) + sum_a ct_a d_a phi] + (d/2) phi,
+ * equal to div(c phi) on the continuum.  With the spectral derivative
+ * (skew-symmetric, Nyquist mode zeroed) and ct a diagonal factor, the
+ * bracket is a skew-symmetric matrix, so the discrete drift has no
+ * spurious growing modes: the plain conservative form d_a(ct_a phi) has
+ * modes at the periodic seam that grow at a rate ~ |zeta| k_N L on the
+ * heating branch (measured: a2 -> -1 within s = 2 from T0 = 1, alpha = 0.8,
+ * where DSMC gives -0.05).  The moment fix below then makes the moments of
+ * 1, c, c^2 exact. */
+static void drift(ks_solver *S, const double *phi, double *D) {
+  const int d = S->g.dim;
   const size_t np = S->np, nc = S->nc;
   for (size_t k = 0; k < nc; k++) S->acc[k] = 0;
   for (int a = 0; a < d; a++) {
-    /* fr = ct_a phi */
-    for (size_t i = 0; i < np; i++) {
-      size_t q = i;
-      int ja = 0;
-      for (int b = d - 1; b >= 0; b--) {
-        int j = (int)(q % (size_t)n);
-        q /= (size_t)n;
-        if (b == a) ja = j;
-      }
-      S->fr[i] = S->ct[ja] * phi[i];
-    }
+    for (size_t i = 0; i < np; i++) S->fr[i] = ct_at(S, i, a) * phi[i];
     fftw_execute(S->fwd);
-    for (size_t k = 0; k < nc; k++) {
-      size_t q = k;
-      int ja;
-      if (a == d - 1) {
-        ja = (int)(q % (size_t)nh);
-      } else {
-        q /= (size_t)nh;
-        for (int b = d - 2; b > a; b--) q /= (size_t)n;
-        ja = (int)(q % (size_t)n);
-      }
-      S->acc[k] += I * S->kd[ja] * S->fc[k];
-    }
+    for (size_t k = 0; k < nc; k++) S->acc[k] += I * S->kd[kindex(S, k, a)] * S->fc[k];
   }
-  for (size_t k = 0; k < nc; k++) {
-    size_t q = k;
-    double f = S->sig[q % (size_t)nh];
-    q /= (size_t)nh;
-    for (int b = d - 2; b >= 0; b--) {
-      f *= S->sig[q % (size_t)n];
-      q /= (size_t)n;
-    }
-    S->fc[k] = S->acc[k] * (f / (double)np);
-  }
+  for (size_t k = 0; k < nc; k++) S->fc[k] = S->acc[k] * kfilter(S, k);
   fftw_execute(S->bwd);
   memcpy(D, S->fr, np * sizeof(double));
+  if (S->o.drift_form == 0) {
+    if (S->o.drift_fix) moment_fix(S, phi, D, 1);
+    return;
+  }
+  memcpy(S->fr, phi, np * sizeof(double));
+  fftw_execute(S->fwd);
+  memcpy(S->acc, S->fc, nc * sizeof(fftw_complex));
+  for (int a = 0; a < d; a++) {
+    for (size_t k = 0; k < nc; k++)
+      S->fc[k] = I * S->kd[kindex(S, k, a)] * S->acc[k] * kfilter(S, k);
+    fftw_execute(S->bwd);
+    for (size_t i = 0; i < np; i++) D[i] += ct_at(S, i, a) * S->fr[i];
+  }
+  for (size_t i = 0; i < np; i++) D[i] = 0.5 * D[i] + 0.5 * d * phi[i];
   if (S->o.drift_fix) moment_fix(S, phi, D, 1);
 }
 
@@ -368,8 +400,9 @@ static int rhs(sunrealtype s, N_Vector y, N_Vector yd, void *ud) {
   if (!isfinite(zeta)) return 1;
   drift(S, Y, S->D);
   for (size_t i = 0; i < np; i++) F[i] -= 0.5 * zeta * S->D[i];
-  if (S->o.absorb > 0) {
-    ks_solver_absorber(S, Y, S->D);
+  S->arate = S->o.absorb + S->o.absorb_heat * fmax(0.0, -zeta);
+  if (S->arate > 0) {
+    ks_solver_absorber(S, Y, S->arate, S->D);
     for (size_t i = 0; i < np; i++) F[i] += S->D[i];
   }
   F[np] = 0.5 * zeta * w;
@@ -414,7 +447,7 @@ static int psolve(sunrealtype s, N_Vector y, N_Vector fy, N_Vector r, N_Vector z
   const int d = S->g.dim, n = S->g.n, k = d + 1;
   double M[4][4] = {{0}}, rhs[4] = {0}, psi[4];
   for (size_t i = 0; i < S->np; i++) {
-    double w = 1.0 / (1.0 + gamma * S->nu[i]);
+    double w = 1.0 / (1.0 + gamma * (S->nu[i] + S->arate * S->absorb[i]));
     Z[i] = R[i] * w;
     psi[0] = 1.0;
     size_t q = i;
@@ -502,7 +535,7 @@ int ks_solver_create(const ks_grid *g, const ks_model *m, const ks_solver_option
   if (g->dim != m->dim) return KS_EINVAL;
   if (!(o->rtol > 0) || !(o->atol > 0) || o->max_steps < 1 || o->filter_order < 0 ||
       (o->filter_order % 2) || o->init_filter_order < 0 || (o->init_filter_order % 2) ||
-      !(o->s_max > 0) || o->max_order < 0 || o->max_order > 12 || !(o->absorb >= 0) || !(o->absorb_r > 0 && o->absorb_r < 1.4) || o->steady_tol < 0 || o->fp_accel < 0 || o->gmres_maxl < 1)
+      !(o->s_max > 0) || o->max_order < 0 || o->max_order > 12 || !(o->absorb >= 0) || !(o->absorb_heat >= 0) || !(o->absorb_r > 0 && o->absorb_r < 1.4) || o->steady_tol < 0 || o->fp_accel < 0 || o->gmres_maxl < 1)
     return KS_EINVAL;
   ks_solver *S = calloc(1, sizeof *S);
   if (!S) return KS_ENOMEM;
@@ -556,8 +589,7 @@ int ks_solver_create(const ks_grid *g, const ks_model *m, const ks_solver_option
     S->nu[i] = m->kernel == KS_KERNEL_MAXWELL ? kappa : kappa * sqrt(c2 + mean_abs * mean_abs);
     double r1 = o->absorb_r * g->L;
     double x = (sqrt(c2) - r1) / (sqrt((double)d) * g->L - r1);
-    S->absorb[i] = x > 0 ? o->absorb * x * x : 0.0;
-    S->nu[i] += S->absorb[i];
+    S->absorb[i] = x > 0 ? x * x : 0.0;
   }
   int dims[3] = {n, n, n};
   S->fwd = fftw_plan_dft_r2c(d, dims, S->fr, S->fc, FFTW_MEASURE);

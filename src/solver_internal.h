@@ -53,6 +53,7 @@ struct ks_solver {
   double t_target;
   double gamma;       /* BDF preconditioner gamma */
   double last_zeta;
+  double arate;       /* current absorber rate (absorb + absorb_heat max(0,-zeta)) */
   long ncoll;
   long roots;
   char err[512];
@@ -64,7 +65,7 @@ int ks_solver_collision_eval(ks_solver *S, const double *phi, double delta_star,
 int ks_solver_restart(ks_solver *S, const double *phi, double delta_star, double t);
 /* Grid moments helpers. */
 /* Edge absorber term (moment-corrected) into A. */
-void ks_solver_absorber(ks_solver *S, const double *phi, double *A);
+void ks_solver_absorber(ks_solver *S, const double *phi, double rate, double *A);
 void ks_solver_moments(const ks_solver *S, const double *phi, ks_grid_moments *mo);
 
 #endif

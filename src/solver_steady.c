@@ -46,7 +46,7 @@ static int steady_f(N_Vector u, N_Vector f, void *ud) {
     return -1;
   }
   if (S->o.absorb > 0) {
-    ks_solver_absorber(S, U, S->wphi);
+    ks_solver_absorber(S, U, S->o.absorb, S->wphi);
     for (size_t i = 0; i < np; i++) F[i] += S->wphi[i];
   }
   ks_grid_moments mo;

@@ -7,11 +7,12 @@ ks_add_test(test_solver_steady test_solver_steady.c long 32 48 64)
 ks_add_test(test_solver_elastic test_solver_elastic.c quick 2 64 9.2 10)
 ks_add_test(test_solver_sonine test_solver_sonine.c long 48)
 ks_add_test(test_solver_convergence test_solver_convergence.c long)
-ks_add_test(test_solver_stability test_solver_stability.c long 48 1000 10)
-# Known failure (issue 4 stays open): on the extreme runs (alpha = 0.1 and 0.5
-# cooling from T0 = 1e4; alpha = 0.99 and 1 heating from T0 = 10) the mass and
-# momentum errors exceed 1e-10 over s = 1000 and the heating runs at alpha >= 0.99
-# get corrupted.  Disabled, not hidden: ctest lists it as "Not Run (Disabled)".
-set_tests_properties(test_solver_stability PROPERTIES DISABLED TRUE)
+ks_add_test(test_solver_stability test_solver_stability.c long 48 1000 10 0.1 0.5)
+add_test(NAME test_solver_stability_b COMMAND test_solver_stability 48 1000 10 0.9 0.99)
+add_test(NAME test_solver_stability_c COMMAND test_solver_stability 48 1000 10 1 square fail)
+# Stability: alpha in {0.1,0.5,0.9,0.99,1} from T0 = 1e4 and 10, square start,
+# s = 1000 each (~6 min on one idle core); also labelled stress.
+set_tests_properties(test_solver_stability test_solver_stability_b test_solver_stability_c
+                     PROPERTIES LABELS "long;stress" TIMEOUT 3600)
 add_test(NAME solver_cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/solver_cli.sh ${KS_CLI} ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(solver_cli PROPERTIES LABELS quick)

@@ -33,7 +33,8 @@ typedef int (*ks_solver_collision_fn)(void *ctx, const double *phi, double delta
 
 /* Default edge absorber: rate 1 beyond |c| = 0.8 L (src/solver.c). */
 #define KS_SOLVER_ABSORB 1.0
-#define KS_SOLVER_ABSORB_R 0.8
+#define KS_SOLVER_ABSORB_R 0.7
+#define KS_SOLVER_ABSORB_HEAT 400.0
 
 typedef struct ks_solver_options {
   ks_solver_method method;
@@ -50,11 +51,15 @@ typedef struct ks_solver_options {
   int drift_fix;       /* 1 (default): conservative fixes: the drift's grid
                           moments of 1, c, c^2 set to their exact values and
                           J's moments of 1, c to 0 (src/solver.c); 0 = off */
+  int drift_form;      /* 1 (default): skew-symmetric drift (stable on the
+                          heating branch); 0: conservative d_a(c_a phi) */
   int project;         /* 1 (default): BDF steps are projected onto mass = 1,
                           momentum = 0, <c^2> = d/2 (CVodeSetProjFn) */
   double absorb;       /* rate of the edge absorber (default 0 = off),
                           moment-corrected (src/solver.c) */
-  double absorb_r;     /* it acts beyond |c| = absorb_r L (default 1) */
+  double absorb_r;     /* it acts beyond |c| = absorb_r L (default 0.7) */
+  double absorb_heat;  /* extra rate per unit contraction: the rate is
+                          absorb + absorb_heat max(0, -zeta) (default 400) */
   int hcs;             /* 1: no energy injection (Delta = 0): homogeneous
                           cooling; T in units of T(0), t in l/sqrt(T(0)/m) */
   double steady_tol;   /* stop when |dT/ds|/T = |zeta| < steady_tol (0 = off) */

@@ -43,7 +43,9 @@ static const char help[] =
     "  --atol A         absolute tolerance on phi relative to max phi, 1e-18..1e-2 (default 1e-12)\n"
     "  --filter P       exponential drift filter order (even, 0 = off, default 0)\n"
     "  --absorb K       rate of the moment-free edge absorber, 0..1000 (default 1; 0 = off)\n"
-    "  --absorb-r X     the absorber acts beyond |c| = X L, 0.1..1.4 (default 0.8)\n"
+    "  --absorb-r X     the absorber acts beyond |c| = X L, 0.1..1.4 (default 0.7)\n"
+    "  --absorb-heat K  extra absorber rate per unit contraction -zeta > 0 (heating),\n"
+    "                   0..1e5 (default 400)\n"
     "  --init-filter P  filter order for square/file data (even, 0 = off, default 8)\n"
     "  --fp-accel M     Anderson vectors of the Adams fixed-point solver, 0..20 (default 0)\n"
     "  --max-order Q    maximum method order, 0..12 (default 0 = CVODE's: 5 BDF, 12 Adams)\n"
@@ -242,7 +244,7 @@ int ks_cmd_solve(int argc, char **argv) {
   int filter = 0, init_filter = 8, threads = 0, have_tmax = 0;
   long max_steps = 2000000;
   int max_order = 0, fp_accel = 0, dirs = 0;
-  double absorb = KS_SOLVER_ABSORB, absorb_r = KS_SOLVER_ABSORB_R, L = 0, rtol = 1e-8, atol = 1e-12, tmax = 0, smax = 2000, steady_tol = 1e-7;
+  double absorb = KS_SOLVER_ABSORB, absorb_r = KS_SOLVER_ABSORB_R, absorb_heat = KS_SOLVER_ABSORB_HEAT, L = 0, rtol = 1e-8, atol = 1e-12, tmax = 0, smax = 2000, steady_tol = 1e-7;
   const char *init = "gauss";
   int rc = 0;
   for (int i = 1; i < argc; i++) {
@@ -276,6 +278,7 @@ int ks_cmd_solve(int argc, char **argv) {
     else if (OPT("--atol")) rc = rc ? rc : ks_cli_double("--atol", v, 1e-18, 1e-2, 0, &atol);
     else if (OPT("--filter")) rc = rc ? rc : ks_cli_int("--filter", v, 0, 256, &filter);
     else if (OPT("--absorb")) rc = rc ? rc : ks_cli_double("--absorb", v, 0, 1e3, 0, &absorb);
+    else if (OPT("--absorb-heat")) rc = rc ? rc : ks_cli_double("--absorb-heat", v, 0, 1e5, 0, &absorb_heat);
     else if (OPT("--absorb-r")) rc = rc ? rc : ks_cli_double("--absorb-r", v, 0.1, 1.4, KS_CLI_HI_OPEN, &absorb_r);
     else if (OPT("--init-filter")) rc = rc ? rc : ks_cli_int("--init-filter", v, 0, 256, &init_filter);
     else if (OPT("--max-order")) rc = rc ? rc : ks_cli_int("--max-order", v, 0, 12, &max_order);
@@ -376,6 +379,7 @@ int ks_cmd_solve(int argc, char **argv) {
   c.so.init_filter_order = init_filter;
   c.so.absorb = absorb;
   c.so.absorb_r = absorb_r;
+  c.so.absorb_heat = absorb_heat;
   c.so.hcs = hcs;
   c.so.steady_tol = (c.ntimes || hcs) ? 0.0 : steady_tol;
   c.so.s_max = smax;
