@@ -87,6 +87,10 @@ void ks_solver_options_default(const ks_grid *g, ks_solver_options *o) {
   o->steady_tol = 1e-7;
   o->s_max = 1e4;
   ks_collision_options_default(g, &o->collision);
+  /* 16 directions in 2D (the operator's own default is 24): measured on the
+     default scene, T(t) within 1.3e-7 of the N = 96 reference at 0.6x the
+     cost (README, solver performance) */
+  if (g->dim == 2) o->collision.n_dirs = KS_SOLVER_DIRS_2D;
   o->collision_fn = NULL;
   o->collision_ctx = NULL;
 }
@@ -444,8 +448,10 @@ static int psolve(sunrealtype s, N_Vector y, N_Vector fy, N_Vector r, N_Vector z
      matrix conserves both, so must its approximate inverse, or the GMRES
      corrections leak them; momentum then grows with the scaling as
      sqrt(T0/T) on the cooling branch) */
-  const int d = S->g.dim, n = S->g.n, k = d + 1;
-  double M[4][4] = {{0}}, rhs[4] = {0}, psi[4];
+  /* ... and <c^2>: the scaled system conserves it up to the factor
+     1 - gamma zeta of the linearised drift */
+  const int d = S->g.dim, n = S->g.n, k = d + 2;
+  double M[5][5] = {{0}}, rhs[5] = {0}, psi[5], beta[5] = {0};
   for (size_t i = 0; i < S->np; i++) {
     double w = 1.0 / (1.0 + gamma * (S->nu[i] + S->arate * S->absorb[i]));
     Z[i] = R[i] * w;
@@ -455,32 +461,21 @@ static int psolve(sunrealtype s, N_Vector y, N_Vector fy, N_Vector r, N_Vector z
       psi[bb + 1] = S->c1[q % (size_t)n];
       q /= (size_t)n;
     }
+    psi[d + 1] = S->c2[i];
     for (int u = 0; u < k; u++) {
-      rhs[u] += psi[u] * (R[i] - Z[i]);
+      rhs[u] += psi[u] * ((u == d + 1 ? R[i] / (1.0 - gamma * S->last_zeta) : R[i]) - Z[i]);
       for (int v = 0; v < k; v++) M[u][v] += psi[u] * psi[v] * w;
     }
   }
-  /* Gaussian elimination (M is symmetric positive definite) */
-  for (int u = 0; u < k; u++)
-    for (int v = u + 1; v < k; v++) {
-      double f = M[v][u] / M[u][u];
-      for (int x = u; x < k; x++) M[v][x] -= f * M[u][x];
-      rhs[v] -= f * rhs[u];
-    }
-  double beta[4];
-  for (int u = k - 1; u >= 0; u--) {
-    double acc = rhs[u];
-    for (int x = u + 1; x < k; x++) acc -= M[u][x] * beta[x];
-    beta[u] = acc / M[u][u];
-  }
+  solve_small(k, M, rhs, beta);
   for (size_t i = 0; i < S->np; i++) {
-    double corr = beta[0];
+    double corr = beta[0] + beta[d + 1] * S->c2[i];
     size_t q = i;
     for (int bb = d - 1; bb >= 0; bb--) {
       corr += beta[bb + 1] * S->c1[q % (size_t)n];
       q /= (size_t)n;
     }
-    Z[i] += corr / (1.0 + gamma * S->nu[i]);
+    Z[i] += corr / (1.0 + gamma * (S->nu[i] + S->arate * S->absorb[i]));
   }
   Z[S->np] = R[S->np];
   Z[S->np + 1] = R[S->np + 1];
@@ -932,10 +927,24 @@ static int advance(ks_solver *S, int by_t, double target, ks_solver_stop *why) {
     *why = KS_SOLVER_SMAX;
     return KS_OK;
   }
-  double stop = by_t ? S->o.s_max : fmin(target, S->o.s_max);
+  /* CVODE stops only at s_max; an output s inside a step is interpolated
+     (CVodeGetDky), so output rows do not shorten the steps */
+  double stop = S->o.s_max;
+  int interp = !by_t && target < S->o.s_max;
   S->t_target = by_t ? target : KS_NOT_A_TIME;
   CVodeSetStopTime(S->cv, stop);
   long nstep = 0;
+  sunrealtype tn = S->s_cur;
+  if (interp && CVodeGetCurrentTime(S->cv, &tn) == CV_SUCCESS && tn >= target) {
+    /* the last step already covers the target */
+    if (CVodeGetDky(S->cv, target, 0, S->y) != CV_SUCCESS) {
+      set_err(S, "interpolation to s = %.6g failed", target);
+      return KS_ENUMERIC;
+    }
+    S->s_cur = target;
+    S->t_target = KS_NOT_A_TIME;
+    return KS_OK;
+  }
   for (;;) {
     sunrealtype sr = S->s_cur;
     S->err[0] = 0;
@@ -949,6 +958,14 @@ static int advance(ks_solver *S, int by_t, double target, ks_solver_stop *why) {
       return cv_fail(S, flag, sr);
     }
     S->s_cur = sr;
+    if (interp && sr >= target) {
+      if (CVodeGetDky(S->cv, target, 0, S->y) != CV_SUCCESS) {
+        set_err(S, "interpolation to s = %.6g failed", target);
+        return KS_ENUMERIC;
+      }
+      S->s_cur = target;
+      break;
+    }
     if (flag == CV_ROOT_RETURN) {
       S->roots++;
       Y[S->np + 1] = target; /* exact output time */

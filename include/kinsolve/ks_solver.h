@@ -31,6 +31,9 @@ typedef enum {
 typedef int (*ks_solver_collision_fn)(void *ctx, const double *phi, double delta_star,
                                       double *J);
 
+/* Directions of the collision quadrature the solver uses in 2D. */
+#define KS_SOLVER_DIRS_2D 16
+
 /* Default edge absorber: rate 1 beyond |c| = 0.8 L (src/solver.c). */
 #define KS_SOLVER_ABSORB 1.0
 #define KS_SOLVER_ABSORB_R 0.7

@@ -16,6 +16,7 @@
 #include <string.h>
 #include <time.h>
 
+#include <fftw3.h>
 #include <omp.h>
 
 #define MAX_T0 16
@@ -36,7 +37,11 @@ static const char help[] =
     "                   the operator's rule ks_grid_default_L = 1.28 sqrt(N) in 3D)\n"
     "  --threads K      threads, 0..64 (default 0 = all cores): the runs (one per T0)\n"
     "                   go in parallel, spare threads go to each collision operator\n"
-    "  --dirs M         directions of the collision quadrature, 4..4096 (default: operator's)\n"
+    "  --dirs M         directions of the collision quadrature, 4..4096 (default 16 in 2D,\n"
+    "                   the operator's 72 in 3D)\n"
+    "  --lr-tol E       singular-value cut of the operator's low-rank expansion, 0 < E < 1\n"
+    "                   (default: operator's, 1e-7 in 2D)\n"
+    "  --patient        FFTW_PATIENT planning (slower start, faster transforms)\n"
     "Integrator:\n"
     "  --method M       bdf (BDF + GMRES, default) | adams (Adams + fixed point)\n"
     "  --rtol R         relative tolerance, 1e-14..1e-2 (default 1e-8)\n"
@@ -243,7 +248,8 @@ int ks_cmd_solve(int argc, char **argv) {
   int grid = 0, have_T0 = 0, hcs = 0, method = 1, nout = 200, have_smax = 0;
   int filter = 0, init_filter = 8, threads = 0, have_tmax = 0;
   long max_steps = 2000000;
-  int max_order = 0, fp_accel = 0, dirs = 0;
+  int max_order = 0, fp_accel = 0, dirs = 0, patient = 0;
+  double lr_tol = 0;
   double absorb = KS_SOLVER_ABSORB, absorb_r = KS_SOLVER_ABSORB_R, absorb_heat = KS_SOLVER_ABSORB_HEAT, L = 0, rtol = 1e-8, atol = 1e-12, tmax = 0, smax = 2000, steady_tol = 1e-7;
   const char *init = "gauss";
   int rc = 0;
@@ -284,6 +290,8 @@ int ks_cmd_solve(int argc, char **argv) {
     else if (OPT("--max-order")) rc = rc ? rc : ks_cli_int("--max-order", v, 0, 12, &max_order);
     else if (OPT("--fp-accel")) rc = rc ? rc : ks_cli_int("--fp-accel", v, 0, 20, &fp_accel);
     else if (OPT("--dirs")) rc = rc ? rc : ks_cli_int("--dirs", v, 4, 4096, &dirs);
+    else if (OPT("--lr-tol")) rc = rc ? rc : ks_cli_double("--lr-tol", v, 0, 1, KS_CLI_HI_OPEN | KS_CLI_LO_OPEN, &lr_tol);
+    else if (ks_cli_flag(argv, i, "--patient")) patient = 1;
     else if (OPT("--max-steps")) rc = rc ? rc : ks_cli_long("--max-steps", v, 1, 1000000000L, &max_steps);
     else if (OPT("--tmax")) {
       rc = rc ? rc : ks_cli_double("--tmax", v, 0, 1e12, KS_CLI_LO_OPEN, &tmax);
@@ -374,6 +382,8 @@ int ks_cmd_solve(int argc, char **argv) {
   c.so.max_order = max_order;
   c.so.fp_accel = fp_accel;
   if (dirs) c.so.collision.n_dirs = dirs;
+  if (lr_tol > 0) c.so.collision.lr_tol = lr_tol;
+  if (patient) c.so.collision.fftw_flags = FFTW_PATIENT;
   c.so.threads = threads;
   c.so.filter_order = filter;
   c.so.init_filter_order = init_filter;
