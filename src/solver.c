@@ -80,6 +80,7 @@ void ks_solver_options_default(const ks_grid *g, ks_solver_options *o) {
   o->drift_fix = 1;
   o->drift_form = 1;
   o->project = 1;
+  o->dstar_weight = 1.0;
   o->absorb = KS_SOLVER_ABSORB;
   o->absorb_r = KS_SOLVER_ABSORB_R;
   o->absorb_heat = KS_SOLVER_ABSORB_HEAT;
@@ -87,10 +88,14 @@ void ks_solver_options_default(const ks_grid *g, ks_solver_options *o) {
   o->steady_tol = 1e-7;
   o->s_max = 1e4;
   ks_collision_options_default(g, &o->collision);
-  /* 16 directions in 2D (the operator's own default is 24): measured on the
-     default scene, T(t) within 1.3e-7 of the N = 96 reference at 0.6x the
-     cost (README, solver performance) */
-  if (g->dim == 2) o->collision.n_dirs = KS_SOLVER_DIRS_2D;
+  /* 2D: 16 directions and a low-rank cut of 1e-6 (the operator's own
+     defaults are 24 and 1e-7): measured on the default scene, T(t) within
+     5e-8 of the N = 96, rtol = 1e-10, 32-direction reference at about half
+     the cost (README, solver performance) */
+  if (g->dim == 2) {
+    o->collision.n_dirs = KS_SOLVER_DIRS_2D;
+    o->collision.lr_tol = KS_SOLVER_LR_TOL_2D;
+  }
   o->collision_fn = NULL;
   o->collision_ctx = NULL;
 }
@@ -660,6 +665,23 @@ static int correct_moments(ks_solver *S, double *phi) {
   return KS_OK;
 }
 
+/* Error weights 1/(rtol |y_i| + atol_i), with Delta* and t weighted
+ * sqrt(n^d) x KS_SOLVER_DSTAR_WEIGHT more: in the WRMS norm a single
+ * component may otherwise carry sqrt(n^d) times the tolerance, and the
+ * error of Delta* is the error of T, which accumulates over long runs. */
+static int ewt_fn(N_Vector y, N_Vector ewt, void *ud) {
+  ks_solver *S = ud;
+  const double *Y = N_VGetArrayPointer(y), *A = N_VGetArrayPointer(S->atol);
+  double *W = N_VGetArrayPointer(ewt);
+  const double boost = sqrt((double)S->np) * S->o.dstar_weight;
+  for (size_t i = 0; i < S->np + 2; i++) {
+    double tol = S->o.rtol * fabs(Y[i]) + A[i];
+    if (!(tol > 0)) return -1;
+    W[i] = (i < S->np ? 1.0 : boost) / tol;
+  }
+  return 0;
+}
+
 int ks_solver_restart(ks_solver *S, const double *phi, double delta_star, double t) {
   double *Y = N_VGetArrayPointer(S->y);
   if (phi != Y) memcpy(Y, phi, S->np * sizeof(double));
@@ -681,7 +703,7 @@ int ks_solver_restart(ks_solver *S, const double *phi, double delta_star, double
 #endif
     flag = CVodeInit(S->cv, rhs, S->s_cur, S->y);
     if (flag == CV_SUCCESS) flag = CVodeSetUserData(S->cv, S);
-    if (flag == CV_SUCCESS) flag = CVodeSVtolerances(S->cv, S->o.rtol, S->atol);
+    if (flag == CV_SUCCESS) flag = CVodeWFtolerances(S->cv, ewt_fn);
     if (flag == CV_SUCCESS) flag = CVodeSetMaxNumSteps(S->cv, S->o.max_steps);
     if (flag == CV_SUCCESS && S->o.max_order > 0) flag = CVodeSetMaxOrd(S->cv, S->o.max_order);
     if (flag == CV_SUCCESS && S->o.method == KS_SOLVER_BDF) flag = CVodeSetStabLimDet(S->cv, SUNTRUE);
@@ -712,7 +734,7 @@ int ks_solver_restart(ks_solver *S, const double *phi, double delta_star, double
     S->cv_ready = 1;
   } else {
     flag = CVodeReInit(S->cv, S->s_cur, S->y);
-    if (flag == CV_SUCCESS) flag = CVodeSVtolerances(S->cv, S->o.rtol, S->atol);
+    if (flag == CV_SUCCESS) flag = CVodeWFtolerances(S->cv, ewt_fn);
     if (flag != CV_SUCCESS) {
       set_err(S, "CVodeReInit failed (flag %d)", flag);
       return KS_EINVAL;

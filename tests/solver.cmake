@@ -16,3 +16,7 @@ set_tests_properties(test_solver_stability test_solver_stability_b test_solver_s
                      PROPERTIES LABELS "long;stress" TIMEOUT 3600)
 add_test(NAME solver_cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/solver_cli.sh ${KS_CLI} ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(solver_cli PROPERTIES LABELS quick)
+# Stress suite (issue 7): extreme Delta*, alpha, rough starts, small box,
+# long steady run, finiteness of outputs.  Through the CLI, a few minutes.
+add_test(NAME solver_stress COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/stress.sh ${KS_CLI} ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(solver_stress PROPERTIES LABELS "stress;long" TIMEOUT 3600)

@@ -33,6 +33,7 @@ typedef int (*ks_solver_collision_fn)(void *ctx, const double *phi, double delta
 
 /* Directions of the collision quadrature the solver uses in 2D. */
 #define KS_SOLVER_DIRS_2D 16
+#define KS_SOLVER_LR_TOL_2D 1e-6
 
 /* Default edge absorber: rate 1 beyond |c| = 0.8 L (src/solver.c). */
 #define KS_SOLVER_ABSORB 1.0
@@ -56,6 +57,8 @@ typedef struct ks_solver_options {
                           J's moments of 1, c to 0 (src/solver.c); 0 = off */
   int drift_form;      /* 1 (default): skew-symmetric drift (stable on the
                           heating branch); 0: conservative d_a(c_a phi) */
+  double dstar_weight; /* extra weight of Delta* and t in CVODE's error norm,
+                          on top of sqrt(n^d) (default 1) */
   int project;         /* 1 (default): BDF steps are projected onto mass = 1,
                           momentum = 0, <c^2> = d/2 (CVodeSetProjFn) */
   double absorb;       /* rate of the edge absorber (default 0 = off),

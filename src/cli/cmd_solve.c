@@ -40,7 +40,7 @@ static const char help[] =
     "  --dirs M         directions of the collision quadrature, 4..4096 (default 16 in 2D,\n"
     "                   the operator's 72 in 3D)\n"
     "  --lr-tol E       singular-value cut of the operator's low-rank expansion, 0 < E < 1\n"
-    "                   (default: operator's, 1e-7 in 2D)\n"
+    "                   (default 1e-6 in 2D, the operator's 1e-4 in 3D)\n"
     "  --patient        FFTW_PATIENT planning (slower start, faster transforms)\n"
     "Integrator:\n"
     "  --method M       bdf (BDF + GMRES, default) | adams (Adams + fixed point)\n"
