@@ -23,6 +23,10 @@ int main(int argc, char **argv) {
   o.method = KS_SOLVER_BDF;
   o.hcs = 1;
   o.steady_tol = 0;
+  /* an exactness check: run at a tolerance whose integration error is below
+     the 1e-10 target (measured at the default rtol = 1e-8: 1.6e-10, the
+     accumulated error of Delta*; at 1e-10: 1.4e-11) */
+  o.rtol = 1e-10;
   ks_solver *S = NULL;
   KS_CHECK(ks_solver_create(&g, &m, &o, &S) == KS_OK, "create");
   if (!S) KS_TEST_DONE();

@@ -3,7 +3,7 @@
  * KINSOL Newton-Krylov (ks_steady_solve), starting from a Gaussian at the
  * Sonine T_st advanced briefly by CVODE.  Optionally checks it against a
  * long-time integration (--check).  Writes steady.tsv (full grid) and
- * steady_radial.tsv into --out; summary on stderr, --json on stdout. */
+ * steady_radial.tsv and steady_snapshot.tsv (full grid) into --out; summary on stderr, --json on stdout. */
 #include "cli.h"
 
 #include "kinsolve/ks_io.h"
@@ -26,7 +26,7 @@ static const char help[] =
     "  --T0 T          temperature of the Gaussian start, 1e-3..1e8 (default: Sonine T_st)\n"
     "  --pre-s S       CVODE integration before Newton, 0..1000 (default 10)\n"
     "  --tol E         KINSOL residual tolerance, 1e-15..1e-3 (default 1e-11)\n"
-    "  --absorb K      edge absorber rate beyond |c| = 0.8 L, 0..1000 (default 1; 0 = off)\n"
+    "  --absorb K      edge absorber rate beyond |c| = 0.7 L, 0..1000 (default 1; 0 = off)\n"
     "  --check         also integrate to |zeta| < 1e-10 and compare\n"
     "  --out DIR       output folder (default out)\n"
     "  --json          summary as JSON on stdout\n";
@@ -135,6 +135,9 @@ int ks_cmd_steady(int argc, char **argv) {
   if (!wr) wr = ks_solver_write_snapshot(S, path);
   if (!wr) wr = ks_path_join(path, sizeof path, out, "steady_radial.tsv");
   if (!wr) wr = ks_solver_write_radial(S, path, grid / 2);
+  /* the full grid, a valid `kinsolve --init file:PATH` with --T0 T_st */
+  if (!wr) wr = ks_path_join(path, sizeof path, out, "steady_snapshot.tsv");
+  if (!wr) wr = ks_solver_write_snapshot(S, path);
   if (wr) ks_cli_error("steady: cannot write the outputs in %s", out);
   /* error estimate: half the change from the N/2-resolution-free quantities
      is not available here; report the residual-based estimate |zeta| T/gamma */
