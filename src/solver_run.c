@@ -32,6 +32,37 @@ static void row_of(const ks_solver_state *st, double *row) {
   memcpy(row, v, sizeof v);
 }
 
+/* Measured on the default scene with data/bench/solver_default/run.sh's
+ * reference (max relative T(t) error over both runs). */
+static const struct {
+  int n, dirs;
+  double rtol, err;
+} tol_table[] = {
+    {32, 12, 1e-6, 2.9e-4},
+    {40, 12, 1e-6, 6.4e-6},
+    {48, 16, 1e-7, 6.8e-7},
+    {64, 16, 1e-8, 6.5e-8},
+};
+
+int ks_solver_config_for_tol(int dim, double tol, int *n, int *dirs, double *rtol, double *err) {
+  if (!n || !dirs || !rtol || !(tol >= 1e-8 && tol <= 1e-2)) return KS_EINVAL;
+  if (dim != 2) return KS_EUNSUPPORTED;
+  const int m = (int)(sizeof tol_table / sizeof tol_table[0]);
+  for (int k = 0; k < m; k++)
+    if (tol_table[k].err <= tol) {
+      *n = tol_table[k].n;
+      *dirs = tol_table[k].dirs;
+      *rtol = tol_table[k].rtol;
+      if (err) *err = tol_table[k].err;
+      return KS_OK;
+    }
+  *n = 96; /* the reference configuration itself */
+  *dirs = 32;
+  *rtol = 1e-10;
+  if (err) *err = 0.0;
+  return KS_OK;
+}
+
 void ks_solver_run_options_default(ks_solver_run_options *o) {
   memset(o, 0, sizeof *o);
   o->ds = 2.0;

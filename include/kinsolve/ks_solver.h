@@ -82,6 +82,15 @@ void ks_solver_options_default(const ks_grid *g, ks_solver_options *o);
  * non-unique at N <= 64), ks_grid_default_L in 3D. */
 double ks_solver_default_L(int dim, int n);
 
+/* Accuracy-driven configuration (`kinsolve --tol`): the cheapest measured
+ * (grid, directions, rtol) whose T(t) error on the default scene (d = 2,
+ * alpha = 0.8, T0 = 200 and 10, 40 times in (0, 10], against N = 96,
+ * rtol = 1e-10, 32 directions) is below tol.  *err gets that measured error.
+ * KS_EUNSUPPORTED for d = 3 (not calibrated), KS_EINVAL for tol outside
+ * [1e-8, 1e-2].  The calibration is for one scene: a heating or strongly
+ * inelastic scene may need a larger box (the tail-mass check tells). */
+int ks_solver_config_for_tol(int dim, double tol, int *n, int *dirs, double *rtol, double *err);
+
 typedef struct ks_solver ks_solver;
 
 int ks_solver_create(const ks_grid *g, const ks_model *m, const ks_solver_options *o,

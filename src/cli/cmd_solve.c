@@ -45,6 +45,8 @@ static const char help[] =
     "Integrator:\n"
     "  --method M       bdf (BDF + GMRES, default) | adams (Adams + fixed point)\n"
     "  --rtol R         relative tolerance, 1e-14..1e-2 (default 1e-8)\n"
+    "  --tol E          accuracy-driven: the cheapest grid/directions/rtol whose measured\n"
+    "                   T(t) error on the default scene is <= E, 1e-8..1e-2 (2D only)\n"
     "  --atol A         absolute tolerance on phi relative to max phi, 1e-18..1e-2 (default 1e-12)\n"
     "  --filter P       exponential drift filter order (even, 0 = off, default 0)\n"
     "  --absorb K       rate of the moment-free edge absorber, 0..1000 (default 1; 0 = off)\n"
@@ -248,8 +250,8 @@ int ks_cmd_solve(int argc, char **argv) {
   int grid = 0, have_T0 = 0, hcs = 0, method = 1, nout = 200, have_smax = 0;
   int filter = 0, init_filter = 8, threads = 0, have_tmax = 0;
   long max_steps = 2000000;
-  int max_order = 0, fp_accel = 0, dirs = 0, patient = 0;
-  double lr_tol = 0;
+  int max_order = 0, fp_accel = 0, dirs = 0, patient = 0, have_rtol = 0;
+  double lr_tol = 0, tol = 0;
   double absorb = KS_SOLVER_ABSORB, absorb_r = KS_SOLVER_ABSORB_R, absorb_heat = KS_SOLVER_ABSORB_HEAT, L = 0, rtol = 1e-8, atol = 1e-12, tmax = 0, smax = 2000, steady_tol = 1e-7;
   const char *init = "gauss";
   int rc = 0;
@@ -280,7 +282,10 @@ int ks_cmd_solve(int argc, char **argv) {
     else if (OPT("--method")) {
       static const char *const ms[] = {"adams", "bdf", NULL}; /* index = method */
       rc = rc ? rc : ks_cli_choice("--method", v, ms, &method);
-    } else if (OPT("--rtol")) rc = rc ? rc : ks_cli_double("--rtol", v, 1e-14, 1e-2, 0, &rtol);
+    } else if (OPT("--rtol")) {
+      rc = rc ? rc : ks_cli_double("--rtol", v, 1e-14, 1e-2, 0, &rtol);
+      have_rtol = 1;
+    } else if (OPT("--tol")) rc = rc ? rc : ks_cli_double("--tol", v, 1e-8, 1e-2, 0, &tol);
     else if (OPT("--atol")) rc = rc ? rc : ks_cli_double("--atol", v, 1e-18, 1e-2, 0, &atol);
     else if (OPT("--filter")) rc = rc ? rc : ks_cli_int("--filter", v, 0, 256, &filter);
     else if (OPT("--absorb")) rc = rc ? rc : ks_cli_double("--absorb", v, 0, 1e3, 0, &absorb);
@@ -314,6 +319,22 @@ int ks_cmd_solve(int argc, char **argv) {
     ks_cli_error("options --filter/--init-filter: orders must be even (got %d, %d)", filter,
                  init_filter);
     return KS_EXIT_USAGE;
+  }
+  if (tol > 0) {
+    if (grid || dirs || have_rtol) {
+      ks_cli_error("option --tol picks --grid, --dirs and --rtol; do not give them too");
+      return KS_EXIT_USAGE;
+    }
+    double terr = 0;
+    int trc = ks_solver_config_for_tol(c.m.dim, tol, &grid, &dirs, &rtol, &terr);
+    if (trc) {
+      ks_cli_error("option --tol: %s (calibrated for --dim 2 only)", ks_strerror(trc));
+      return KS_EXIT_USAGE;
+    }
+    fprintf(stderr,
+            "kinsolve: --tol %g: grid %d, %d directions, rtol %g (measured T(t) error %.1e on "
+            "the default scene)\n",
+            tol, grid, dirs, rtol, terr);
   }
   if (grid == 0) grid = c.m.dim == 3 ? 32 : 64;
   if (threads == 0) threads = omp_get_num_procs();
