@@ -28,18 +28,6 @@
 /* ------------------------------------------------------------------ */
 /* small helpers                                                       */
 
-static double wall_now(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
-static double cpu_now(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
 static int cmp_dbl(const void *a, const void *b) {
   double x = *(const double *)a, y = *(const double *)b;
   return (x > y) - (x < y);
@@ -287,10 +275,10 @@ static int time_apply(ks_collision *op, const double *phi, double *J, int repeat
                       double *tc, op_timing *r) {
   int rc = ks_collision_apply(op, phi, KS_BENCH_DSTAR, J);
   for (int k = 0; k < repeat && !rc; k++) {
-    double w0 = wall_now(), c0 = cpu_now();
+    double w0 = ks_wall_seconds(), c0 = ks_cpu_seconds();
     rc = ks_collision_apply(op, phi, KS_BENCH_DSTAR, J);
-    tc[k] = 1e3 * (cpu_now() - c0);
-    tw[k] = 1e3 * (wall_now() - w0);
+    tc[k] = 1e3 * (ks_cpu_seconds() - c0);
+    tw[k] = 1e3 * (ks_wall_seconds() - w0);
   }
   if (rc) return rc;
   r->wall = stat_of(tw, repeat);
@@ -618,10 +606,10 @@ static int time_fft(int dim, int N, int threads, int rep, double *tw, double *tc
     }
     fftw_execute(p); /* warm-up; c2r overwrites its input, which is fine for timing */
     for (int k = 0; k < rep; k++) {
-      double w0 = wall_now(), c0 = cpu_now();
+      double w0 = ks_wall_seconds(), c0 = ks_cpu_seconds();
       fftw_execute(p);
-      tc[k] = 1e3 * (cpu_now() - c0);
-      tw[k] = 1e3 * (wall_now() - w0);
+      tc[k] = 1e3 * (ks_cpu_seconds() - c0);
+      tw[k] = 1e3 * (ks_wall_seconds() - w0);
     }
     *w = stat_of(tw, rep);
     *cp = stat_of(tc, rep);
@@ -737,9 +725,9 @@ static int solve_once(bctx *c, int N, double rtol, double T0, int to_steady, sol
   ks_solver *S = NULL;
   ks_init gauss = {.kind = KS_INIT_GAUSS};
   char emsg[256] = "";
-  double w0 = wall_now(), c0 = cpu_now();
+  double w0 = ks_wall_seconds(), c0 = ks_cpu_seconds();
   int rc = ks_solver_create(&g, &m, &so, &S);
-  double w1 = wall_now();
+  double w1 = ks_wall_seconds();
   if (!rc) rc = ks_solver_init(S, &gauss, T0, emsg, sizeof emsg);
   ks_solver_state st;
   ks_solver_stop why = KS_SOLVER_REACHED;
@@ -752,12 +740,12 @@ static int solve_once(bctx *c, int N, double rtol, double T0, int to_steady, sol
     r->T[k] = st.T;
     r->a2[k] = st.a2;
   }
-  double w2 = wall_now();
+  double w2 = ks_wall_seconds();
   /* on to the steady stop, but at most KS_BENCH_STEADY_DS further in s (lambda ~ 0.25 at alpha = 0.8:
      e^{-37} below any numerical floor of zeta, so a stop that the floor prevents costs a bounded time) */
   if (!rc && to_steady && why == KS_SOLVER_REACHED) rc = ks_solver_advance_s(S, st.s + KS_BENCH_STEADY_DS, &why);
   if (!rc) rc = ks_solver_get_state(S, &st);
-  double w3 = wall_now();
+  double w3 = ks_wall_seconds();
   if (rc) {
     set_msg(c, "solver N=%d rtol=%g T0=%g: %s%s%s", N, rtol, T0, ks_strerror(rc), S ? ": " : "",
             S ? (emsg[0] ? emsg : ks_solver_error(S)) : "");
@@ -771,7 +759,7 @@ static int solve_once(bctx *c, int N, double rtol, double T0, int to_steady, sol
     r->setup_s = w1 - w0;
     r->wall_t = w2 - w1;
     r->wall_total = w3 - w0;
-    r->cpu_total = cpu_now() - c0;
+    r->cpu_total = ks_cpu_seconds() - c0;
   }
   ks_solver_free(&S);
   return rc;
@@ -1011,10 +999,10 @@ static int dsmc_one(bctx *c, long N, long R, uint64_t seed, double T0, double tm
     set_msg(c, "DSMC N=%ld R=%ld: %s", N, R, emsg);
     return rc;
   }
-  double w0 = wall_now(), c0 = cpu_now();
+  double w0 = ks_wall_seconds(), c0 = ks_cpu_seconds();
   rc = ks_dsmc_run(*h, res, NULL, NULL);
-  *cpu = cpu_now() - c0;
-  *wall = wall_now() - w0;
+  *cpu = ks_cpu_seconds() - c0;
+  *wall = ks_wall_seconds() - w0;
   if (rc) set_msg(c, "DSMC N=%ld R=%ld: %s", N, R, ks_strerror(rc));
   return rc;
 }
@@ -1228,7 +1216,7 @@ static int son_solver(bctx *c, double alpha, int grid, double T0, double lam0, d
   ks_solver *S = NULL;
   ks_init gauss = {.kind = KS_INIT_GAUSS};
   char emsg[256] = "";
-  double w0 = wall_now();
+  double w0 = ks_wall_seconds();
   int rc = ks_solver_create(&g, &m, &so, &S);
   if (!rc) rc = ks_solver_init(S, &gauss, T0, emsg, sizeof emsg);
   const double ds = 0.5 / lam0;
@@ -1270,7 +1258,7 @@ static int son_solver(bctx *c, double alpha, int grid, double T0, double lam0, d
       r->lambda_se = fmax(r->lambda_se, r->lambda_halves);
     }
   }
-  r->wall = wall_now() - w0;
+  r->wall = ks_wall_seconds() - w0;
   ks_solver_free(&S);
   return rc;
 }
@@ -1289,10 +1277,10 @@ static int part_sonine(bctx *c) {
     ks_model m = ks_model_default();
     ks_sonine *s = NULL;
     ks_sonine_steady st;
-    double w0 = wall_now();
+    double w0 = ks_wall_seconds();
     rc = ks_sonine_create(&m, &s);
     if (!rc) rc = ks_sonine_steady_state(s, &st);
-    us[k] = 1e6 * (wall_now() - w0);
+    us[k] = 1e6 * (ks_wall_seconds() - w0);
     ks_sonine_free(&s);
   }
   stat3 sus = stat_of(us, o->repeat);
@@ -1464,7 +1452,7 @@ int ks_bench_run(const ks_bench_options *o, ks_bench_summary *sum, char *msg, si
   }
   bctx c = {o, sum, "", msg, msglen};
   machine_info(&c);
-  double w0 = wall_now();
+  double w0 = ks_wall_seconds();
   int rc = KS_OK;
   static const struct {
     unsigned bit;
@@ -1475,13 +1463,13 @@ int ks_bench_run(const ks_bench_options *o, ks_bench_summary *sum, char *msg, si
                {KS_BENCH_DSMC, part_dsmc, "dsmc"},             {KS_BENCH_SONINE, part_sonine, "sonine"}};
   for (size_t k = 0; k < sizeof parts / sizeof *parts && !rc; k++) {
     if (!(o->parts & parts[k].bit)) continue;
-    double p0 = wall_now();
+    double p0 = ks_wall_seconds();
     say(&c, "== %s ==", parts[k].name);
     rc = parts[k].fn(&c);
-    say(&c, "== %s: %s (%.1f s) ==", parts[k].name, rc ? "FAILED" : "done", wall_now() - p0);
+    say(&c, "== %s: %s (%.1f s) ==", parts[k].name, rc ? "FAILED" : "done", ks_wall_seconds() - p0);
   }
   int trc = write_tables(&c);
   if (!rc) rc = trc;
-  sum->wall_s = wall_now() - w0;
+  sum->wall_s = ks_wall_seconds() - w0;
   return rc;
 }

@@ -41,6 +41,7 @@
  * Optional (lr_weight = 1): the SVD is weighted with e^{-r^2/8} e^{-y^2/8},
  * the square roots of the pair density and spectrum of a unit-temperature
  * state, which lowers the rank by about a third for near-Maxwellian phi. */
+#include "kinsolve/ks_io.h"
 #include "kinsolve/ks_collision.h"
 
 #include <complex.h>
@@ -77,12 +78,6 @@ struct ks_collision {
   int ffts;
   double t_fft;
 };
-
-static double now_sec(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
 
 /* Signed wavenumber index of position j on an axis of length n. */
 static int kidx(int j, int n) { return j < n / 2 ? j : j - n; }
@@ -615,9 +610,9 @@ int ks_collision_create(const ks_grid *grid, const ks_model *model,
     double tm[7];
     for (int r = 0; r < 7; r++) {
       memset(op->S[0][0], 0, sizeof(fftw_complex) * nh);
-      double t0 = now_sec();
+      double t0 = ks_wall_seconds();
       fftw_execute_dft_c2r(op->p_c2r1, op->S[0][0], op->u[0][0]);
-      tm[r] = now_sec() - t0;
+      tm[r] = ks_wall_seconds() - t0;
     }
     for (int i = 0; i < 7; i++)
       for (int j = i + 1; j < 7; j++)

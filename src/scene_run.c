@@ -30,12 +30,6 @@ typedef struct {
   double *t; /* output times */
 } run_ctx;
 
-static double wall(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
 static void logf_(run_ctx *c, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 static void logf_(run_ctx *c, const char *fmt, ...) {
   if (!c->log) return;
@@ -96,7 +90,7 @@ static int run_sonine(run_ctx *c, const ks_sonine *so, const ks_scene_state *st,
          *sh = buf + 5 * nt;
   const char *cols[10];
   int nc = 0, rc = KS_OK;
-  const double t0 = wall();
+  const double t0 = ks_wall_seconds();
   cols[nc++] = "t";
   cols[nc++] = "s";
   if (sc->closures & KS_SONINE_HYDRO_BIT) {
@@ -162,7 +156,7 @@ static int run_sonine(run_ctx *c, const ks_sonine *so, const ks_scene_state *st,
       ks_tsv_free(&f);
     }
   }
-  r->wall_sonine = wall() - t0;
+  r->wall_sonine = ks_wall_seconds() - t0;
   free(buf);
   return rc ? fail(c, rc, "writing Sonine output for %s failed", label) : KS_OK;
 }
@@ -213,7 +207,7 @@ static int run_solver(run_ctx *c, const ks_scene_state *st, int n, const char *p
     strncat(meta, extra, sizeof meta - strlen(meta) - 1);
     rc = ks_tsv_open(&f, path, nc, cols, meta);
   }
-  const double t0 = wall();
+  const double t0 = ks_wall_seconds();
   const char *why = NULL;
   for (int i = 0; !rc && i < c->nt; i++) {
     ks_solver_stop stop;
@@ -251,7 +245,7 @@ static int run_solver(run_ctx *c, const ks_scene_state *st, int n, const char *p
     ks_solver_stats stats;
     ks_solver_get_stats(S, &stats);
     r->rhs_evals = stats.rhs_evals;
-    r->wall_solver = wall() - t0;
+    r->wall_solver = ks_wall_seconds() - t0;
     r->T_solver = T[c->nt - 1];
     r->a2_solver = a2[c->nt - 1];
   }
@@ -270,7 +264,7 @@ typedef struct {
 
 static void on_progress(long done, long total, void *user) {
   dsmc_progress *p = user;
-  double now = wall();
+  double now = ks_wall_seconds();
   if (now - p->last < 2.0 && done < total) return;
   p->last = now;
   logf_(p->c, "  dsmc %s: %ld/%ld trajectories, %.1f s", p->label, done, total, now - p->t0);
@@ -380,7 +374,7 @@ static int run_dsmc(run_ctx *c, const ks_scene_state *st, int k, const char *lab
   int rc = ks_dsmc_create(&o, &h, m, sizeof m);
   if (rc) return fail(c, rc, "DSMC set-up for %s: %s", label, m);
   const ks_dsmc_results *res = NULL;
-  dsmc_progress pr = {c, label, wall(), wall()};
+  dsmc_progress pr = {c, label, ks_wall_seconds(), ks_wall_seconds()};
   rc = ks_dsmc_run(h, &res, on_progress, &pr);
   if (rc) {
     ks_dsmc_free(&h);
@@ -688,7 +682,7 @@ int ks_scene_run(const ks_scene *sc, ks_scene_result *res, ks_scene_log_fn log, 
   if (!sc || !res || sc->n_states < 1) return KS_EINVAL;
   memset(res, 0, sizeof *res);
   run_ctx c = {sc, log, user, msg, msglen, sc->nout, NULL};
-  const double t_start = wall();
+  const double t_start = ks_wall_seconds();
   int rc = ks_mkdir_p(sc->out);
   if (rc) return fail(&c, rc, "cannot create the output folder '%s'", sc->out);
   const int nt = sc->nout;
@@ -799,7 +793,7 @@ int ks_scene_run(const ks_scene *sc, ks_scene_result *res, ks_scene_log_fn log, 
   }
   ks_sonine_free(&so);
   free(mem);
-  res->wall_total = wall() - t_start;
+  res->wall_total = ks_wall_seconds() - t_start;
   return rc;
 }
 
@@ -847,7 +841,7 @@ int ks_scene_compare_file(const char *dsmc_path, const char *out, int threads, k
     Adse[i] = has_a2 ? row[ias] : 0.0;
   }
   ks_table_free(&tab);
-  const double t_start = wall();
+  const double t_start = ks_wall_seconds();
   ks_scene_state_result *r = &res->st[0];
   res->n_states = 1;
   make_label(&sc.states[0], r->label, sizeof r->label);
@@ -885,6 +879,6 @@ int ks_scene_compare_file(const char *dsmc_path, const char *out, int threads, k
   }
   free(Ad);
   free(mem);
-  res->wall_total = wall() - t_start;
+  res->wall_total = ks_wall_seconds() - t_start;
   return rc;
 }

@@ -14,12 +14,6 @@
 #include <string.h>
 #include <time.h>
 
-static double now_s(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
 static const char *const cols[KS_SOLVER_RUN_NCOLS] = {
     "t", "s", "T", "Delta_star", "a2", "a3", "zeta_star", "mass_err",
     "min_phi", "mom_err", "m2_err", "neg_mass", "tail_mass"};
@@ -109,7 +103,7 @@ int ks_solver_run(ks_solver *S, const ks_solver_run_options *o, ks_solver_run_re
   if (!S || !o || !r || !o->out_dir || (o->ntimes > 0 && !o->times) ||
       (o->ntimes <= 0 && !(o->ds > 0)))
     return KS_EINVAL;
-  double t0 = now_s();
+  double t0 = ks_wall_seconds();
   memset(r, 0, sizeof *r);
   r->lambda = r->lambda_err = r->T_err = r->a2_err = NAN;
   char name[64];
@@ -214,6 +208,6 @@ int ks_solver_run(ks_solver *S, const ks_solver_run_options *o, ks_solver_run_re
   free(h.s);
   free(h.z);
   free(h.a);
-  r->wall = now_s() - t0;
+  r->wall = ks_wall_seconds() - t0;
   return r->status;
 }

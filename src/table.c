@@ -19,12 +19,6 @@
 #include <string.h>
 #include <time.h>
 
-static double wall(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
 void ks_steady_table_options_default(ks_steady_table_options *o) {
   memset(o, 0, sizeof *o);
   o->dim = 2;
@@ -211,7 +205,7 @@ static int solver_row(const ks_model *m, const ks_steady_table_options *o, doubl
   if (!buf && !rc) rc = KS_ENOMEM;
   int n = 0;
   ks_solver_state st;
-  const double t0 = wall();
+  const double t0 = ks_wall_seconds();
   while (!rc && n < cap) {
     rc = ks_solver_get_state(S, &st);
     if (rc) break;
@@ -226,7 +220,7 @@ static int solver_row(const ks_model *m, const ks_steady_table_options *o, doubl
     if (rc) snprintf(msg, msglen, "solver: %s", ks_solver_error(S));
     if (why != KS_SOLVER_REACHED) break;
   }
-  r->sol_wall = wall() - t0;
+  r->sol_wall = ks_wall_seconds() - t0;
   if (!rc) {
     ks_solver_stats stats;
     ks_solver_get_stats(S, &stats);

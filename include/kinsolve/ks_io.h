@@ -58,6 +58,10 @@ int ks_path_join(char *buf, size_t len, const char *dir, const char *name);
 int ks_plot_png(const char *png_path, int width, int height,
                 const char *script);
 
+/* Monotonic wall-clock and process CPU time in seconds (timings). */
+double ks_wall_seconds(void);
+double ks_cpu_seconds(void);
+
 #ifdef __cplusplus
 }
 #endif

@@ -132,15 +132,9 @@ typedef struct {
   int quiet, printed;
 } progress_state;
 
-static double now_s(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
 static void progress(long done, long total, void *user) {
   progress_state *p = user;
-  const double t = now_s();
+  const double t = ks_wall_seconds();
   if (p->quiet || (done < total && t - p->last < 2.0)) return;
   if (done == total && !p->printed) return; /* short run: stay silent */
   p->last = t;
@@ -267,7 +261,7 @@ int ks_cmd_dsmc(int argc, char **argv) {
     return rc;
   }
 
-  progress_state ps = {now_s(), now_s(), a.quiet, 0};
+  progress_state ps = {ks_wall_seconds(), ks_wall_seconds(), a.quiet, 0};
   const ks_dsmc_results *r = NULL;
   const clock_t cpu0 = clock(); /* process CPU time, all threads */
   st = ks_dsmc_run(h, &r, progress, &ps);

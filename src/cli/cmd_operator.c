@@ -69,18 +69,6 @@ typedef struct {
   const char *init, *out, *kernel;
 } op_args;
 
-static double now_s(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
-static double cpu_s(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
 static int cmp_dbl(const void *a, const void *b) {
   double x = *(const double *)a, y = *(const double *)b;
   return (x > y) - (x < y);
@@ -219,10 +207,10 @@ static int run_one(const ks_grid *g, const ks_model *m, const ks_collision_optio
     return KS_ENOMEM;
   }
   for (int r = 0; r < repeat && !rc; r++) {
-    double t0 = now_s(), c0 = cpu_s();
+    double t0 = ks_wall_seconds(), c0 = ks_cpu_seconds();
     rc = ks_collision_apply(op, phi, D, J);
-    tw[r] = 1e3 * (now_s() - t0);
-    tc[r] = 1e3 * (cpu_s() - c0);
+    tw[r] = 1e3 * (ks_wall_seconds() - t0);
+    tc[r] = 1e3 * (ks_cpu_seconds() - c0);
   }
   if (!rc) {
     res->ms = median(tw, repeat);

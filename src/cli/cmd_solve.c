@@ -95,12 +95,6 @@ typedef struct {
   int json, verbose, plot, strict;
 } solve_cfg;
 
-static double now_s(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
 /* Solver of run i, created and initialised from this (one) thread, as FFTW
  * plans must be. */
 static int make_run(const solve_cfg *c, int threads, run_result *r, ks_solver **out) {
@@ -445,7 +439,7 @@ int ks_cmd_solve(int argc, char **argv) {
     res[i].T0 = c.T0[i];
     rcs[i] = make_run(&c, inner, &res[i], &sv[i]);
   }
-  double wall0 = now_s();
+  double wall0 = ks_wall_seconds();
 #pragma omp parallel for schedule(dynamic, 1) num_threads(outer)
   for (int i = 0; i < c.nT0; i++) {
     if (c.verbose)
@@ -454,7 +448,7 @@ int ks_cmd_solve(int argc, char **argv) {
     if (!rcs[i]) rcs[i] = one_run(&c, i, sv[i], &res[i]);
     ks_solver_free(&sv[i]);
   }
-  double wall_all = now_s() - wall0;
+  double wall_all = ks_wall_seconds() - wall0;
   for (int i = 0; i < c.nT0; i++) {
     const ks_solver_run_result *rr = &res[i].rr;
     if (rcs[i]) {

@@ -31,12 +31,6 @@ static const char help[] =
     "  --out DIR       output folder (default out)\n"
     "  --json          summary as JSON on stdout\n";
 
-static double now_s(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
 int ks_cmd_steady(int argc, char **argv) {
   ks_model m = ks_model_default();
   int grid = 0, threads = 1, json = 0, check = 0, rc = 0;
@@ -87,7 +81,7 @@ int ks_cmd_steady(int argc, char **argv) {
     ks_sonine_free(&son);
     return KS_EXIT_FAIL;
   }
-  double w0 = now_s();
+  double w0 = ks_wall_seconds();
   ks_grid g = {m.dim, grid, L};
   ks_solver_options so;
   ks_solver_options_default(&g, &so);
@@ -123,7 +117,7 @@ int ks_cmd_steady(int argc, char **argv) {
   ko.pre_s = pre_s;
   ks_steady_result res;
   lr = ks_steady_solve(S, &ko, &res);
-  double wall = now_s() - w0;
+  double wall = ks_wall_seconds() - w0;
   if (lr) {
     ks_cli_error("steady: %s", ks_solver_error(S));
     ks_solver_free(&S);
