@@ -27,13 +27,14 @@ static void row_of(const ks_solver_state *st, double *row) {
 }
 
 /* Measured on the default scene with data/bench/solver_default/run.sh's
- * reference (max relative T(t) error over both runs). */
+ * reference (max relative T(t) error over both runs); each row is also
+ * faster than the next (median wall 0.79, 2.36, 4.67 s).  N = 40 with 12
+ * directions (6.4e-6) was dropped: it took 4.3 s, more than N = 48. */
 static const struct {
   int n, dirs;
   double rtol, err;
 } tol_table[] = {
     {32, 12, 1e-6, 2.9e-4},
-    {40, 12, 1e-6, 6.4e-6},
     {48, 16, 1e-7, 6.8e-7},
     {64, 16, 1e-8, 6.5e-8},
 };
