@@ -119,21 +119,35 @@ static void solve_small(int k, double M[5][5], double *r, double *x) {
   }
 }
 
+/* The moment basis psi = (1, c_1, ..., c_d, c^2) at grid point i and
+ * the combination sum_u x_u psi_u (k = d + 1 leaves out c^2). */
+static void basis_at(const ks_solver *S, size_t i, double *psi) {
+  const int d = S->g.dim, n = S->g.n;
+  psi[0] = 1.0;
+  psi[d + 1] = S->c2[i];
+  for (int b = d - 1; b >= 0; b--) {
+    psi[b + 1] = S->c1[i % (size_t)n];
+    i /= (size_t)n;
+  }
+}
+
+static double combo_at(const ks_solver *S, size_t i, int k, const double *x) {
+  double psi[5], f = 0;
+  basis_at(S, i, psi);
+  for (int u = 0; u < k; u++) f += x[u] * psi[u];
+  return f;
+}
+
 /* J += (b0 + b.c) |phi| with (b0, b) such that int J = 0 and int c J = 0
  * exactly on the grid: the solver's own conservative fix, on top of the
  * operator's, so that round-off and truncation leaks cannot accumulate (the
  * scaled momentum grows like sqrt(T0/T) on the cooling branch). */
 static void conserve_fix(ks_solver *S, const double *phi, double *J) {
-  const int d = S->g.dim, n = S->g.n, k = d + 1;
+  const int d = S->g.dim, k = d + 1;
   double M[5][5] = {{0}}, r[5] = {0}, x[5] = {0}, psi[5];
   for (size_t i = 0; i < S->np; i++) {
     double w = fabs(phi[i]);
-    psi[0] = 1.0;
-    size_t q = i;
-    for (int b = d - 1; b >= 0; b--) {
-      psi[b + 1] = S->c1[q % (size_t)n];
-      q /= (size_t)n;
-    }
+    basis_at(S, i, psi);
     for (int u = 0; u < k; u++) {
       r[u] -= psi[u] * J[i];
       for (int v = 0; v < k; v++) M[u][v] += psi[u] * psi[v] * w;
@@ -142,12 +156,7 @@ static void conserve_fix(ks_solver *S, const double *phi, double *J) {
   if (!(M[0][0] > 0)) return;
   solve_small(k, M, r, x);
   for (size_t i = 0; i < S->np; i++) {
-    double corr = x[0];
-    size_t q = i;
-    for (int b = d - 1; b >= 0; b--) {
-      corr += x[b + 1] * S->c1[q % (size_t)n];
-      q /= (size_t)n;
-    }
+    double corr = combo_at(S, i, k, x);
     J[i] += corr * fabs(phi[i]);
   }
 }
@@ -163,19 +172,13 @@ static int project(sunrealtype s, N_Vector ycur, N_Vector corr, sunrealtype eps,
   (void)s;
   (void)eps;
   ks_solver *S = ud;
-  const int d = S->g.dim, n = S->g.n, k = d + 2;
+  const int d = S->g.dim, k = d + 2;
   const double *Y = N_VGetArrayPointer(ycur);
   double *C = N_VGetArrayPointer(corr), *E = err ? N_VGetArrayPointer(err) : NULL;
   double M[5][5] = {{0}}, r[5] = {0}, re[5] = {0}, x[5] = {0}, psi[5];
   for (size_t i = 0; i < S->np; i++) {
     double w = fabs(Y[i]);
-    psi[0] = 1.0;
-    size_t q = i;
-    for (int b = d - 1; b >= 0; b--) {
-      psi[b + 1] = S->c1[q % (size_t)n];
-      q /= (size_t)n;
-    }
-    psi[d + 1] = S->c2[i];
+    basis_at(S, i, psi);
     for (int u = 0; u < k; u++) {
       r[u] -= psi[u] * Y[i];
       if (E) re[u] -= psi[u] * E[i];
@@ -191,25 +194,14 @@ static int project(sunrealtype s, N_Vector ycur, N_Vector corr, sunrealtype eps,
   for (int u = 0; u < k; u++)
     if (!isfinite(x[u])) return 1;
   for (size_t i = 0; i < S->np; i++) {
-    double f = x[0] + x[d + 1] * S->c2[i];
-    size_t q = i;
-    for (int b = d - 1; b >= 0; b--) {
-      f += x[b + 1] * S->c1[q % (size_t)n];
-      q /= (size_t)n;
-    }
+    double f = combo_at(S, i, d + 2, x);
     C[i] = f * fabs(Y[i]);
   }
   C[S->np] = C[S->np + 1] = 0.0;
   if (E) {
     solve_small(k, M, re, x);
     for (size_t i = 0; i < S->np; i++) {
-      double f = x[0] + x[d + 1] * S->c2[i];
-      size_t q = i;
-      for (int b = d - 1; b >= 0; b--) {
-        f += x[b + 1] * S->c1[q % (size_t)n];
-        q /= (size_t)n;
-      }
-      E[i] += f * fabs(Y[i]);
+      E[i] += combo_at(S, i, k, x) * fabs(Y[i]);
     }
   }
   return 0;
@@ -455,18 +447,12 @@ static int psolve(sunrealtype s, N_Vector y, N_Vector fy, N_Vector r, N_Vector z
      sqrt(T0/T) on the cooling branch) */
   /* ... and <c^2>: the scaled system conserves it up to the factor
      1 - gamma zeta of the linearised drift */
-  const int d = S->g.dim, n = S->g.n, k = d + 2;
+  const int d = S->g.dim, k = d + 2;
   double M[5][5] = {{0}}, rhs[5] = {0}, psi[5], beta[5] = {0};
   for (size_t i = 0; i < S->np; i++) {
     double w = 1.0 / (1.0 + gamma * (S->nu[i] + S->arate * S->absorb[i]));
     Z[i] = R[i] * w;
-    psi[0] = 1.0;
-    size_t q = i;
-    for (int bb = d - 1; bb >= 0; bb--) {
-      psi[bb + 1] = S->c1[q % (size_t)n];
-      q /= (size_t)n;
-    }
-    psi[d + 1] = S->c2[i];
+    basis_at(S, i, psi);
     for (int u = 0; u < k; u++) {
       rhs[u] += psi[u] * ((u == d + 1 ? R[i] / (1.0 - gamma * S->last_zeta) : R[i]) - Z[i]);
       for (int v = 0; v < k; v++) M[u][v] += psi[u] * psi[v] * w;
@@ -474,12 +460,7 @@ static int psolve(sunrealtype s, N_Vector y, N_Vector fy, N_Vector r, N_Vector z
   }
   solve_small(k, M, rhs, beta);
   for (size_t i = 0; i < S->np; i++) {
-    double corr = beta[0] + beta[d + 1] * S->c2[i];
-    size_t q = i;
-    for (int bb = d - 1; bb >= 0; bb--) {
-      corr += beta[bb + 1] * S->c1[q % (size_t)n];
-      q /= (size_t)n;
-    }
+    double corr = combo_at(S, i, d + 2, beta);
     Z[i] += corr / (1.0 + gamma * (S->nu[i] + S->arate * S->absorb[i]));
   }
   Z[S->np] = R[S->np];
