@@ -311,6 +311,23 @@ static int make_op(int dim, int N, int dirs, int threads, unsigned flags, double
   return ks_collision_create(g, &m, &o, op);
 }
 
+/* Times the operator (default directions, `threads`) on the Gaussian. */
+static int time_gauss_op(int dim, int N, int threads, int repeat, double *tw, double *tc,
+                         ks_grid *g, op_timing *tm) {
+  ks_collision *op = NULL;
+  int rc = make_op(dim, N, 0, threads, 0, 0, g, &op);
+  size_t tot = ks_grid_size(g);
+  double *phi = malloc(sizeof(double) * tot), *J = malloc(sizeof(double) * tot);
+  ks_init gauss = {.kind = KS_INIT_GAUSS};
+  if (!rc && (!phi || !J)) rc = KS_ENOMEM;
+  if (!rc) rc = ks_grid_fill_init(g, &gauss, phi);
+  if (!rc) rc = time_apply(op, phi, J, repeat, tw, tc, tm);
+  free(phi);
+  free(J);
+  ks_collision_free(&op);
+  return rc;
+}
+
 static int part_operator(bctx *c) {
   const ks_bench_options *o = c->o;
   const int rep = o->repeat;
@@ -516,18 +533,8 @@ static int part_scaling(bctx *c) {
     for (int iN = 0; iN < nN && !rc; iN++) {
       int N = Ns[iN];
       ks_grid g;
-      ks_collision *op = NULL;
-      rc = make_op(d, N, 0, 1, 0, 0, &g, &op);
-      size_t tot = ks_grid_size(&g);
-      double *phi = malloc(sizeof(double) * tot), *J = malloc(sizeof(double) * tot);
-      ks_init gauss = {.kind = KS_INIT_GAUSS};
-      if (!rc && (!phi || !J)) rc = KS_ENOMEM;
-      if (!rc) rc = ks_grid_fill_init(&g, &gauss, phi);
       op_timing tm;
-      if (!rc) rc = time_apply(op, phi, J, rep, tw, tc, &tm);
-      free(phi);
-      free(J);
-      ks_collision_free(&op);
+      rc = time_gauss_op(d, N, 1, rep, tw, tc, &g, &tm);
       if (rc) break;
       double nd = pow(N, d) * log((double)N);
       double row[12] = {d, N, g.L, tm.dirs, tm.rank, tm.wall.med, tm.wall.min, tm.wall.max,
@@ -649,18 +656,8 @@ static int part_threads(bctx *c) {
       stat3 w, cp;
       if (cases[k].kind == 0) {
         ks_grid g;
-        ks_collision *op = NULL;
-        rc = make_op(cases[k].dim, cases[k].N, 0, th, 0, 0, &g, &op);
-        size_t tot = ks_grid_size(&g);
-        double *phi = malloc(sizeof(double) * tot), *J = malloc(sizeof(double) * tot);
-        ks_init gauss = {.kind = KS_INIT_GAUSS};
-        if (!rc && (!phi || !J)) rc = KS_ENOMEM;
-        if (!rc) rc = ks_grid_fill_init(&g, &gauss, phi);
         op_timing tm;
-        if (!rc) rc = time_apply(op, phi, J, rep, tw, tc, &tm);
-        free(phi);
-        free(J);
-        ks_collision_free(&op);
+        rc = time_gauss_op(cases[k].dim, cases[k].N, th, rep, tw, tc, &g, &tm);
         if (rc) break;
         w = tm.wall;
         cp = tm.cpu;
