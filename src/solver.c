@@ -268,7 +268,7 @@ static void moment_fix(ks_solver *S, const double *phi, double *D, int exact_dri
 }
 
 /* Edge absorber A = -kappa w(c) phi, w = ((|c| - r L)/(sqrt(d) L - r L))^2
- * beyond |c| = r L (default kappa = 1, r = 0.8), with its grid moments of
+ * beyond |c| = r L (default r = 0.7; kappa below), with its grid moments of
  * 1, c, c^2 removed as above (so it conserves mass, momentum and <c^2>).
  * Beyond |c| ~ R + S the truncated operator has neither loss nor gain, so
  * without it values there are neutral: a continuum of near-steady states
@@ -334,11 +334,12 @@ static void drift(ks_solver *S, const double *phi, double *D) {
   const size_t np = S->np, nc = S->nc;
   for (size_t k = 0; k < nc; k++) S->acc[k] = 0;
   for (int a = 0; a < d; a++) {
-    for (size_t i = 0; i < np; i++) S->fr[i] = ct_at(S, i, a) * phi[i];
+    const double *cta = S->cta + (size_t)a * np, *ka = S->kax + (size_t)a * nc;
+    for (size_t i = 0; i < np; i++) S->fr[i] = cta[i] * phi[i];
     fftw_execute(S->fwd);
-    for (size_t k = 0; k < nc; k++) S->acc[k] += I * S->kd[kindex(S, k, a)] * S->fc[k];
+    for (size_t k = 0; k < nc; k++) S->acc[k] += I * ka[k] * S->fc[k];
   }
-  for (size_t k = 0; k < nc; k++) S->fc[k] = S->acc[k] * kfilter(S, k);
+  for (size_t k = 0; k < nc; k++) S->fc[k] = S->acc[k] * S->kf[k];
   fftw_execute(S->bwd);
   memcpy(D, S->fr, np * sizeof(double));
   if (S->o.drift_form == 0) {
@@ -349,10 +350,10 @@ static void drift(ks_solver *S, const double *phi, double *D) {
   fftw_execute(S->fwd);
   memcpy(S->acc, S->fc, nc * sizeof(fftw_complex));
   for (int a = 0; a < d; a++) {
-    for (size_t k = 0; k < nc; k++)
-      S->fc[k] = I * S->kd[kindex(S, k, a)] * S->acc[k] * kfilter(S, k);
+    const double *cta = S->cta + (size_t)a * np, *ka = S->kax + (size_t)a * nc;
+    for (size_t k = 0; k < nc; k++) S->fc[k] = I * ka[k] * S->acc[k] * S->kf[k];
     fftw_execute(S->bwd);
-    for (size_t i = 0; i < np; i++) D[i] += ct_at(S, i, a) * S->fr[i];
+    for (size_t i = 0; i < np; i++) D[i] += cta[i] * S->fr[i];
   }
   for (size_t i = 0; i < np; i++) D[i] = 0.5 * D[i] + 0.5 * d * phi[i];
   if (S->o.drift_fix) moment_fix(S, phi, D, 1);
@@ -484,6 +485,9 @@ void ks_solver_free(ks_solver **pp) {
   fftw_free(S->fr);
   fftw_free(S->fc);
   fftw_free(S->acc);
+  free(S->cta);
+  free(S->kax);
+  free(S->kf);
   free(S->c1);
   free(S->ct);
   free(S->c2);
@@ -516,7 +520,7 @@ int ks_solver_create(const ks_grid *g, const ks_model *m, const ks_solver_option
   if (g->dim != m->dim) return KS_EINVAL;
   if (!(o->rtol > 0) || !(o->atol > 0) || o->max_steps < 1 || o->filter_order < 0 ||
       (o->filter_order % 2) || o->init_filter_order < 0 || (o->init_filter_order % 2) ||
-      !(o->s_max > 0) || o->max_order < 0 || o->max_order > 12 || !(o->absorb >= 0) || !(o->absorb_heat >= 0) || !(o->absorb_r > 0 && o->absorb_r < 1.4) || o->steady_tol < 0 || o->fp_accel < 0 || o->gmres_maxl < 1)
+      !(o->s_max > 0) || o->max_order < 0 || o->max_order > 12 || !(o->absorb >= 0) || !(o->absorb_heat >= 0) || !(o->dstar_weight > 0) || !(o->absorb_r > 0 && o->absorb_r < 1.4) || o->steady_tol < 0 || o->fp_accel < 0 || o->gmres_maxl < 1)
     return KS_EINVAL;
   ks_solver *S = calloc(1, sizeof *S);
   if (!S) return KS_ENOMEM;
@@ -542,8 +546,11 @@ int ks_solver_create(const ks_grid *g, const ks_model *m, const ks_solver_option
   S->fr = fftw_malloc(np * sizeof(double));
   S->fc = fftw_malloc(S->nc * sizeof(fftw_complex));
   S->acc = fftw_malloc(S->nc * sizeof(fftw_complex));
+  S->cta = malloc((size_t)d * np * sizeof(double));
+  S->kax = malloc((size_t)d * S->nc * sizeof(double));
+  S->kf = malloc(S->nc * sizeof(double));
   if (!S->c1 || !S->ct || !S->kd || !S->sig || !S->sig0 || !S->c2 || !S->g0 || !S->nu || !S->absorb ||
-      !S->D || !S->wphi || !S->fr || !S->fc || !S->acc) {
+      !S->D || !S->wphi || !S->fr || !S->fc || !S->acc || !S->cta || !S->kax || !S->kf) {
     ks_solver_free(&S);
     return KS_ENOMEM;
   }
@@ -555,6 +562,13 @@ int ks_solver_create(const ks_grid *g, const ks_model *m, const ks_solver_option
     S->sig[j] = filter_factor(j, n, o->filter_order);
     S->sig0[j] = filter_factor(j, n, o->init_filter_order);
   }
+  /* drift tables: ct per axis and point, wave number per axis and
+     coefficient, filter / n^d per coefficient */
+  for (int a = 0; a < d; a++) {
+    for (size_t i = 0; i < np; i++) S->cta[(size_t)a * np + i] = ct_at(S, i, a);
+    for (size_t k = 0; k < S->nc; k++) S->kax[(size_t)a * S->nc + k] = S->kd[kindex(S, k, a)];
+  }
+  for (size_t k = 0; k < S->nc; k++) S->kf[k] = kfilter(S, k);
   double mean_abs = tgamma(0.5 * (d + 1)) / tgamma(0.5 * d); /* <|c|> of pi^{-d/2}e^{-c^2} */
   double kappa = ks_half_sphere_cos_integral(d) * m->ge;
   for (size_t i = 0; i < np; i++) {

@@ -41,6 +41,9 @@ struct ks_solver {
   double *kd;         /* derivative wave numbers per index (Nyquist -> 0) */
   double *sig;        /* drift filter per index */
   double *sig0;       /* initial-data filter per index */
+  double *cta;        /* [d][n^d] ct along each axis at each point */
+  double *kax;        /* [d][nc] derivative wave number along each axis */
+  double *kf;         /* [nc] drift filter / n^d */
   ks_collision *op;
   /* SUNDIALS */
   SUNContext ctx;

@@ -27,10 +27,12 @@ jv() { tr ',{}[]' '\n\n\n\n\n' <"$1" | grep "\"$2\":" | sed -n "${3:-1}p" | sed 
 # |a/b - 1| <= tol ?
 rel_ok() { awk -v a="$1" -v b="$2" -v t="$3" 'BEGIN{d=a/b-1; if(d<0)d=-d; exit !(d<=t)}'; }
 abs_ok() { awk -v a="$1" -v t="$2" 'BEGIN{if(a<0)a=-a; exit !(a<=t)}'; }
-finite_files() { # every number in the TSVs of dir $1 is finite
-  if grep -il -E '(^|[[:space:]])[-+]?(nan|inf)' "$1"/*.tsv >/dev/null 2>&1; then
-    bad "non-finite values in $1: $(grep -il -E '(^|[[:space:]])[-+]?(nan|inf)' "$1"/*.tsv | head -3)"
-  fi
+finite_files() { # every data field (not '#' comment lines) in the TSVs of dir $1 is finite
+  for f in "$1"/*.tsv; do
+    if grep -v '^#' "$f" | grep -qi -E '(^|[[:space:]])[-+]?(nan|inf)'; then
+      bad "non-finite values in $f"
+    fi
+  done
 }
 
 # 1. extreme Delta*

@@ -35,7 +35,8 @@ typedef int (*ks_solver_collision_fn)(void *ctx, const double *phi, double delta
 #define KS_SOLVER_DIRS_2D 16
 #define KS_SOLVER_LR_TOL_2D 1e-6
 
-/* Default edge absorber: rate 1 beyond |c| = 0.8 L (src/solver.c). */
+/* Default edge absorber: rate 1 + 400 max(0, -zeta) beyond |c| = 0.7 L
+ * (src/solver.c). */
 #define KS_SOLVER_ABSORB 1.0
 #define KS_SOLVER_ABSORB_R 0.7
 #define KS_SOLVER_ABSORB_HEAT 400.0
