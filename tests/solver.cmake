@@ -20,3 +20,5 @@ set_tests_properties(solver_cli PROPERTIES LABELS quick)
 # long steady run, finiteness of outputs.  Through the CLI, a few minutes.
 add_test(NAME solver_stress COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/stress.sh ${KS_CLI} ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(solver_stress PROPERTIES LABELS "stress;long" TIMEOUT 3600)
+# The skew-symmetric drift has no spurious growth on the heating branch.
+ks_add_test(test_solver_drift test_solver_drift.c quick 48 1.27)
