@@ -31,7 +31,7 @@ target_link_libraries(kinsolve PUBLIC
   KS::fftw3 GSL::gsl PkgConfig::JSONC OpenMP::OpenMP_C m)
 set_target_properties(kinsolve PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
 
-set(KS_WARN -Wall -Wextra)
+set(KS_WARN -Wall -Wextra -Wformat=2 -Wformat-security)
 if(KS_WERROR)
   list(APPEND KS_WARN -Werror)
 endif()

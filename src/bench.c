@@ -203,11 +203,12 @@ static int close_tsv(bctx *c, ks_tsv **t, int rc, const char *path) {
   return rc;
 }
 
-static void plot(bctx *c, const char *name, int w, int h, const char *script) {
+static void plot(bctx *c, const char *name, int w, int h, const char *script, int nfiles,
+                 const char *const *files) {
   if (!c->o->plots) return;
   char png[4096];
   if (ks_path_join(png, sizeof png, c->o->out, name)) return;
-  int rc = ks_plot_png(png, w, h, script);
+  int rc = ks_plot_png(png, w, h, script, nfiles, files);
   if (rc == KS_EUNSUPPORTED) say(c, "warning: gnuplot not installed, no %s", name);
   else if (rc) say(c, "warning: gnuplot failed for %s", name);
   else c->sum->files++;
@@ -473,18 +474,18 @@ static int part_operator(bctx *c) {
   sb_free(&md);
   if (rc) return rc;
   char script[12288];
+  const char *files[] = {path};
   snprintf(script, sizeof script,
            "set multiplot layout 1,2 title 'collision operator, alpha = 0.8 (medians, one thread)'\n"
            "set logscale xy\nset grid\nset key bottom left font ',9'\nset format y '1e%%L'\n"
-           "set xlabel 'wall ms per apply'\nf = '%s'\n"
+           "set xlabel 'wall ms per apply'\nf = file0\n"
            "set ylabel 'Gaussian moment error (M2, M4)'\n"
            "plot for [n in '32 48 64 96 128'] f u ($1==2&&$2==n+0?$7:1/0):($14>1e-16?$14:1e-16) w lp t 'd=2 N='.n, \\\n"
            "     for [n in '16 24 32'] f u ($1==3&&$2==n+0?$7:1/0):($14>1e-16?$14:1e-16) w lp dt 2 t 'd=3 N='.n\n"
            "set ylabel 'bigauss moments vs N=128 reference'\n"
            "plot for [n in '32 48 64 96 128'] f u ($1==2&&$2==n+0?$7:1/0):($15>1e-16?$15:1e-16) w lp t 'd=2 N='.n\n"
-           "unset multiplot\n",
-           path);
-  plot(c, "bench_operator.png", 1400, 600, script);
+           "unset multiplot\n");
+  plot(c, "bench_operator.png", 1400, 600, script, 1, files);
   return KS_OK;
 }
 
@@ -577,17 +578,17 @@ static int part_scaling(bctx *c) {
   sb_free(&md);
   if (rc) return rc;
   char script[12288];
+  const char *files[] = {path};
   snprintf(script, sizeof script,
            "set multiplot layout 1,2 title 'collision operator: time per apply against N (alpha = 0.8, one thread)'\n"
-           "set logscale xy\nset grid\nset key top left font ',9'\nf = '%s'\n"
+           "set logscale xy\nset grid\nset key top left font ',9'\nf = file0\n"
            "set xlabel 'N (points per axis)'\nset ylabel 'wall ms per apply (median)'\n"
            "plot f u ($1==2?$2:1/0):6 w lp pt 7 t 'd = 2', f u ($1==2?$2:1/0):11 w lp dt 2 t 'd = 2 FFT bound', \\\n"
            "     f u ($1==3?$2:1/0):6 w lp pt 5 t 'd = 3', f u ($1==3?$2:1/0):11 w lp dt 2 t 'd = 3 FFT bound'\n"
            "set ylabel 'ns per N^d ln N'\nunset logscale y\n"
            "plot f u ($1==2?$2:1/0):12 w lp pt 7 t 'd = 2', f u ($1==3?$2:1/0):12 w lp pt 5 t 'd = 3'\n"
-           "unset multiplot\n",
-           path);
-  plot(c, "bench_scaling.png", 1400, 600, script);
+           "unset multiplot\n");
+  plot(c, "bench_scaling.png", 1400, 600, script, 1, files);
   return KS_OK;
 }
 
@@ -960,9 +961,10 @@ static int part_solver(bctx *c) {
   sb_free(&md);
   if (rc) return rc;
   char script[12288];
+  const char *files[] = {path};
   snprintf(script, sizeof script,
            "set multiplot layout 1,2 title 'full solve, alpha = 0.8, d = 2 (points: rtol 1e-6 ... 1e-9)'\n"
-           "set logscale xy\nset grid\nset key bottom left font ',9'\nset format y '1e%%L'\nf = '%s'\n"
+           "set logscale xy\nset grid\nset key bottom left font ',9'\nset format y '1e%%L'\nf = file0\n"
            "set xlabel 'wall s (median; init + 40 output times)'\n"
            "set ylabel 'max_t |T - T_ref| / T_ref'\n"
            "plot for [n in '24 32 48 64'] f u ($1==n+0&&$4==200?$5:1/0):($12>1e-16?$12:1e-16) w lp pt 7 t 'N='.n.' T0=200', \\\n"
@@ -970,9 +972,8 @@ static int part_solver(bctx *c) {
            "set ylabel '|T_st - T_st,ref| / T_st,ref'\n"
            "plot for [n in '24 32 48 64'] f u ($1==n+0&&$4==200?$5:1/0):($14>1e-16?$14:1e-16) w lp pt 7 t 'N='.n.' T0=200', \\\n"
            "     for [n in '24 32 48 64'] f u ($1==n+0&&$4==10?$5:1/0):($14>1e-16?$14:1e-16) w lp pt 6 dt 2 t 'N='.n.' T0=10'\n"
-           "unset multiplot\n",
-           path);
-  plot(c, "bench_solver.png", 1400, 600, script);
+           "unset multiplot\n");
+  plot(c, "bench_solver.png", 1400, 600, script, 1, files);
   return KS_OK;
 }
 
@@ -1173,17 +1174,18 @@ static int part_dsmc(bctx *c) {
   sb_free(&md);
   if (rc) return rc;
   char script[12288];
+  const char *files[] = {path, bpath};
   snprintf(script, sizeof script,
            "set multiplot layout 1,2 title 'DSMC, alpha = 0.8'\n"
-           "set grid\nset key top right font ',9'\nf = '%s'\ng = '%s'\n"
+           "set grid\nset key top right font ',9'\nf = file0\ng = file1\n"
            "set logscale xy\nset xlabel 'wall s (median)'\nset ylabel 'standard error of T at t = 4'\n"
            "plot for [n in '250 1000 4000'] f u ($1==n+0?$4:1/0):10 w lp pt 7 t 'N = '.n\n"
            "unset logscale\nset xlabel '1/N'\nset ylabel 'steady T (plateau mean)'\n"
            "Ti = %.17g\nb = %.17g\nset offsets graph 0, graph 0.08, graph 0.08, graph 0.08\nset xrange [0:*]\n"
            "plot g u (1.0/$1):4:5 w yerrorbars pt 7 t 'DSMC', Ti - b*x w l t 'T_inf - b/N'\n"
            "unset multiplot\n",
-           path, bpath, c->sum->mc_T_inf, c->sum->mc_b);
-  plot(c, "bench_dsmc.png", 1400, 600, script);
+           c->sum->mc_T_inf, c->sum->mc_b);
+  plot(c, "bench_dsmc.png", 1400, 600, script, 2, files);
   return KS_OK;
 }
 
@@ -1373,13 +1375,13 @@ static int part_sonine(bctx *c) {
   sb_free(&md);
   if (rc) return rc;
   char script[12288];
+  const char *files[] = {path};
   snprintf(script, sizeof script,
            "set title 'first Sonine approximation against the solver (d = 2)'\nset grid\nset logscale y\n"
-           "set format y '1e%%L'\nset key top left\nset xlabel 'alpha'\nset ylabel 'model error'\nf = '%s'\n"
+           "set format y '1e%%L'\nset key top left\nset xlabel 'alpha'\nset ylabel 'model error'\nf = file0\n"
            "plot f u 1:(abs($4)) w lp pt 7 t '|T_st| rel.', f u 1:(abs($7)) w lp pt 5 t '|a2_st| abs.', "
-           "f u 1:($11==-1?1/0:abs($11)) w lp pt 9 t '|lambda| rel.'\n",
-           path);
-  plot(c, "bench_sonine.png", 900, 600, script);
+           "f u 1:($11==-1?1/0:abs($11)) w lp pt 9 t '|lambda| rel.'\n");
+  plot(c, "bench_sonine.png", 900, 600, script, 1, files);
   return KS_OK;
 }
 

@@ -8,8 +8,14 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
+
+extern char **environ;
 
 struct ks_tsv {
   FILE *fp;
@@ -170,37 +176,131 @@ int ks_path_join(char *buf, size_t len, const char *dir, const char *name) {
   return (n < 0 || (size_t)n >= len) ? KS_EINVAL : KS_OK;
 }
 
-int ks_plot_png(const char *png_path, int width, int height, const char *script) {
-  if (!png_path || !script || width <= 0 || height <= 0) return KS_EINVAL;
-  if (system("command -v gnuplot >/dev/null 2>&1") != 0) return KS_EUNSUPPORTED;
-  size_t n = strlen(png_path) + 16;
-  char *tmp = malloc(n);
-  if (!tmp) return KS_ENOMEM;
-  snprintf(tmp, n, "%s.tmpXXXXXX", png_path);
-  int fd = mkstemp(tmp);
-  if (fd < 0) {
-    free(tmp);
+int ks_gp_label(char *dst, size_t len, const char *s) {
+  if (!dst || !s || len < 3) return KS_EINVAL;
+  size_t o = 0;
+  dst[o++] = '\'';
+  for (const unsigned char *p = (const unsigned char *)s; *p; p++) {
+    const char *rep = NULL;
+    char one[2] = {(char)*p, 0};
+    if (*p < 0x20 || *p == 0x7f) rep = " ";
+    else if (*p == '\'') rep = "\xe2\x80\x99"; /* U+2019: no quote ever reaches the literal */
+    else rep = one;
+    size_t k = strlen(rep);
+    if (o + k + 2 > len) return KS_EINVAL;
+    memcpy(dst + o, rep, k);
+    o += k;
+  }
+  dst[o++] = '\'';
+  dst[o] = '\0';
+  return KS_OK;
+}
+
+/* gnuplot runs without a shell (posix_spawnp) as "gnuplot -c /dev/stdin DIR":
+ * the script arrives on its stdin, and the only outside text it sees, the
+ * private folder DIR, arrives as the string ARG1, which gnuplot never parses.
+ * DIR holds the output (out.png) and one symbolic link per data file, named
+ * 0, 1, ...; the preamble sets file0, file1, ... to those names. */
+static int plot_links(const char *dir, int nfiles, const char *const *files) {
+  size_t dl = strlen(dir);
+  char *lk = malloc(dl + 32);
+  if (!lk) return KS_ENOMEM;
+  int rc = KS_OK;
+  for (int i = 0; i < nfiles && !rc; i++) {
+    char *target = files[i] ? realpath(files[i], NULL) : NULL;
+    if (!target) {
+      rc = KS_EIO;
+      break;
+    }
+    snprintf(lk, dl + 32, "%s/%d", dir, i);
+    if (symlink(target, lk) != 0) rc = KS_EIO;
+    free(target);
+  }
+  free(lk);
+  return rc;
+}
+
+static void plot_cleanup(const char *dir, int nfiles) {
+  size_t dl = strlen(dir);
+  char *p = malloc(dl + 32);
+  if (p) {
+    for (int i = 0; i < nfiles; i++) {
+      snprintf(p, dl + 32, "%s/%d", dir, i);
+      unlink(p);
+    }
+    snprintf(p, dl + 32, "%s/out.png", dir);
+    unlink(p);
+    free(p);
+  }
+  rmdir(dir);
+}
+
+int ks_plot_png(const char *png_path, int width, int height, const char *script, int nfiles,
+                const char *const *files) {
+  if (!png_path || !script || width <= 0 || height <= 0 || nfiles < 0 || (nfiles && !files))
+    return KS_EINVAL;
+  size_t n = strlen(png_path) + 32;
+  char *dir = malloc(n), *out = malloc(n);
+  if (!dir || !out) {
+    free(dir);
+    free(out);
+    return KS_ENOMEM;
+  }
+  snprintf(dir, n, "%s.tmpXXXXXX", png_path);
+  if (!mkdtemp(dir)) {
+    free(dir);
+    free(out);
     return KS_EIO;
   }
-  close(fd);
-  FILE *gp = popen("gnuplot 2>&1 >/dev/null | sed 's/^/gnuplot: /' >&2", "w");
-  int rc = KS_OK;
-  if (!gp) rc = KS_EIO;
-  else {
-    fprintf(gp, "set terminal pngcairo noenhanced size %d,%d font 'Sans,11'\n", width, height);
-    fprintf(gp, "set encoding utf8\nset output '%s'\n", tmp);
-    fputs(script, gp);
-    fputs("\nunset output\n", gp);
-    if (pclose(gp) != 0) rc = KS_EIO;
+  snprintf(out, n, "%s/out.png", dir);
+  int rc = plot_links(dir, nfiles, files);
+  int pfd[2] = {-1, -1};
+  pid_t pid = -1;
+  if (!rc && pipe(pfd) != 0) rc = KS_EIO;
+  if (!rc) {
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_adddup2(&fa, pfd[0], STDIN_FILENO);
+    posix_spawn_file_actions_addclose(&fa, pfd[1]);
+    posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+    char *argv[] = {"gnuplot", "-c", "/dev/stdin", dir, NULL};
+    int e = posix_spawnp(&pid, "gnuplot", &fa, NULL, argv, environ);
+    posix_spawn_file_actions_destroy(&fa);
+    close(pfd[0]);
+    if (e != 0) {
+      close(pfd[1]);
+      rc = e == ENOENT ? KS_EUNSUPPORTED : KS_EIO;
+    }
+  }
+  if (!rc) {
+    void (*old)(int) = signal(SIGPIPE, SIG_IGN);
+    FILE *gp = fdopen(pfd[1], "w");
+    if (!gp) {
+      close(pfd[1]);
+      rc = KS_EIO;
+    } else {
+      fprintf(gp, "set terminal pngcairo noenhanced size %d,%d font 'Sans,11'\n", width, height);
+      fputs("set encoding utf8\nset output ARG1.'/out.png'\n", gp);
+      for (int i = 0; i < nfiles; i++) fprintf(gp, "file%d = ARG1.'/%d'\n", i, i);
+      fputs(script, gp);
+      fputs("\nunset output\n", gp);
+      if (fclose(gp) != 0) rc = KS_EIO;
+    }
+    signal(SIGPIPE, old);
+    int status = 0;
+    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    if (!rc && (!WIFEXITED(status) || WEXITSTATUS(status) != 0)) rc = KS_EIO;
   }
   struct stat st;
-  if (!rc && (stat(tmp, &st) != 0 || st.st_size == 0)) rc = KS_EIO;
+  if (!rc && (stat(out, &st) != 0 || st.st_size == 0)) rc = KS_EIO;
   if (!rc) {
-    chmod(tmp, 0644);
-    if (rename(tmp, png_path) != 0) rc = KS_EIO;
+    chmod(out, 0644);
+    if (rename(out, png_path) != 0) rc = KS_EIO;
   }
-  if (rc) unlink(tmp);
-  free(tmp);
+  plot_cleanup(dir, nfiles);
+  free(dir);
+  free(out);
   return rc;
 }
 

@@ -467,6 +467,48 @@ static int append(char *buf, size_t len, int *off, const char *fmt, ...) {
   return *off < (int)len ? KS_OK : KS_EINVAL;
 }
 
+/* The data files of one figure: gnuplot sees them only as file0, file1, ...
+ * (ks_plot_png); outside text never enters the script. */
+typedef struct gp_files {
+  char **path;
+  int n, cap;
+} gp_files;
+
+static void gpf_free(gp_files *f) {
+  for (int i = 0; i < f->n; i++) free(f->path[i]);
+  free(f->path);
+  memset(f, 0, sizeof *f);
+}
+
+/* Registers path; writes its gnuplot name into name[16]; sets *bad on failure. */
+static const char *gpf(gp_files *f, const char *path, char *name, int *bad) {
+  if (f->n == f->cap) {
+    int cap = f->cap ? 2 * f->cap : 16;
+    char **np = realloc(f->path, sizeof *np * (size_t)cap);
+    if (!np) {
+      *bad = 1;
+      return "''";
+    }
+    f->path = np;
+    f->cap = cap;
+  }
+  if (!(f->path[f->n] = strdup(path))) {
+    *bad = 1;
+    return "''";
+  }
+  snprintf(name, 16, "file%d", f->n++);
+  return name;
+}
+
+/* The legend prefix + arg (outside text) as a gnuplot literal (ks_gp_label). */
+static const char *gpq_title(char *buf, size_t n, const char *prefix, const char *arg, int *bad) {
+  char t[1024];
+  snprintf(t, sizeof t, "%s%s", prefix, arg);
+  if (ks_gp_label(buf, n, t) == KS_OK) return buf;
+  *bad = 1;
+  return "''";
+}
+
 static void ranges(const ks_scene *sc, char *buf, size_t len, int *off) {
   if (sc->xrange[0] < sc->xrange[1]) append(buf, len, off, "set xrange [%.10g:%.10g]\n", sc->xrange[0], sc->xrange[1]);
   if (sc->yrange[0] < sc->yrange[1]) append(buf, len, off, "set yrange [%.10g:%.10g]\n", sc->yrange[0], sc->yrange[1]);
@@ -480,7 +522,9 @@ static int figure_temperature(run_ctx *c, const ks_scene_result *res, const char
   size_t len = 65536;
   char *s = malloc(len);
   if (!s) return KS_ENOMEM;
-  int off = 0;
+  int off = 0, bad = 0;
+  char qb[16];
+  gp_files gf = {0};
   append(s, len, &off,
          "set title 'Temperature, d = %d, α = %g   (lines: Sonine theory, spectral solver N = %d; "
          "symbols: DSMC N = %ld particles, R = %ld runs)' font ',10'\n"
@@ -496,8 +540,8 @@ static int figure_temperature(run_ctx *c, const ks_scene_result *res, const char
   for (int k = 0; (sc->modules & KS_SCENE_DSMC) && k < sc->n_states; k++) {
     char p[KS_SCENE_PATH_MAX + 256];
     path_of(sc, p, sizeof p, "dsmc", res->st[k].label);
-    append(s, len, &off, "%s'%s' using 1:2:3 with yerrorbars pt %d ps 1.0 lc rgb 'black' title 'DSMC, T(0) = %g mΔ² (±1 s.e.)'",
-           first ? "" : ", ", p, 6 + 2 * (k % 4), sc->states[k].T0);
+    append(s, len, &off, "%s%s using 1:2:3 with yerrorbars pt %d ps 1.0 lc rgb 'black' title 'DSMC, T(0) = %g mΔ² (±1 s.e.)'",
+           first ? "" : ", ", gpf(&gf, p, qb, &bad), 6 + 2 * (k % 4), sc->states[k].T0);
     first = 0;
   }
   for (int k = 0; k < sc->n_states; k++) {
@@ -506,30 +550,33 @@ static int figure_temperature(run_ctx *c, const ks_scene_result *res, const char
     if (sc->modules & KS_SCENE_SONINE) {
       path_of(sc, p, sizeof p, "sonine", lab);
       if (sc->closures & KS_SONINE_HYDRO_BIT) {
-        append(s, len, &off, "%s'%s' using 1:'T_hydro' with lines lw 2 lc rgb 'red' title %s", first ? "" : ", ", p,
+        append(s, len, &off, "%s%s using 1:'T_hydro' with lines lw 2 lc rgb 'red' title %s", first ? "" : ", ",
+               gpf(&gf, p, qb, &bad),
                k ? "''" : "'Sonine (2.11) with (3.14), a₂ = ā₂(Δ*)'");
         first = 0;
       }
       if (sc->closures & KS_SONINE_A2ZERO_BIT) {
-        append(s, len, &off, "%s'%s' using 1:'T_a2zero' with lines lw 2 dt 2 lc rgb 'blue' title %s",
-               first ? "" : ", ", p, k ? "''" : "'Sonine with a₂ = 0'");
+        append(s, len, &off, "%s%s using 1:'T_a2zero' with lines lw 2 dt 2 lc rgb 'blue' title %s",
+               first ? "" : ", ", gpf(&gf, p, qb, &bad), k ? "''" : "'Sonine with a₂ = 0'");
         first = 0;
       }
       if (sc->closures & KS_SONINE_KINETIC_BIT) {
-        append(s, len, &off, "%s'%s' using 1:'T_kinetic' with lines lw 1.5 dt 3 lc rgb 'dark-green' title %s",
-               first ? "" : ", ", p, k ? "''" : "'Sonine, a₂(t) from (3.17)'");
+        append(s, len, &off, "%s%s using 1:'T_kinetic' with lines lw 1.5 dt 3 lc rgb 'dark-green' title %s",
+               first ? "" : ", ", gpf(&gf, p, qb, &bad), k ? "''" : "'Sonine, a₂(t) from (3.17)'");
         first = 0;
       }
     }
     if (sc->modules & KS_SCENE_SOLVER) {
       path_of(sc, p, sizeof p, "solver", lab);
-      append(s, len, &off, "%s'%s' using 1:'T' with lines lw 1.5 dt 4 lc rgb 'black' title %s", first ? "" : ", ",
-             p, k ? "''" : "'spectral solver of (3.5)'");
+      append(s, len, &off, "%s%s using 1:'T' with lines lw 1.5 dt 4 lc rgb 'black' title %s", first ? "" : ", ",
+             gpf(&gf, p, qb, &bad), k ? "''" : "'spectral solver of (3.5)'");
       first = 0;
     }
   }
-  append(s, len, &off, "\n");
-  int rc = ks_plot_png(png, 1000, 700, s);
+  int rc = append(s, len, &off, "\n");
+  if (!rc && bad) rc = KS_EINVAL;
+  if (!rc) rc = ks_plot_png(png, 1000, 700, s, gf.n, (const char *const *)gf.path);
+  gpf_free(&gf);
   free(s);
   return rc;
 }
@@ -540,9 +587,11 @@ static int figure_a2_delta(run_ctx *c, const ks_scene_result *res, const ks_soni
   size_t len = 65536;
   char *s = malloc(len);
   if (!s) return KS_ENOMEM;
-  int off = 0;
-  char curve[KS_SCENE_PATH_MAX + 256], p[KS_SCENE_PATH_MAX + 256];
+  int off = 0, bad = 0;
+  char curve[KS_SCENE_PATH_MAX + 256], p[KS_SCENE_PATH_MAX + 256], qb[16], qc[16], qt[3200];
+  gp_files gf = {0};
   path_of(sc, curve, sizeof curve, "sonine_curve.tsv", NULL);
+  gpf(&gf, curve, qc, &bad);
   const int son = (sc->modules & KS_SCENE_SONINE) != 0, sol = (sc->modules & KS_SCENE_SOLVER) != 0,
             mc = (sc->modules & KS_SCENE_DSMC) != 0;
   const int two = son && sol && !mc; /* Fig. 1: theory and solver side by side */
@@ -576,12 +625,12 @@ static int figure_a2_delta(run_ctx *c, const ks_scene_result *res, const ks_soni
     append(s, len, &off, "set arrow 1 from %.12g, graph 0 to %.12g, graph 1 nohead dt 3 lc rgb 'gray40'\n",
            st->delta_star_st, st->delta_star_st);
     append(s, len, &off, "set label 1 'Δ*_st' at %.12g, graph 0.96 offset 0.5, 0 font ',9'\n", st->delta_star_st);
-    append(s, len, &off, "plot '%s' using 1:2 with lines lw 2.5 dt %d lc rgb 'black' title 'ā₂(Δ*)'", curve,
+    append(s, len, &off, "plot %s using 1:2 with lines lw 2.5 dt %d lc rgb 'black' title 'ā₂(Δ*)'", qc,
            mc ? 2 : 1);
     if (mc && sc->translate_sonine && nsim)
-      append(s, len, &off, ", '%s' using ($1 + %.12g):($2 + %.12g) with lines lw 2 lc rgb 'red' title "
+      append(s, len, &off, ", %s using ($1 + %.12g):($2 + %.12g) with lines lw 2 lc rgb 'red' title "
              "'ā₂ translated onto the simulated steady point'",
-             curve, dsim - st->delta_star_st, asim - st->a2_st);
+             qc, dsim - st->delta_star_st, asim - st->a2_st);
     append(s, len, &off, ", '-' with points pt 6 ps 2.5 lw 2 lc rgb 'blue' title 'Sonine steady state: Δ*_st = %.4f, a₂,st = %.4f'",
            st->delta_star_st, st->a2_st);
     if (mc && sc->translate_sonine && nsim)
@@ -591,19 +640,21 @@ static int figure_a2_delta(run_ctx *c, const ks_scene_result *res, const ks_soni
     if (two || !sol)
       for (int k = 0; k < res->n_states; k++) {
         path_of(sc, p, sizeof p, "sonine_traj", res->st[k].label);
-        append(s, len, &off, ", '%s' using 1:2 with lines lw 1.2 lc rgb '%s' title '(3.17) from %s'", p,
-               state_colors[k % 8], res->st[k].label);
+        append(s, len, &off, ", %s using 1:2 with lines lw 1.2 lc rgb '%s' title %s", gpf(&gf, p, qb, &bad),
+               state_colors[k % 8], gpq_title(qt, sizeof qt, "(3.17) from ", res->st[k].label, &bad));
       }
     if (!two) {
       for (int k = 0; mc && k < res->n_states; k++) {
         path_of(sc, p, sizeof p, "dsmc", res->st[k].label);
-        append(s, len, &off, ", '%s' using 'Delta_star':'a2':'a2_se' with yerrorbars pt %d ps 0.8 lc rgb '%s' title 'DSMC %s'",
-               p, sc->states[k].init.kind == KS_INIT_SQUARE ? 5 : 4, state_colors[k % 8], res->st[k].label);
+        append(s, len, &off, ", %s using 'Delta_star':'a2':'a2_se' with yerrorbars pt %d ps 0.8 lc rgb '%s' title %s",
+               gpf(&gf, p, qb, &bad), sc->states[k].init.kind == KS_INIT_SQUARE ? 5 : 4, state_colors[k % 8],
+               gpq_title(qt, sizeof qt, "DSMC ", res->st[k].label, &bad));
       }
       for (int k = 0; sol && k < res->n_states; k++) {
         path_of(sc, p, sizeof p, "solver", res->st[k].label);
-        append(s, len, &off, ", '%s' using 'Delta_star':'a2' with lines lw 1.5 lc rgb '%s' title 'solver %s'", p,
-               state_colors[k % 8], res->st[k].label);
+        append(s, len, &off, ", %s using 'Delta_star':'a2' with lines lw 1.5 lc rgb '%s' title %s",
+               gpf(&gf, p, qb, &bad), state_colors[k % 8],
+               gpq_title(qt, sizeof qt, "solver ", res->st[k].label, &bad));
       }
     }
     append(s, len, &off, "\n%.12g %.12g\ne\n", st->delta_star_st, st->a2_st);
@@ -611,15 +662,18 @@ static int figure_a2_delta(run_ctx *c, const ks_scene_result *res, const ks_soni
   if (two) {
     append(s, len, &off, "set title 'Spectral solver of (3.5), grid %d^%d: exact kinetic curve' font ',10'\n",
            sc->grid, sc->model.dim);
-    append(s, len, &off, "plot '%s' using 1:2 with lines lw 1 dt 2 lc rgb 'black' title 'Sonine ā₂ (reference)'", curve);
+    append(s, len, &off, "plot %s using 1:2 with lines lw 1 dt 2 lc rgb 'black' title 'Sonine ā₂ (reference)'", qc);
     for (int k = 0; k < res->n_states; k++) {
       path_of(sc, p, sizeof p, "solver", res->st[k].label);
-      append(s, len, &off, ", '%s' using 'Delta_star':'a2' with linespoints pt 7 ps 0.4 lw 1.2 lc rgb '%s' title '%s'",
-             p, state_colors[k % 8], res->st[k].label);
+      append(s, len, &off, ", %s using 'Delta_star':'a2' with linespoints pt 7 ps 0.4 lw 1.2 lc rgb '%s' title %s",
+             gpf(&gf, p, qb, &bad), state_colors[k % 8], gpq_title(qt, sizeof qt, "", res->st[k].label, &bad));
     }
     append(s, len, &off, "\nunset multiplot\n");
   }
-  int rc = ks_plot_png(png, two ? 1500 : 1000, 700, s);
+  int rc = append(s, len, &off, "%s", "");
+  if (!rc && bad) rc = KS_EINVAL;
+  if (!rc) rc = ks_plot_png(png, two ? 1500 : 1000, 700, s, gf.n, (const char *const *)gf.path);
+  gpf_free(&gf);
   free(s);
   return rc;
 }

@@ -18,3 +18,6 @@ add_test(NAME cli_bad_input_solve COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_in
 set_tests_properties(cli_bad_input_solve PROPERTIES LABELS quick)
 add_test(NAME cli_bad_input_scene COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input_scene.sh ${KS_CLI})
 set_tests_properties(cli_bad_input_scene PROPERTIES LABELS quick)
+# Outside text is data: hostile folder names and scene values never run (issue 15.4).
+add_test(NAME cli_hostile COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_hostile.sh ${KS_CLI})
+set_tests_properties(cli_hostile PROPERTIES LABELS quick)

@@ -51,12 +51,20 @@ int ks_mkdir_p(const char *path);
 /* Joins dir and name into buf; KS_EINVAL if it does not fit. */
 int ks_path_join(char *buf, size_t len, const char *dir, const char *name);
 
-/* Runs gnuplot on `script` to make `png_path` atomically.  The script must
- * not set the terminal or output: ks_plot_png prepends
- * "set terminal pngcairo|png size W,H" and the output (a temp name).
- * Returns KS_EUNSUPPORTED when gnuplot is not installed. */
-int ks_plot_png(const char *png_path, int width, int height,
-                const char *script);
+/* Writes the display text s (a legend or title) as a gnuplot string
+ * literal: control characters become spaces and ' becomes U+2019, so the
+ * literal holds no quote and gnuplot expands nothing in it.  KS_EINVAL when
+ * dst (len bytes) is too small. */
+int ks_gp_label(char *dst, size_t len, const char *s);
+
+/* Runs gnuplot (no shell) on `script` to make `png_path` atomically.  The
+ * script must not set the terminal or output.  Outside text never enters
+ * it: data file i of `files` (nfiles paths, which must exist) is named by
+ * the gnuplot string variable file<i> (file0, file1, ...); legends taken
+ * from outside text go through ks_gp_label.  Returns KS_EUNSUPPORTED when
+ * gnuplot is not installed, KS_EIO when it fails. */
+int ks_plot_png(const char *png_path, int width, int height, const char *script, int nfiles,
+                const char *const *files);
 
 /* Monotonic wall-clock and process CPU time in seconds (timings). */
 double ks_wall_seconds(void);

@@ -189,26 +189,27 @@ static int write_hist(const char *path, const char *meta, int dim, const ks_dsmc
 static int plot_all(const char *dir, const char *tsv, const char *hist_tsv,
                     const ks_dsmc_options *o, const ks_dsmc_results *r) {
   char png[4096], script[8192];
+  const char *files[] = {tsv, hist_tsv};
   int rc = ks_path_join(png, sizeof png, dir, "dsmc_T.png");
   if (rc) return rc;
   snprintf(script, sizeof script,
            "set title 'DSMC T(t), d = %d, α = %g, N = %ld, R = %ld'\n"
            "set xlabel 't  [ℓ/Δ]'\nset ylabel 'T / mΔ²'\nset logscale y\nset grid\n"
            "set key top right box opaque\n"
-           "plot '%s' using 1:2:(3*$3) with yerrorbars pt 7 ps 0.6 lc rgb 'black' "
+           "plot file0 using 1:2:(3*$3) with yerrorbars pt 7 ps 0.6 lc rgb 'black' "
            "title 'DSMC (bars: 3 se)'\n",
-           o->model.dim, o->model.alpha, o->particles, o->runs, tsv);
-  rc = ks_plot_png(png, 900, 640, script);
+           o->model.dim, o->model.alpha, o->particles, o->runs);
+  rc = ks_plot_png(png, 900, 640, script, 1, files);
   if (rc) return rc;
   if ((rc = ks_path_join(png, sizeof png, dir, "dsmc_a2.png"))) return rc;
   snprintf(script, sizeof script,
            "set title 'DSMC a₂ versus Δ*, d = %d, α = %g (cf. paper Fig. 4)'\n"
            "set xlabel 'Δ* = 1/√(2T)'\nset ylabel 'a₂ (pooled)'\nset grid\n"
            "set key bottom left box opaque\n"
-           "plot '%s' using 4:5:(3*$6) with yerrorbars pt 7 ps 0.6 lc rgb 'blue' "
+           "plot file0 using 4:5:(3*$6) with yerrorbars pt 7 ps 0.6 lc rgb 'blue' "
            "title 'DSMC (bars: 3 se)'\n",
-           o->model.dim, o->model.alpha, tsv);
-  rc = ks_plot_png(png, 900, 640, script);
+           o->model.dim, o->model.alpha);
+  rc = ks_plot_png(png, 900, 640, script, 1, files);
   if (rc || !hist_tsv) return rc;
   if ((rc = ks_path_join(png, sizeof png, dir, "dsmc_hist.png"))) return rc;
   const double t0 = r->t[0], t1 = r->t[r->nt / 2], t2 = r->t[r->nt - 1];
@@ -217,14 +218,14 @@ static int plot_all(const char *dir, const char *tsv, const char *hist_tsv,
            "set xlabel '|c| = |v - V| / √(2T)'\nset ylabel 'pdf'\nset logscale y\nset grid\n"
            "set key top right box opaque\nset yrange [%g:2]\n"
            "f(t, x) = (abs($1 - t) < 1e-12 && x > 0) ? x : 1/0\n"
-           "plot '%s' using (($2+$3)/2):(f(%.17g, $4)) with points pt 7 ps 0.6 title 't = %g', \\\n"
+           "plot file1 using (($2+$3)/2):(f(%.17g, $4)) with points pt 7 ps 0.6 title 't = %g', \\\n"
            "     '' using (($2+$3)/2):(f(%.17g, $4)) with points pt 5 ps 0.6 title 't = %g', \\\n"
            "     '' using (($2+$3)/2):(f(%.17g, $4)) with points pt 9 ps 0.7 title 't = %g', \\\n"
            "     '' using (($2+$3)/2):(f(%.17g, $6)) with lines lw 2 lc rgb 'black' title 'Maxwellian'\n",
            o->model.dim, o->model.alpha,
-           0.3 * r->hist_bins / (r->hist_cmax * (double)r->particles * (double)r->runs), hist_tsv,
+           0.3 * r->hist_bins / (r->hist_cmax * (double)r->particles * (double)r->runs),
            t0, t0, t1, t1, t2, t2, t0);
-  return ks_plot_png(png, 900, 640, script);
+  return ks_plot_png(png, 900, 640, script, 2, files);
 }
 
 int ks_cmd_dsmc(int argc, char **argv) {

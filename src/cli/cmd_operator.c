@@ -345,7 +345,7 @@ static int bench(const op_args *a) {
            "set multiplot layout 1,2 title 'kinsolve spectral collision operator (medians; machine shared by other jobs)'\n"
            "set logscale xy\nset grid\nset key bottom left font ',9'\n"
            "set xlabel 'CPU ms per apply (one thread; wall time in the TSV)'\nset format y '1e%%L'\n"
-           "f = '%s'\n"
+           "f = file0\n"
            "do for [col in '12 13'] {\n"
            "  c = int(col)\n"
            "  set ylabel (c == 12 ? 'Gaussian moment error (M2, M4)' : 'pointwise error / max phi')\n"
@@ -354,9 +354,9 @@ static int bench(const op_args *a) {
            "       f u ($1==2&&$2==128?$9:1/0):(column(c)>1e-16?column(c):1e-16) w p pt 5 t 'd=2 N=128', \\\n"
            "       f u ($1==3&&$2==16?$9:1/0):(column(c)>1e-16?column(c):1e-16) w p pt 8 t 'd=3 N=16', \\\n"
            "       f u ($1==3&&$2==32?$9:1/0):(column(c)>1e-16?column(c):1e-16) w p pt 9 t 'd=3 N=32'\n"
-           "}\nunset multiplot\n",
-           path);
-  int prc = ks_plot_png(png, 1400, 600, script);
+           "}\nunset multiplot\n");
+  const char *files[] = {path};
+  int prc = ks_plot_png(png, 1400, 600, script, 1, files);
   if (prc == KS_EUNSUPPORTED) fprintf(stderr, "kinsolve: warning: gnuplot not installed, no PNG\n");
   else if (prc) {
     ks_cli_error("gnuplot failed for %s", png);

@@ -201,33 +201,45 @@ static void plot(const solve_cfg *c, const run_result *res, const int *have_son)
                   "set title 'kinsolve: d=%d, alpha=%g, N=%d (points: spectral solver, "
                   "lines: Sonine)'\nplot ",
                   c->m.dim, c->m.alpha, c->g.n);
+  /* file(2i) = run_i.tsv, file(2i+1) = sonine_i.tsv */
+  char(*paths)[1300] = calloc((size_t)2 * c->nT0, sizeof *paths);
+  const char **files = calloc((size_t)2 * c->nT0, sizeof *files);
+  if (!paths || !files) {
+    free(paths);
+    free(files);
+    return;
+  }
+  int nf = 0;
   for (int i = 0; i < c->nT0; i++) {
-    char p[1300], q[1300];
-    snprintf(p, sizeof p, "%s/run_%d.tsv", c->out, i);
-    snprintf(q, sizeof q, "%s/sonine_%d.tsv", c->out, i);
+    snprintf(paths[2 * i], sizeof paths[0], "%s/run_%d.tsv", c->out, i);
+    snprintf(paths[2 * i + 1], sizeof paths[0], "%s/sonine_%d.tsv", c->out, i);
+    files[2 * i] = paths[2 * i];
+    files[2 * i + 1] = have_son[i] ? paths[2 * i + 1] : paths[2 * i];
+    nf += 2;
+  }
+  for (int i = 0; i < c->nT0; i++) {
     len += snprintf(script + len, sizeof script - len,
-                    "%s'%s' u 1:3 w lp pt 7 ps 0.4 lc %d t 'T0=%g'", i ? ", " : "", p, i + 1,
+                    "%sfile%d u 1:3 w lp pt 7 ps 0.4 lc %d t 'T0=%g'", i ? ", " : "", 2 * i, i + 1,
                     res[i].T0);
     if (have_son[i])
       len += snprintf(script + len, sizeof script - len,
-                      ", '%s' u 1:2 w l lw 2 dt 2 lc %d t 'Sonine'", q, i + 1);
+                      ", file%d u 1:2 w l lw 2 dt 2 lc %d t 'Sonine'", 2 * i + 1, i + 1);
   }
   len += snprintf(script + len, sizeof script - len,
                   "\nunset logscale y\nset ylabel 'a_2'\nset title ''\nplot ");
   for (int i = 0; i < c->nT0; i++) {
-    char p[1300], q[1300];
-    snprintf(p, sizeof p, "%s/run_%d.tsv", c->out, i);
-    snprintf(q, sizeof q, "%s/sonine_%d.tsv", c->out, i);
     len += snprintf(script + len, sizeof script - len,
-                    "%s'%s' u 1:5 w lp pt 7 ps 0.4 lc %d t 'T0=%g'", i ? ", " : "", p, i + 1,
+                    "%sfile%d u 1:5 w lp pt 7 ps 0.4 lc %d t 'T0=%g'", i ? ", " : "", 2 * i, i + 1,
                     res[i].T0);
     if (have_son[i])
       len += snprintf(script + len, sizeof script - len,
-                      ", '%s' u 1:4 w l lw 2 dt 2 lc %d t 'abar2 Sonine'", q, i + 1);
+                      ", file%d u 1:4 w l lw 2 dt 2 lc %d t 'abar2 Sonine'", 2 * i + 1, i + 1);
   }
   snprintf(script + len, sizeof script - len, "\nunset multiplot\n");
   ks_path_join(png, sizeof png, c->out, "temperature.png");
-  int rc = ks_plot_png(png, 1000, 900, script);
+  int rc = len < (int)sizeof script ? ks_plot_png(png, 1000, 900, script, nf, files) : KS_EINVAL;
+  free(paths);
+  free(files);
   if (rc) fprintf(stderr, "kinsolve: warning: temperature.png not drawn (%s)\n", ks_strerror(rc));
 }
 

@@ -178,25 +178,26 @@ static int plot_fig1(const char *dir, const ks_model *m, const ks_sonine_steady 
   if (!rc) rc = ks_path_join(curve, sizeof curve, dir, "sonine_curve.tsv");
   if (!rc) rc = ks_path_join(traj, sizeof traj, dir, "sonine_trajectories.tsv");
   if (rc) return rc;
+  const char *files[] = {traj, curve};
   snprintf(script, sizeof script,
            "set title 'First Sonine approximation, d = %d, α = %g (cf. paper Fig. 1)'\n"
            "set xlabel 'Δ*'\nset ylabel 'a₂'\nset key bottom left box opaque\nset grid\n"
            "set xrange [0:%g]\n"
            "set arrow from %.12g, graph 0 to %.12g, graph 1 nohead dt 2 lc rgb 'gray40'\n"
            "set label 'Δ*_st' at %.12g, graph 0.95 offset 0.5,0\n"
-           "plot '%s' using 2:3 with points pt 7 ps 0.35 lc rgb 'red' title 'solutions of (3.17) from several starts', \\\n"
-           "     '%s' using 1:2 with lines lw 2.5 lc rgb 'black' title 'hydrodynamic curve ā₂(Δ*)', \\\n"
+           "plot file0 using 2:3 with points pt 7 ps 0.35 lc rgb 'red' title 'solutions of (3.17) from several starts', \\\n"
+           "     file1 using 1:2 with lines lw 2.5 lc rgb 'black' title 'hydrodynamic curve ā₂(Δ*)', \\\n"
            "     '-' using 1:2 with points pt 6 ps 2.5 lw 2 lc rgb 'blue' title "
            "sprintf('steady state: Δ*_st = %%.4f, a₂,st = %%.4f', %.12g, %.12g)\n"
            "%.12g %.12g\ne\n",
-           m->dim, m->alpha, dmax, st->delta_star_st, st->delta_star_st, st->delta_star_st, traj,
-           curve, st->delta_star_st, st->a2_st, st->delta_star_st, st->a2_st);
-  return ks_plot_png(png, 900, 640, script);
+           m->dim, m->alpha, dmax, st->delta_star_st, st->delta_star_st, st->delta_star_st, st->delta_star_st, st->a2_st, st->delta_star_st, st->a2_st);
+  return ks_plot_png(png, 900, 640, script, 2, files);
 }
 
 static int plot_temperature(const char *dir, const sonine_args *a, char names[][64],
                             const ks_sonine_steady *st) {
-  char png[4096], script[16384];
+  char png[4096], script[16384], fpath[MAX_T0][4096];
+  const char *files[MAX_T0];
   int rc = ks_path_join(png, sizeof png, dir, "sonine_temperature.png");
   if (rc) return rc;
   int off = snprintf(script, sizeof script,
@@ -205,16 +206,17 @@ static int plot_temperature(const char *dir, const sonine_args *a, char names[][
                      "set grid\nset logscale y\n"
                      "plot %.12g with lines dt 3 lc rgb 'gray50' title 'T_st (Sonine)', ",
                      a->model.dim, a->model.alpha, st->T_st);
-  for (int k = 0; k < a->nT0 && off < (int)sizeof script - 512; k++) {
-    char f[4096];
-    ks_path_join(f, sizeof f, dir, names[k]);
+  for (int k = 0; k < a->nT0 && off < (int)sizeof script; k++) {
+    if ((rc = ks_path_join(fpath[k], sizeof fpath[k], dir, names[k]))) return rc;
+    files[k] = fpath[k];
     off += snprintf(script + off, sizeof script - off,
-                    "%s'%s' using 1:3 with lines lw 2 lc rgb 'red' title %s, "
-                    "'%s' using 1:5 with lines lw 1.5 dt 2 lc rgb 'blue' title %s",
-                    k ? ", " : "", f, k ? "''" : "'(2.11) with (3.14), a₂ = ā₂(Δ*)'", f,
+                    "%sfile%d using 1:3 with lines lw 2 lc rgb 'red' title %s, "
+                    "file%d using 1:5 with lines lw 1.5 dt 2 lc rgb 'blue' title %s",
+                    k ? ", " : "", k, k ? "''" : "'(2.11) with (3.14), a₂ = ā₂(Δ*)'", k,
                     k ? "''" : "'(2.11) with (3.14), a₂ = 0'");
   }
-  return ks_plot_png(png, 900, 640, script);
+  if (off >= (int)sizeof script) return KS_EINVAL;
+  return ks_plot_png(png, 900, 640, script, a->nT0, files);
 }
 
 int ks_cmd_sonine(int argc, char **argv) {
