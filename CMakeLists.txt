@@ -17,9 +17,21 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(KsDependencies)
 add_compile_definitions(_DEFAULT_SOURCE)
 
-file(GLOB KS_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.c)
+# Layers (src/): core computes (no files, processes, environment or global
+# state); output writes TSV/JSON and figures; app holds scenes, table and
+# bench; cli parses and calls.  Explicit lists: a new file is added here.
+set(KS_CORE_SOURCES
+  src/core/model.c src/core/collision_grid.c src/core/collision.c
+  src/core/solver.c src/core/solver_run.c src/core/solver_steady.c
+  src/core/sonine.c src/core/dsmc.c src/core/version.c)
+set(KS_OUTPUT_SOURCES src/output/io.c)
+set(KS_APP_SOURCES src/app/scene.c src/app/scene_run.c src/app/table.c src/app/bench.c)
+set(KS_CLI_SOURCES
+  src/cli/main.c src/cli/opts.c src/cli/cmd_solve.c src/cli/cmd_steady.c
+  src/cli/cmd_operator.c src/cli/cmd_sonine.c src/cli/cmd_dsmc.c src/cli/cmd_scene.c
+  src/cli/cmd_table.c src/cli/cmd_bench.c)
 
-add_library(kinsolve ${KS_LIB_SOURCES})
+add_library(kinsolve ${KS_CORE_SOURCES} ${KS_OUTPUT_SOURCES} ${KS_APP_SOURCES})
 target_include_directories(kinsolve PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
@@ -43,7 +55,6 @@ if(KS_SANITIZE)
   target_link_options(kinsolve PUBLIC -fsanitize=address,undefined)
 endif()
 
-file(GLOB KS_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.c)
 add_executable(kinsolve_cli ${KS_CLI_SOURCES})
 set_target_properties(kinsolve_cli PROPERTIES OUTPUT_NAME kinsolve)
 target_link_libraries(kinsolve_cli PRIVATE kinsolve)
