@@ -2,7 +2,8 @@
 # Stress suite of the deterministic solver (issue 7), through the CLI:
 #  1. Delta* from 1e-4 to 5 (T0 = 1e5 and 0.02): no failure, one attractor
 #     (both T_st equal to 1e-6), and the unresolved cold transient is
-#     reported (tail-mass warning); with --strict it is an error that keeps
+#     reported (tail-mass warning; --cold-unresolved, since solve refuses
+#     Delta*_0 > 1 by default, issue 12); with --strict it is an error that keeps
 #     the rows written so far, marked INCOMPLETE.
 #  2. extreme alpha: 0.05 (cooling and heating ends equal to 1e-6) and 1
 #     (heats for ever; the scaled state tends to the Maxwellian, |a2| < 1e-3).
@@ -36,14 +37,14 @@ finite_files() { # every data field (not '#' comment lines) in the TSVs of dir $
 }
 
 # 1. extreme Delta*
-D=$T/delta; "$KS" --grid 48 --T0 1e5,0.02 --steady-tol 1e-8 --no-plot --json --out "$D" >"$D.json" 2>"$D.err"; rc=$?
+D=$T/delta; "$KS" --grid 48 --T0 1e5,0.02 --cold-unresolved --steady-tol 1e-8 --no-plot --json --out "$D" >"$D.json" 2>"$D.err"; rc=$?
 a=$(jv "$D.json" T_st 1); b=$(jv "$D.json" T_st 2)
 note "T0 = 1e5 / 0.02: rc=$rc T_st = $a / $b"
 [ $rc -eq 0 ] || bad "T0 = 1e5,0.02 exited $rc: $(tail -2 "$D.err")"
 rel_ok "$a" "$b" 1e-6 || bad "T0 = 1e5 and 0.02 end at different T_st: $a vs $b"
 grep -q "T0 = 0.02: mass .* near the box edge" "$D.err" || bad "cold transient not reported"
 finite_files "$D"
-D=$T/strict; "$KS" --grid 48 --T0 0.02 --strict --no-plot --out "$D" >/dev/null 2>"$D.err"; rc=$?
+D=$T/strict; "$KS" --grid 48 --T0 0.02 --cold-unresolved --strict --no-plot --out "$D" >/dev/null 2>"$D.err"; rc=$?
 rows=$(grep -vc '^#' "$D/run_0.tsv" 2>/dev/null || echo 0)
 note "--strict T0 = 0.02: rc=$rc, $rows lines kept, $(grep -c INCOMPLETE "$D/run_0.tsv" 2>/dev/null) INCOMPLETE marker"
 [ $rc -eq 1 ] || bad "--strict cold start exited $rc (expected 1)"

@@ -4,8 +4,9 @@
  * plus a population kicked to ~Delta: a multi-scale shape that no uniform
  * velocity grid sized for <c^2> = d/2 resolves (README, "Known limits").
  * When Delta*_0 > handoff_dstar, DSMC runs the first phase; at the first
- * output time where Delta* <= handoff_dstar and |a2| <= handoff_a2 (found
- * by a small pilot ensemble), the pooled |c| histogram of a larger hand-off
+ * output time where Delta* <= handoff_dstar, |a2| <= handoff_a2 and the
+ * never-collided cold core (estimated) <= core_max (found by a small pilot
+ * ensemble), the pooled |c| histogram of a larger hand-off
  * ensemble becomes a smooth isotropic phi on the solver's grid (each bin a
  * ring convolved with a Gaussian of width kernel_h grid cells), with mass 1,
  * momentum 0, <c^2> = d/2 and the ensemble's a2 imposed exactly, and the
@@ -41,12 +42,14 @@ typedef struct ks_coldstart_options {
   double handoff_dstar;  /* hand off at Delta* <= this (default 0.3) */
   double handoff_a2;     /* ... and |a2| <= this (default 0.5) */
   long particles;        /* hand-off DSMC N (default 1000) */
-  long runs;             /* hand-off DSMC R (default 4000) */
+  long runs;             /* hand-off DSMC R (default 8000) */
   long pilot_runs;       /* pilot R that finds t_h (default 200) */
   uint64_t seed;         /* hand-off seed (pilot: seed + 1); default 7000001 */
   int hist_bins;         /* radial bins on [0, sqrt(d) L] (default 2000) */
   double kernel_h;       /* Gaussian kernel width in grid cells (default 2) */
   double tail_warn;      /* edge-mass limit (default KS_SOLVER_TAIL_WARN) */
+  double core_max;       /* ... and the never-collided core (rate of a particle at
+                            rest, from the pilot's T(t)) <= this (default 1e-3) */
   int kde_adapt;         /* 1: widen the kernel in the sparse tails (default 0) */
   double drop_max;       /* largest DSMC mass beyond absorb_r L that may be
                             dropped at the hand-off (default 1e-5); else the
@@ -60,7 +63,7 @@ typedef struct ks_coldstart_result {
       *mom_err, *m2_err;
   int *source;           /* 0: hand-off DSMC row, 1: solver row */
   int handoff;           /* 1 if the hand-off was used */
-  double t_h, T_h, a2_h_dsmc, a2_h_grid, dropped_mass, kernel_sigma;
+  double t_h, T_h, a2_h_dsmc, a2_h_grid, dropped_mass, kernel_sigma, core;
   double jump_mass, jump_mom, jump_m2; /* |change| across the hand-off */
   ks_grid grid;
   double tail_max;

@@ -21,13 +21,14 @@ void ks_coldstart_options_default(ks_coldstart_options *o) {
   o->handoff_dstar = 0.3;
   o->handoff_a2 = 0.5;
   o->particles = 1000;
-  o->runs = 4000;
+  o->runs = 8000;
   o->pilot_runs = 200;
   o->seed = 7000001;
   o->hist_bins = 2000;
   o->kernel_h = 2.0;
   o->tail_warn = KS_SOLVER_TAIL_WARN;
   o->drop_max = 1e-5;
+  o->core_max = 1e-3;
 }
 
 void ks_coldstart_result_free(ks_coldstart_result *r) {
@@ -285,19 +286,30 @@ int ks_coldstart_run(const ks_coldstart_options *o, ks_coldstart_result *r) {
       snprintf(r->reason, sizeof r->reason, "pilot DSMC failed: %s (%s)", msg, ks_strerror(rc));
       goto done;
     }
+    /* never-collided core: a particle at rest collides at beta_d g_e <|v|>,
+       <|v|> = sqrt(2T) Gamma((d+1)/2)/Gamma(d/2) (Maxwellian estimate) */
+    const double vm = d == 2 ? 0.5 * sqrt(M_PI) : 2.0 / sqrt(M_PI);
+    const double bd = ks_half_sphere_cos_integral(d) * o->model.ge, dt = o->tmax / o->nout;
+    double I = 0, core = 1;
     int kh = -1;
-    for (int k = 1; k <= o->nout && kh < 0; k++)
+    for (int k = 1; k <= o->nout && kh < 0; k++) {
+      I += 0.5 * dt * bd * vm * (sqrt(2 * res->T[k - 1]) + sqrt(2 * res->T[k]));
+      core = exp(-I);
       if (res->delta_star[k] <= o->handoff_dstar && fabs(res->a2[k]) <= o->handoff_a2 &&
+          core <= o->core_max &&
           hist_beyond(res->hist + (size_t)k * res->hist_bins, res->hist_bins, cmax, rmax) <=
               o->drop_max)
         kh = k;
+    }
+    r->core = core;
     ks_dsmc_free(&h);
     if (kh < 0 || kh >= o->nout) {
       rc = KS_EDOMAIN;
       snprintf(r->reason, sizeof r->reason,
-               "cold start T0 = %g: the DSMC state does not reach Delta* <= %g, |a2| <= %g before "
-               "t = %g, so the grid solver (L = %g, N = %d) cannot take over; use kinsolve dsmc",
-               o->T0, o->handoff_dstar, o->handoff_a2, o->tmax, r->grid.L, r->grid.n);
+               "cold start T0 = %g: the DSMC state does not reach Delta* <= %g, |a2| <= %g, core "
+               "<= %g before t = %g, so the grid solver (L = %g, N = %d) cannot take over; use "
+               "kinsolve dsmc",
+               o->T0, o->handoff_dstar, o->handoff_a2, o->core_max, o->tmax, r->grid.L, r->grid.n);
       goto done;
     }
     /* the hand-off ensemble (other seed) to t_h */
@@ -327,6 +339,15 @@ int ks_coldstart_run(const ks_coldstart_options *o, ks_coldstart_result *r) {
       goto done;
     }
     r->kernel_sigma = o->kernel_h * 2.0 * r->grid.L / r->grid.n;
+    if (r->kernel_sigma > 0.5) { /* it would blur more than a third of <c^2> */
+      free(phi);
+      rc = KS_EINVAL;
+      snprintf(r->reason, sizeof r->reason,
+               "grid too coarse for the hand-off: kernel width %g cells = %.3g > 0.5 thermal "
+               "units (L = %g, N = %d); use a finer grid or a narrower kernel",
+               o->kernel_h, r->kernel_sigma, r->grid.L, r->grid.n);
+      goto done;
+    }
     rc = ks_coldstart_phi_from_hist(&r->grid, hk, res->hist_bins, cmax, rmax, r->kernel_sigma,
                                     o->kde_adapt ? (double)o->particles * (double)o->runs : 0.0, res->a2[kh], phi,
                                     &r->dropped_mass);
@@ -354,10 +375,10 @@ int ks_coldstart_run(const ks_coldstart_options *o, ks_coldstart_result *r) {
     k0 = kh + 1;
     snprintf(r->log, sizeof r->log,
              "handoff t=%.17g old=dsmc(N=%ld,R=%ld,seed=%llu) new=grid(L=%.17g,N=%d) T=%.17g "
-             "a2_dsmc=%.6g a2_grid=%.6g kernel_sigma=%.4g dropped_mass=%.3g dmass=%.2g dmom=%.2g "
-             "dm2=%.2g",
+             "a2_dsmc=%.6g a2_grid=%.6g core=%.2g kernel_sigma=%.4g dropped_mass=%.3g dmass=%.2g "
+             "dmom=%.2g dm2=%.2g",
              r->t_h, o->particles, o->runs, (unsigned long long)o->seed, r->grid.L, r->grid.n,
-             r->T_h, r->a2_h_dsmc, r->a2_h_grid, r->kernel_sigma, r->dropped_mass, r->jump_mass,
+             r->T_h, r->a2_h_dsmc, r->a2_h_grid, r->core, r->kernel_sigma, r->dropped_mass, r->jump_mass,
              r->jump_mom, r->jump_m2);
     ks_dsmc_free(&h);
   }

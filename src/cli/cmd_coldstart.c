@@ -16,7 +16,7 @@ static const char help[] =
     "Cold start from a Gaussian at T0 far below T_st.  When Delta*_0 = 1/sqrt(2 T0)\n"
     "exceeds --handoff-dstar, DSMC runs the first collisions and hands its pooled\n"
     "|c| histogram to the spectral solver at the first output time with\n"
-    "Delta* <= --handoff-dstar and |a2| <= --handoff-a2.  COUPLED: the answer is then\n"
+    "Delta* <= --handoff-dstar, |a2| <= --handoff-a2 and core <= --core-max.  COUPLED: the answer is then\n"
     "not independent of DSMC up to the hand-off time (the TSV header says so).\n"
     "A solver phase with mass above 1e-8 near the box edge is an error (status 1).\n\n"
     "%s"
@@ -29,13 +29,15 @@ static const char help[] =
     "  --rtol R           CVODE rtol, 1e-12..1e-3 (default the solver's)\n"
     "  --handoff-dstar D  hand off once Delta* <= D, 0.05..2 (default 0.3)\n"
     "  --handoff-a2 A     ... and |a2| <= A, 0.01..100 (default 0.5)\n"
+    "  --core-max C       ... and the never-collided cold core <= C, 1e-9..1 (default 1e-3)\n"
     "  --particles N      hand-off DSMC particles, 100..1e6 (default 1000)\n"
-    "  --runs R           hand-off DSMC trajectories, 10..1e7 (default 4000)\n"
+    "  --runs R           hand-off DSMC trajectories, 10..1e7 (default 8000)\n"
     "  --pilot-runs R     pilot trajectories that find t_h, 10..1e6 (default 200)\n"
     "  --seed S           hand-off seed (pilot: S + 1), 0..2^53 (default 7000001)\n"
     "  --kernel K         smoothing kernel width in grid cells, 0.5..4 (default 2)\n"
     "  --compare FILE     a `kinsolve dsmc` TSV (other seeds, same t grid): max z of T and\n"
-    "                     a2, pass at 3 se + 2|T|/N (T) and 1/N (a2); exit 1 on fail\n"
+    "                     a2 on the solver rows, pass at 3 se + 2|T|/N (T) and 1/N (a2),\n"
+    "                     exit 1 on fail; the hand-off DSMC rows are reported apart\n"
     "  --out DIR          output folder (default out/coldstart)\n"
     "  --threads K        threads (default 0 = all)\n"
     "  --plot             draw coldstart.png (T(t) on a log axis, a2(t); with --compare the\n"
@@ -46,9 +48,9 @@ static const char help[] =
     "--compare: t T T_dsmc T_se z_T a2 a2_dsmc a2_se z_a2 pass).\n";
 
 typedef struct {
-  int max_z_T_i;
-  double max_z_T, max_z_a2;
-  int pass;
+  double max_z_T, max_z_a2;         /* solver rows: the verdict */
+  double max_z_T_dsmc, max_z_a2_dsmc; /* hand-off DSMC rows (DSMC against DSMC) */
+  int pass, pass_dsmc;
 } cmp_out;
 
 /* "key V" inside the '#' comments (e.g. "seed 1;", "particles 1000;"). */
@@ -69,70 +71,109 @@ static int comment_value(const char *c, const char *key, double *v) {
   return 0;
 }
 
-static int compare(const ks_coldstart_options *o, const ks_coldstart_result *r, const char *file,
-                   const char *outdir, cmp_out *co) {
+typedef struct {
+  ks_table *tab;
+  int it, iT, iTs, ia, ias;
+  double seed, N;
+} cmp_file;
+
+/* Reads and validates the comparison file before anything runs. */
+static int compare_load(const ks_coldstart_options *o, const char *file, cmp_file *cf) {
   char msg[512];
-  ks_table *tab = NULL;
-  if (ks_table_read(file, &tab, msg, sizeof msg)) {
+  memset(cf, 0, sizeof *cf);
+  if (ks_table_read(file, &cf->tab, msg, sizeof msg)) {
     ks_cli_error("--compare: %s", msg);
     return KS_EXIT_USAGE;
   }
-  int it = ks_table_col(tab, "t"), iT = ks_table_col(tab, "T"), iTs = ks_table_col(tab, "T_se"),
-      ia = ks_table_col(tab, "a2"), ias = ks_table_col(tab, "a2_se");
-  double seed = NAN, N = NAN;
+  ks_table *tab = cf->tab;
+  cf->it = ks_table_col(tab, "t");
+  cf->iT = ks_table_col(tab, "T");
+  cf->iTs = ks_table_col(tab, "T_se");
+  cf->ia = ks_table_col(tab, "a2");
+  cf->ias = ks_table_col(tab, "a2_se");
   int rc = KS_EXIT_OK;
-  if (it < 0 || iT < 0 || iTs < 0 || ia < 0 || ias < 0) {
+  if (cf->it < 0 || cf->iT < 0 || cf->iTs < 0 || cf->ia < 0 || cf->ias < 0) {
     ks_cli_error("--compare %s: needs columns t T T_se a2 a2_se (a kinsolve dsmc file)", file);
     rc = KS_EXIT_USAGE;
-  } else if (!comment_value(tab->comments, "seed", &seed) ||
-             !comment_value(tab->comments, "particles", &N)) {
+  } else if (!comment_value(tab->comments, "seed", &cf->seed) ||
+             !comment_value(tab->comments, "particles", &cf->N) || !(cf->N >= 2)) {
     ks_cli_error("--compare %s: no 'seed' and 'particles' in its header", file);
     rc = KS_EXIT_USAGE;
-  } else if (r->handoff && (seed == (double)o->seed || seed == (double)(o->seed + 1))) {
-    ks_cli_error("--compare %s: its seed %.0f is the hand-off's (%llu, pilot +1): the comparison "
-                 "would not be independent; use other seeds",
-                 file, seed, (unsigned long long)o->seed);
+  } else if (cf->seed == (double)o->seed || cf->seed == (double)(o->seed + 1)) {
+    ks_cli_error("--compare %s: its seed %.0f is the hand-off's (--seed %llu, pilot +1): the "
+                 "comparison would not be independent; use other seeds",
+                 file, cf->seed, (unsigned long long)o->seed);
     rc = KS_EXIT_USAGE;
-  } else if (tab->nrows != r->nt) {
-    ks_cli_error("--compare %s: %d rows against %d output times", file, tab->nrows, r->nt);
+  } else if (tab->nrows != o->nout + 1) {
+    ks_cli_error("--compare %s: %d rows against %d output times (--tmax/--nout)", file,
+                 tab->nrows, o->nout + 1);
     rc = KS_EXIT_USAGE;
+  } else {
+    for (int k = 0; k <= o->nout; k++) {
+      double tk = o->tmax * k / o->nout, tf = tab->data[(size_t)k * tab->ncols + cf->it];
+      if (fabs(tf - tk) > 1e-9 * (1 + tk)) {
+        ks_cli_error("--compare %s: time %g against %g (--tmax/--nout)", file, tf, tk);
+        rc = KS_EXIT_USAGE;
+        break;
+      }
+    }
   }
+  if (rc) ks_table_free(&cf->tab);
+  return rc;
+}
+
+static int compare(const ks_coldstart_result *r, const char *file, cmp_file *cf,
+                   const char *outdir, cmp_out *co) {
+  const ks_table *tab = cf->tab;
+  const int it = cf->it, iT = cf->iT, iTs = cf->iTs, ia = cf->ia, ias = cf->ias;
+  const double seed = cf->seed, N = cf->N;
+  (void)it;
+  int rc = KS_EXIT_OK;
   ks_tsv *t = NULL;
   char path[4096];
   static const char *const names[] = {"t",    "T",  "T_dsmc", "T_se", "z_T",
                                       "a2",   "a2_dsmc", "a2_se", "z_a2", "pass"};
-  if (!rc) {
+  {
     char head[1200];
     snprintf(head, sizeof head,
-             "coldstart against %s (seed %.0f, N = %.0f): se = sqrt(se_dsmc^2 + se_handoff^2); "
+             "coldstart against %s (seed %.0f, N = %.0f): se = sqrt(se_dsmc^2 + se_handoff^2), "
+             "se_handoff on solver rows = the hand-off's error at t_h (relative for T); "
              "pass: |diff| <= 3 se + 2|T|/N (T), 3 se + 1/N (a2)",
              file, seed, N);
     if (ks_path_join(path, sizeof path, outdir, "compare.tsv") ||
         ks_tsv_open(&t, path, 10, names, head))
       rc = KS_EXIT_FAIL;
   }
-  co->max_z_T = co->max_z_a2 = 0;
-  co->pass = 1;
+  co->max_z_T = co->max_z_a2 = co->max_z_T_dsmc = co->max_z_a2_dsmc = 0;
+  co->pass = co->pass_dsmc = 1;
+  /* solver rows inherit the hand-off ensemble's error at t_h (relative in T,
+     absolute in a2; not decayed, an upper bound) */
+  int kh = -1;
+  for (int k = 0; k < r->nrows; k++)
+    if (r->source[k] == 0) kh = k;
+  const double relT_h = kh >= 0 ? r->T_se[kh] / r->T[kh] : 0, a2se_h = kh >= 0 ? r->a2_se[kh] : 0;
   for (int k = 0; !rc && k < r->nrows; k++) {
     const double *row = tab->data + (size_t)k * tab->ncols;
-    if (fabs(row[it] - r->t[k]) > 1e-9 * (1 + fabs(r->t[k]))) {
-      ks_cli_error("--compare %s: time %g against %g", file, row[it], r->t[k]);
-      rc = KS_EXIT_USAGE;
-      break;
-    }
-    double seT = hypot(row[iTs], r->T_se[k]), seA = hypot(row[ias], r->a2_se[k]);
+    const double hT = r->source[k] ? relT_h * r->T[k] : r->T_se[k],
+                 hA = r->source[k] ? a2se_h : r->a2_se[k];
+    double seT = hypot(row[iTs], hT), seA = hypot(row[ias], hA);
     double dT = fabs(r->T[k] - row[iT]), dA = fabs(r->a2[k] - row[ia]);
     double zT = seT > 0 ? dT / seT : 0, zA = seA > 0 ? dA / seA : 0;
     int ok = dT <= 3 * seT + 2 * fabs(row[iT]) / N && dA <= 3 * seA + 1.0 / N;
-    co->max_z_T = fmax(co->max_z_T, zT);
-    co->max_z_a2 = fmax(co->max_z_a2, zA);
-    if (!ok) co->pass = 0;
+    if (r->source[k]) {
+      co->max_z_T = fmax(co->max_z_T, zT);
+      co->max_z_a2 = fmax(co->max_z_a2, zA);
+      if (!ok) co->pass = 0;
+    } else {
+      co->max_z_T_dsmc = fmax(co->max_z_T_dsmc, zT);
+      co->max_z_a2_dsmc = fmax(co->max_z_a2_dsmc, zA);
+      if (!ok) co->pass_dsmc = 0;
+    }
     double v[10] = {r->t[k], r->T[k], row[iT], seT, zT, r->a2[k], row[ia], seA, zA, ok};
     if (ks_tsv_row(t, v)) rc = KS_EXIT_FAIL;
   }
   if (t && !rc) rc = ks_tsv_finish(t, r->nrows < r->nt ? "run incomplete" : NULL) ? KS_EXIT_FAIL : 0;
   ks_tsv_free(&t);
-  ks_table_free(&tab);
   return rc;
 }
 
@@ -200,6 +241,8 @@ int ks_cmd_coldstart(int argc, char **argv) {
       rc = r < 0 ? KS_EXIT_USAGE : ks_cli_double("--handoff-dstar", v, 0.05, 2, KS_CLI_CLOSED, &o.handoff_dstar);
     } else if ((r = ks_cli_match(argc, argv, &i, "--handoff-a2", &v)) != 0) {
       rc = r < 0 ? KS_EXIT_USAGE : ks_cli_double("--handoff-a2", v, 0.01, 100, KS_CLI_CLOSED, &o.handoff_a2);
+    } else if ((r = ks_cli_match(argc, argv, &i, "--core-max", &v)) != 0) {
+      rc = r < 0 ? KS_EXIT_USAGE : ks_cli_double("--core-max", v, 1e-9, 1, KS_CLI_CLOSED, &o.core_max);
     } else if ((r = ks_cli_match(argc, argv, &i, "--particles", &v)) != 0) {
       rc = r < 0 ? KS_EXIT_USAGE : ks_cli_long("--particles", v, 100, 1000000L, &o.particles);
     } else if ((r = ks_cli_match(argc, argv, &i, "--runs", &v)) != 0) {
@@ -223,7 +266,15 @@ int ks_cmd_coldstart(int argc, char **argv) {
     }
     if (rc) return rc;
   }
-  if (ks_cli_make_outdir(out)) return KS_EXIT_FAIL;
+  cmp_file cf = {0};
+  if (cmp) {
+    int lrc = compare_load(&o, cmp, &cf);
+    if (lrc) return lrc;
+  }
+  if (ks_cli_make_outdir(out)) {
+    ks_table_free(&cf.tab);
+    return KS_EXIT_FAIL;
+  }
   ks_coldstart_result r;
   int st = ks_coldstart_run(&o, &r);
   char tsv[4096];
@@ -243,10 +294,13 @@ int ks_cmd_coldstart(int argc, char **argv) {
   cmp_out co = {0};
   int crc = 0;
   if (cmp && r.nrows > 0) {
-    crc = compare(&o, &r, cmp, out, &co);
+    crc = compare(&r, cmp, &cf, out, &co);
     if (!crc)
-      fprintf(stderr, "compare %s: max z T = %.2f, a2 = %.2f: %s\n", cmp, co.max_z_T, co.max_z_a2,
-              co.pass ? "pass" : "FAIL");
+      fprintf(stderr,
+              "compare %s: solver rows: max z T = %.2f, a2 = %.2f: %s; hand-off DSMC rows "
+              "(DSMC against DSMC, not a test of the solver): max z T = %.2f, a2 = %.2f%s\n",
+              cmp, co.max_z_T, co.max_z_a2, co.pass ? "pass" : "FAIL", co.max_z_T_dsmc,
+              co.max_z_a2_dsmc, co.pass_dsmc ? "" : " (outside 3 se + allowance)");
     if (crc) rc = rc ? rc : crc;
     else if (!co.pass && !rc) rc = KS_EXIT_FAIL;
   }
@@ -280,9 +334,13 @@ int ks_cmd_coldstart(int argc, char **argv) {
       json_object_object_add(j, "max_z_T", ks_cli_json_num(co.max_z_T));
       json_object_object_add(j, "max_z_a2", ks_cli_json_num(co.max_z_a2));
       json_object_object_add(j, "pass", json_object_new_boolean(co.pass));
+      json_object_object_add(j, "max_z_T_dsmc_rows", ks_cli_json_num(co.max_z_T_dsmc));
+      json_object_object_add(j, "max_z_a2_dsmc_rows", ks_cli_json_num(co.max_z_a2_dsmc));
+      json_object_object_add(j, "pass_dsmc_rows", json_object_new_boolean(co.pass_dsmc));
     }
     ks_cli_print_json(j);
   }
   ks_coldstart_result_free(&r);
+  ks_table_free(&cf.tab);
   return rc;
 }

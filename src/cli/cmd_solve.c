@@ -20,6 +20,7 @@
 #include <omp.h>
 
 #define MAX_T0 16
+#define KS_COLD_DSTAR_SOLVE 1.0 /* refused above this Delta*_0 (issue 12) */
 #define MAX_TIMES 4096
 
 static const char help[] =
@@ -69,6 +70,8 @@ static const char help[] =
     "                   written; the full-grid TSV is a valid --init file:PATH)\n"
     "  --out DIR        output folder (default out)\n"
     "  --no-plot        do not draw temperature.png\n"
+    "  --cold-unresolved  run a cold start with Delta*_0 > 1 (T0 < 0.5) anyway; its\n"
+    "                   transient is not resolved (use kinsolve coldstart)\n"
     "  --strict         fail (status 1) when the mass near the box edge exceeds 1e-8\n"
     "                   (default: a warning): the box is too small for the tails\n"
     "  --json           summary as JSON on stdout\n"
@@ -260,7 +263,7 @@ int ks_cmd_solve(int argc, char **argv) {
   double lr_tol = 0, tol = 0;
   double absorb = KS_SOLVER_ABSORB, absorb_r = KS_SOLVER_ABSORB_R, absorb_heat = KS_SOLVER_ABSORB_HEAT, L = 0, rtol = 1e-8, atol = 1e-12, tmax = 0, smax = 2000, steady_tol = 1e-7;
   const char *init = "gauss";
-  int rc = 0;
+  int rc = 0, cold_ok = 0;
   for (int i = 1; i < argc; i++) {
     const char *v;
     int r;
@@ -278,6 +281,7 @@ int ks_cmd_solve(int argc, char **argv) {
     else if (ks_cli_flag(argv, i, "--hcs")) hcs = 1;
     else if (ks_cli_flag(argv, i, "--no-plot")) c.plot = 0;
     else if (ks_cli_flag(argv, i, "--strict")) c.strict = 1;
+    else if (ks_cli_flag(argv, i, "--cold-unresolved")) cold_ok = 1;
     else if (OPT("--grid")) rc = rc ? rc : ks_cli_int("--grid", v, 8, 512, &grid);
     else if (OPT("--L")) rc = rc ? rc : ks_cli_double("--L", v, 2, 100, KS_CLI_CLOSED, &L);
     else if (OPT("--threads")) rc = rc ? rc : ks_cli_int("--threads", v, 0, 64, &threads);
@@ -377,6 +381,14 @@ int ks_cmd_solve(int argc, char **argv) {
     c.nT0 = 1;
     if (!have_smax) smax = 40;
   }
+  for (int i = 0; !hcs && !cold_ok && i < c.nT0; i++) /* issue 12 */
+    if (ks_delta_star_from_T(c.T0[i]) > KS_COLD_DSTAR_SOLVE) {
+      ks_cli_error("--T0 %g: a cold start (Delta*_0 = %.3g > %g) that the fixed velocity box "
+                   "cannot resolve; use 'kinsolve coldstart --T0 %g' (DSMC hand-off), or "
+                   "--cold-unresolved to run it anyway",
+                   c.T0[i], ks_delta_star_from_T(c.T0[i]), KS_COLD_DSTAR_SOLVE, c.T0[i]);
+      return KS_EXIT_USAGE;
+    }
   if (have_tmax) {
     c.ntimes = nout;
     for (int k = 0; k < nout; k++) c.times[k] = tmax * (k + 1) / nout;

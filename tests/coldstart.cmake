@@ -1,0 +1,11 @@
+# Cold starts by the DSMC hand-off (issue 12).  Quick: histogram -> phi
+# (exact Maxwellian, conservation), a small hand-off run, refusal.  Long: the
+# four 2D cold starts against data/dsmc/coldstart (tests/coldstart.sh).
+ks_add_test(test_coldstart test_coldstart.c quick)
+target_link_libraries(test_coldstart PRIVATE GSL::gsl)
+add_test(NAME coldstart_cli_refusals
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/coldstart.sh ${KS_CLI} ${CMAKE_CURRENT_BINARY_DIR} ${CMAKE_SOURCE_DIR}/data/dsmc/coldstart quick)
+set_tests_properties(coldstart_cli_refusals PROPERTIES LABELS quick)
+add_test(NAME coldstart_vs_dsmc
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/coldstart.sh ${KS_CLI} ${CMAKE_CURRENT_BINARY_DIR} ${CMAKE_SOURCE_DIR}/data/dsmc/coldstart long)
+set_tests_properties(coldstart_vs_dsmc PROPERTIES LABELS long TIMEOUT 1200)
