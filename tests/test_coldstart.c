@@ -44,7 +44,7 @@ static void hist_to_phi(int d, int n, double a2_target) {
   const size_t np = ks_grid_size(&g);
   double *phi = malloc(np * sizeof *phi), dropped = -1;
   const double h = 2 * g.L / n;
-  int rc = ks_coldstart_phi_from_hist(&g, hist, nb, cmax, 0.7 * g.L, fmin(2 * h, 0.4), 0.0, a2_target, phi,
+  int rc = ks_coldstart_phi_from_hist(&g, hist, nb, cmax, 0.7 * g.L, fmin(2 * h, 0.4), 0.0, a2_target, NAN, phi,
                                       &dropped);
   CHECK(rc == 0, "phi_from_hist d=%d rc=%d", d, rc);
   ks_grid_moments m;

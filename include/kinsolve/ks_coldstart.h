@@ -50,6 +50,7 @@ typedef struct ks_coldstart_options {
   double tail_warn;      /* edge-mass limit (default KS_SOLVER_TAIL_WARN) */
   double core_max;       /* ... and the never-collided core (rate of a particle at
                             rest, from the pilot's T(t)) <= this (default 1e-3) */
+  int match_a3;          /* 1 (default): impose the ensemble's a3 too */
   int kde_adapt;         /* 1: widen the kernel in the sparse tails (default 0) */
   double drop_max;       /* largest DSMC mass beyond absorb_r L that may be
                             dropped at the hand-off (default 1e-5); else the
@@ -63,7 +64,7 @@ typedef struct ks_coldstart_result {
       *mom_err, *m2_err;
   int *source;           /* 0: hand-off DSMC row, 1: solver row */
   int handoff;           /* 1 if the hand-off was used */
-  double t_h, T_h, a2_h_dsmc, a2_h_grid, dropped_mass, kernel_sigma, core;
+  double t_h, T_h, a2_h_dsmc, a2_h_grid, a3_h_dsmc, a3_h_grid, dropped_mass, kernel_sigma, core;
   double jump_mass, jump_mom, jump_m2; /* |change| across the hand-off */
   ks_grid grid;
   double tail_max;
@@ -84,12 +85,13 @@ void ks_coldstart_result_free(ks_coldstart_result *r);
  * convolved with a Gaussian of width sigma, widened in the sparse tails so
  * that each kernel holds ~200 samples (at most 4 sigma; samples = 0: fixed
  * width); lambda makes <c^2> = d/2, then
- * (mu + beta c^2 + gamma c^4) M0 sets mass 1, <c^2> = d/2 and a2 = a2_target
- * on the grid (NaN: keep).  Bins beyond rmax are dropped (*dropped gets
+ * (mu + beta c^2 + gamma c^4 [+ delta c^6]) M0 sets mass 1, <c^2> = d/2,
+ * a2 = a2_target (NaN: keep) and a3 = a3_target (NaN: not imposed) on the
+ * grid.  Bins beyond rmax are dropped (*dropped gets
  * their mass).  Exposed for the tests. */
 int ks_coldstart_phi_from_hist(const ks_grid *g, const double *hist, int nb, double cmax,
                                double rmax, double sigma, double samples, double a2_target,
-                               double *phi, double *dropped);
+                               double a3_target, double *phi, double *dropped);
 
 /* Writes coldstart TSV (columns: t s T T_se a2 a2_se a3 Delta_star zeta_star
  * tail_mass mass_err mom_err m2_err source) with the coupling notice and the

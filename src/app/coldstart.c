@@ -29,6 +29,7 @@ void ks_coldstart_options_default(ks_coldstart_options *o) {
   o->tail_warn = KS_SOLVER_TAIL_WARN;
   o->drop_max = 1e-5;
   o->core_max = 1e-3;
+  o->match_a3 = 1;
 }
 
 void ks_coldstart_result_free(ks_coldstart_result *r) {
@@ -54,13 +55,14 @@ static double ring_kernel(int d, double rho, double r, double sig) {
   return pre * (exp(-0.5 * dm * dm / s2) - exp(-0.5 * dp * dp / s2)) / (2.0 * x);
 }
 
-static int solve3(double A[3][3], double b[3], double x[3]) {
-  for (int c = 0; c < 3; c++) {
+/* Gaussian elimination with partial pivoting, n <= 4 (A, b overwritten). */
+static int solve_n(int n, double A[4][4], double b[4], double x[4]) {
+  for (int c = 0; c < n; c++) {
     int p = c;
-    for (int r = c + 1; r < 3; r++)
+    for (int r = c + 1; r < n; r++)
       if (fabs(A[r][c]) > fabs(A[p][c])) p = r;
     if (!(fabs(A[p][c]) > 0)) return KS_ENUMERIC;
-    for (int k = 0; k < 3; k++) {
+    for (int k = 0; k < n; k++) {
       double t = A[c][k];
       A[c][k] = A[p][k];
       A[p][k] = t;
@@ -68,15 +70,15 @@ static int solve3(double A[3][3], double b[3], double x[3]) {
     double t = b[c];
     b[c] = b[p];
     b[p] = t;
-    for (int r = c + 1; r < 3; r++) {
+    for (int r = c + 1; r < n; r++) {
       double f = A[r][c] / A[c][c];
-      for (int k = c; k < 3; k++) A[r][k] -= f * A[c][k];
+      for (int k = c; k < n; k++) A[r][k] -= f * A[c][k];
       b[r] -= f * b[c];
     }
   }
-  for (int c = 2; c >= 0; c--) {
+  for (int c = n - 1; c >= 0; c--) {
     double s = b[c];
-    for (int k = c + 1; k < 3; k++) s -= A[c][k] * x[k];
+    for (int k = c + 1; k < n; k++) s -= A[c][k] * x[k];
     x[c] = s / A[c][c];
   }
   return KS_OK;
@@ -84,7 +86,7 @@ static int solve3(double A[3][3], double b[3], double x[3]) {
 
 int ks_coldstart_phi_from_hist(const ks_grid *g, const double *hist, int nb, double cmax,
                                double rmax, double sigma, double samples, double a2_target,
-                               double *phi, double *dropped) {
+                               double a3_target, double *phi, double *dropped) {
   if (!g || !hist || nb < 1 || !(cmax > 0) || !(sigma > 0) || !phi || ks_grid_check(g))
     return KS_EINVAL;
   const int d = g->dim, n = g->n;
@@ -105,7 +107,7 @@ int ks_coldstart_phi_from_hist(const ks_grid *g, const double *hist, int nb, dou
   if (dropped) *dropped = drop;
   if (!(m0 > 0)) return KS_EINVAL;
   double *sg = malloc((size_t)nb * sizeof *sg), *c2 = malloc(np * sizeof *c2),
-         *b = malloc(3 * np * sizeof *b);
+         *b = malloc(4 * np * sizeof *b);
   if (!sg || !c2 || !b) {
     free(sg);
     free(c2);
@@ -159,22 +161,30 @@ int ks_coldstart_phi_from_hist(const ks_grid *g, const double *hist, int nb, dou
     b[i] = g0;
     b[np + i] = s * g0;
     b[2 * np + i] = s * s * g0;
+    b[3 * np + i] = s * s * s * g0;
   }
   if (!rc) {
-    /* (mu + beta c^2 + gamma c^4) M0: mass 1, <c^2> = d/2, a2 = target */
-    ks_grid_moments mf, mb[3];
+    /* (mu + beta c^2 + gamma c^4 [+ delta c^6]) M0: mass 1, <c^2> = d/2,
+       a2 (and a3) = target */
+    ks_grid_moments mf, mb[4];
     ks_grid_moments_of(g, phi, &mf);
-    for (int j = 0; j < 3; j++) ks_grid_moments_of(g, b + j * np, &mb[j]);
-    double m4t = isfinite(a2_target) ? (1.0 + a2_target) * d * (d + 2) / 4.0 : mf.m4 / mf.mass;
-    double A[3][3], rhs[3] = {1.0 - mf.mass, 0.5 * d - mf.m2, m4t - mf.m4}, x[3];
-    for (int j = 0; j < 3; j++) {
+    for (int j = 0; j < 4; j++) ks_grid_moments_of(g, b + j * np, &mb[j]);
+    const int nm = isfinite(a3_target) ? 4 : 3;
+    const double a2t = isfinite(a2_target) ? a2_target : ks_a2_from_raw(d, mf.m2 / mf.mass, mf.m4 / mf.mass);
+    const double m4t = (1.0 + a2t) * d * (d + 2) / 4.0;
+    /* <c^6> = d(d+2)(d+4)/8 (1 + 3 a2 - a3) (ks_model.h) */
+    const double m6t = d * (d + 2) * (d + 4) / 8.0 * (1.0 + 3.0 * a2t - a3_target);
+    double A[4][4], rhs[4] = {1.0 - mf.mass, 0.5 * d - mf.m2, m4t - mf.m4, m6t - mf.m6}, x[4];
+    for (int j = 0; j < nm; j++) {
       A[0][j] = mb[j].mass;
       A[1][j] = mb[j].m2;
       A[2][j] = mb[j].m4;
+      A[3][j] = mb[j].m6;
     }
-    rc = solve3(A, rhs, x);
+    rc = solve_n(nm, A, rhs, x);
     if (!rc)
-      for (size_t i = 0; i < np; i++) phi[i] += x[0] * b[i] + x[1] * b[np + i] + x[2] * b[2 * np + i];
+      for (size_t i = 0; i < np; i++)
+        for (int j = 0; j < nm; j++) phi[i] += x[j] * b[j * np + i];
   }
   free(sg);
   free(c2);
@@ -349,8 +359,8 @@ int ks_coldstart_run(const ks_coldstart_options *o, ks_coldstart_result *r) {
       goto done;
     }
     rc = ks_coldstart_phi_from_hist(&r->grid, hk, res->hist_bins, cmax, rmax, r->kernel_sigma,
-                                    o->kde_adapt ? (double)o->particles * (double)o->runs : 0.0, res->a2[kh], phi,
-                                    &r->dropped_mass);
+                                    o->kde_adapt ? (double)o->particles * (double)o->runs : 0.0, res->a2[kh],
+                                    o->match_a3 ? res->a3[kh] : NAN, phi, &r->dropped_mass);
     if (!rc && r->dropped_mass > o->drop_max) rc = KS_EDOMAIN;
     if (!rc) rc = ks_solver_set_state(sv, phi, res->T[kh]);
     free(phi);
@@ -367,6 +377,8 @@ int ks_coldstart_run(const ks_coldstart_options *o, ks_coldstart_result *r) {
     r->T_h = res->T[kh];
     r->a2_h_dsmc = res->a2[kh];
     r->a2_h_grid = st.a2;
+    r->a3_h_dsmc = res->a3[kh];
+    r->a3_h_grid = st.a3;
     r->jump_mass = fabs(st.mass_err);
     r->jump_mom = st.mom_err;
     r->jump_m2 = fabs(st.m2_err);
@@ -375,10 +387,10 @@ int ks_coldstart_run(const ks_coldstart_options *o, ks_coldstart_result *r) {
     k0 = kh + 1;
     snprintf(r->log, sizeof r->log,
              "handoff t=%.17g old=dsmc(N=%ld,R=%ld,seed=%llu) new=grid(L=%.17g,N=%d) T=%.17g "
-             "a2_dsmc=%.6g a2_grid=%.6g core=%.2g kernel_sigma=%.4g dropped_mass=%.3g dmass=%.2g "
+             "a2_dsmc=%.6g a2_grid=%.6g a3_dsmc=%.6g a3_grid=%.6g core=%.2g kernel_sigma=%.4g dropped_mass=%.3g dmass=%.2g "
              "dmom=%.2g dm2=%.2g",
              r->t_h, o->particles, o->runs, (unsigned long long)o->seed, r->grid.L, r->grid.n,
-             r->T_h, r->a2_h_dsmc, r->a2_h_grid, r->core, r->kernel_sigma, r->dropped_mass, r->jump_mass,
+             r->T_h, r->a2_h_dsmc, r->a2_h_grid, r->a3_h_dsmc, r->a3_h_grid, r->core, r->kernel_sigma, r->dropped_mass, r->jump_mass,
              r->jump_mom, r->jump_m2);
     ks_dsmc_free(&h);
   }

@@ -4,6 +4,7 @@
 #include "cli.h"
 
 #include "kinsolve/ks_coldstart.h"
+#include "kinsolve/ks_dsmc.h"
 #include "kinsolve/ks_io.h"
 
 #include <math.h>
@@ -343,4 +344,75 @@ int ks_cmd_coldstart(int argc, char **argv) {
   ks_coldstart_result_free(&r);
   ks_table_free(&cf.tab);
   return rc;
+}
+
+/* The built-in scene `coldstart` (kinsolve scene coldstart): T0 = 0.01,
+ * hand-off + solver against a comparison DSMC (N = 1000, R = 2000, seed 1,
+ * run here unless --set dsmc.data=DIR holds dsmc_gauss_T0.01.tsv), the
+ * figure coldstart.png: T(t) on a log axis and a2(t), DSMC as symbols. */
+int ks_cmd_coldstart_scene(const char *out, int threads, int nsets, const char *const *sets,
+                           int json) {
+  const char *data = NULL;
+  long runs = 2000;
+  for (int k = 0; k < nsets; k++) {
+    if (!strncmp(sets[k], "dsmc.data=", 10) && sets[k][10]) data = sets[k] + 10;
+    else if (!strncmp(sets[k], "dsmc.runs=", 10)) {
+      if (ks_cli_long("dsmc.runs", sets[k] + 10, 2000, 1000000L, &runs)) return KS_EXIT_USAGE;
+    } else {
+      ks_cli_error("scene coldstart: --set '%s': valid keys are dsmc.data=DIR and "
+                   "dsmc.runs=R (R >= 2000)",
+                   sets[k]);
+      return KS_EXIT_USAGE;
+    }
+  }
+  if (!out) out = "out/coldstart";
+  char path[4096], thr[32];
+  if (data) {
+    if (ks_path_join(path, sizeof path, data, "dsmc_gauss_T0.01.tsv")) return KS_EXIT_USAGE;
+  } else {
+    if (ks_cli_make_outdir(out) || ks_path_join(path, sizeof path, out, "dsmc_gauss_T0.01.tsv"))
+      return KS_EXIT_FAIL;
+    ks_dsmc_options d = ks_dsmc_options_default();
+    d.T0 = 0.01;
+    d.particles = 1000;
+    d.runs = runs;
+    d.seed = 1;
+    d.tmax = 4;
+    d.nout = 40;
+    d.threads = threads > 0 ? threads : 0;
+    ks_dsmc *h = NULL;
+    const ks_dsmc_results *res = NULL;
+    char msg[256];
+    fprintf(stderr, "kinsolve: scene coldstart: comparison DSMC (N = 1000, R = %ld, seed 1)\n", runs);
+    if (ks_dsmc_create(&d, &h, msg, sizeof msg) || ks_dsmc_run(h, &res, NULL, NULL)) {
+      ks_cli_error("scene coldstart: DSMC failed: %s", msg);
+      ks_dsmc_free(&h);
+      return KS_EXIT_FAIL;
+    }
+    static const char *const cols[] = {"t", "T", "T_se", "Delta_star", "a2", "a2_se", "s"};
+    char head[400];
+    snprintf(head, sizeof head,
+             "scene coldstart: comparison DSMC, independent of the hand-off\n"
+             "seed 1; dim 2; alpha 0.8; T0 0.01; init gauss\n"
+             "particles 1000; runs %ld; tmax 4; nout 40",
+             runs);
+    ks_tsv *t = NULL;
+    int rc = ks_tsv_open(&t, path, 7, cols, head);
+    for (int k = 0; !rc && k < res->nt; k++) {
+      double v[7] = {res->t[k], res->T[k], res->T_se[k], res->delta_star[k],
+                     res->a2[k], res->a2_se[k], res->s[k]};
+      rc = ks_tsv_row(t, v);
+    }
+    if (!rc) rc = ks_tsv_finish(t, NULL);
+    ks_tsv_free(&t);
+    ks_dsmc_free(&h);
+    if (rc) {
+      ks_cli_error("scene coldstart: cannot write %s", path);
+      return KS_EXIT_FAIL;
+    }
+  }
+  snprintf(thr, sizeof thr, "%d", threads > 0 ? threads : 0);
+  char *argv[] = {"coldstart", "--T0", "0.01", "--compare", path, "--plot",
+                  "--out", (char *)out, "--threads", thr, json ? "--json" : NULL, NULL};
+  return ks_cmd_coldstart(json ? 11 : 10, argv);
 }
