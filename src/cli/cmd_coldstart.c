@@ -180,7 +180,7 @@ static int compare(const ks_coldstart_result *r, const char *file, cmp_file *cf,
 
 static int plot(const char *dir, const char *tsv, const char *cmp_file, const ks_coldstart_options *o,
                 const ks_coldstart_result *r) {
-  char png[4096], script[6000];
+  char png[4096], script[8000];
   const char *files[2] = {tsv, cmp_file};
   if (ks_path_join(png, sizeof png, dir, "coldstart.png")) return KS_EINVAL;
   const char *sym = cmp_file ? ", file1 u 1:2:(3*$3) w yerrorbars pt 6 ps 0.7 lc rgb 'black' "
@@ -191,20 +191,38 @@ static int plot(const char *dir, const char *tsv, const char *cmp_file, const ks
                               : "";
   char hand[200] = "";
   if (r->handoff) snprintf(hand, sizeof hand, "set arrow from %.17g, graph 0 to %.17g, graph 1 nohead dt 2 lc rgb 'gray'\n", r->t_h, r->t_h);
+  const double th = r->handoff ? r->t_h : -1.0, z0 = r->handoff ? fmax(0.0, r->t_h - 0.3) : 0.0;
+  double ylo = INFINITY, yhi = -INFINITY;
+  for (int k = 0; k < r->nrows; k++)
+    if (r->t[k] >= z0 - 1e-12) {
+      ylo = fmin(ylo, r->a2[k] - 3 * r->a2_se[k]);
+      yhi = fmax(yhi, r->a2[k] + 3 * r->a2_se[k]);
+    }
+  if (!(yhi > ylo)) ylo = -1, yhi = 1;
+  const double pad = 0.15 * (yhi - ylo) + 1e-3;
+  ylo -= pad;
+  yhi += pad;
   snprintf(script, sizeof script,
-           "set multiplot layout 1,2 title 'Cold start, d = %d, α = %g, T_0 = %g%s'\n"
+           "set multiplot layout 1,3 title 'Cold start, d = %d, α = %g, T_0 = %g%s'\n"
+           "th = %.17g\nsol(y) = ($14 == 1 || abs($1 - th) < 1e-9) ? y : 1/0\n"
+           "dsm(y) = $14 == 0 ? y : 1/0\n"
            "%s"
            "set xlabel 't  [ℓ/Δ]'\nset ylabel 'T / mΔ²'\nset logscale y\nset grid\n"
            "set key bottom right box opaque\n"
-           "plot file0 u 1:($14==0?$3:1/0) w l lw 3 lc rgb 'orange' t 'hand-off DSMC (t ≤ t_h)', "
-           "file0 u 1:($14==1?$3:1/0) w l lw 2 lc rgb 'blue' t 'spectral solver'%s\n"
+           "plot file0 u 1:(dsm($3)) w l lw 3 lc rgb 'orange' t 'hand-off DSMC (t ≤ t_h)', "
+           "file0 u 1:(sol($3)) w l lw 2 lc rgb 'blue' t 'spectral solver'%s\n"
            "unset logscale y\nset ylabel 'a_2'\nset key top right box opaque\n"
-           "plot file0 u 1:($14==0?$5:1/0) w l lw 3 lc rgb 'orange' t 'hand-off DSMC', "
-           "file0 u 1:($14==1?$5:1/0) w l lw 2 lc rgb 'blue' t 'spectral solver'%s\n"
+           "plot file0 u 1:(dsm($5)) w l lw 3 lc rgb 'orange' t 'hand-off DSMC', "
+           "file0 u 1:(sol($5)) w l lw 2 lc rgb 'blue' t 'spectral solver'%s\n"
+           "set title 'a_2, zoom on t ≥ %.3g'\nset xrange [%.17g:*]\nset yrange [%.17g:%.17g]\n"
+           "set key top right box opaque\n"
+           "plot file0 u 1:(dsm($5)) w l lw 3 lc rgb 'orange' t 'hand-off DSMC', "
+           "file0 u 1:(sol($5)) w l lw 2 lc rgb 'blue' t 'spectral solver'%s\n"
            "unset multiplot\n",
            o->model.dim, o->model.alpha, o->T0,
-           r->handoff ? " (dashed: hand-off time)" : "", hand, sym, syma);
-  return ks_plot_png(png, 1400, 560, script, cmp_file ? 2 : 1, files);
+           r->handoff ? " (dashed: hand-off time; coupled to DSMC up to it)" : "", th, hand, sym,
+           syma, z0, z0, ylo, yhi, syma);
+  return ks_plot_png(png, 1800, 560, script, cmp_file ? 2 : 1, files);
 }
 
 int ks_cmd_coldstart(int argc, char **argv) {
