@@ -314,6 +314,7 @@ int ks_cmd_coldstart(int argc, char **argv) {
   int crc = 0;
   if (cmp && r.nrows > 0) {
     crc = compare(&r, cmp, &cf, out, &co);
+    if (st) co.pass = 0; /* an incomplete run does not pass */
     if (!crc)
       fprintf(stderr,
               "compare %s: solver rows: max z T = %.2f, a2 = %.2f: %s; hand-off DSMC rows "
