@@ -9,3 +9,5 @@ set_tests_properties(coldstart_cli_refusals PROPERTIES LABELS quick)
 add_test(NAME coldstart_vs_dsmc
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/coldstart.sh ${KS_CLI} ${CMAKE_CURRENT_BINARY_DIR} ${CMAKE_SOURCE_DIR}/data/dsmc/coldstart long)
 set_tests_properties(coldstart_vs_dsmc PROPERTIES LABELS long TIMEOUT 1200)
+add_test(NAME cli_bad_input_coldstart COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input.sh ${KS_CLI} coldstart)
+set_tests_properties(cli_bad_input_coldstart PROPERTIES LABELS quick)
