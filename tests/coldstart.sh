@@ -2,7 +2,8 @@
 # Cold starts (issue 12) through the CLI.  Usage: coldstart.sh KINSOLVE TMP DATA quick|long
 #  quick: `kinsolve solve` refuses a cold start it cannot resolve (exit 2,
 #         nothing written); `coldstart --compare` refuses a DSMC file with the
-#         hand-off's seed (not independent) or another time grid (exit 2).
+#         hand-off's seed (not independent) or another time grid (exit 2);
+#         the scene coldstart rejects other keys and is listed.
 #  long:  d = 2, alpha = 0.8, T0 in {1, 0.1, 0.01, 1e-3} at the default
 #         settings against DATA/dsmc_gauss_T<T0>.tsv (N = 1000, R = 2000,
 #         seed 1; the hand-off uses seeds 7000001/7000002): every solver row
@@ -26,6 +27,9 @@ if [ "$4" = quick ]; then
   [ ! -e "$T/seed" ] || bad "seed clash: output folder created"
   "$KS" coldstart --T0 0.1 --nout 20 --compare "$DATA/dsmc_gauss_T0.1.tsv" --out "$T/grid" 2>"$T/grid.err"; rc=$?
   [ $rc -eq 2 ] || bad "coldstart with another time grid exited $rc (expected 2)"
+  "$KS" scene coldstart --set solver.grid=32 --out "$T/scene" 2>"$T/scene.err"; rc=$?
+  [ $rc -eq 2 ] && [ ! -e "$T/scene" ] || bad "scene coldstart with an unknown --set exited $rc or wrote"
+  "$KS" scene --list | grep -qx coldstart || bad "scene --list does not name coldstart"
 else
   for T0 in 1 0.1 0.01 0.001; do
     D=$T/T$T0
