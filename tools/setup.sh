@@ -4,6 +4,7 @@
 # (default: build).  Safe to run again; it only does what is missing.
 #   tools/setup.sh                      Release build in build/
 #   BUILD_DIR=build-asan CMAKE_ARGS="-DKS_SANITIZE=ON -DCMAKE_BUILD_TYPE=Debug" tools/setup.sh
+#   BUILD_DIR=build-core CMAKE_ARGS="-DKS_CORE_ONLY=ON" tools/setup.sh   core library alone
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -33,4 +34,8 @@ if ! cmake --build "$build" -j"$(nproc)" >"$build/build.log" 2>&1; then
   exit 1
 fi
 grep -E 'warning:' "$build/build.log" >&2 || true
-echo "kinsolve setup: built $build/kinsolve" >&2
+if [ -x "$build/kinsolve" ]; then
+  echo "kinsolve setup: built $build/kinsolve" >&2
+else
+  echo "kinsolve setup: built $build (library only)" >&2
+fi
