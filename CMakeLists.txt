@@ -74,3 +74,6 @@ install(TARGETS kinsolve kinsolve_cli
 install(DIRECTORY include/kinsolve DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 configure_file(cmake/kinsolve.pc.in ${CMAKE_CURRENT_BINARY_DIR}/kinsolve.pc @ONLY)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/kinsolve.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+
+# Optional libFuzzer harnesses (-DKS_FUZZ=ON, clang; docs/fuzzing.md).
+include(KsFuzz)

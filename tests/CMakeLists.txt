@@ -9,6 +9,6 @@ function(ks_add_test name src label)
 endfunction()
 
 set(KS_CLI $<TARGET_FILE:kinsolve_cli>)
-foreach(mod model sonine cli collision dsmc solver scene bench table)
+foreach(mod model sonine cli collision dsmc solver scene bench table fuzz)
   include(${CMAKE_CURRENT_SOURCE_DIR}/${mod}.cmake OPTIONAL)
 endforeach()
