@@ -418,9 +418,9 @@ int ks_scene_format(const ks_scene *sc, char *buf, size_t len) {
                      "name = %s\ndim = %d\nalpha = %.17g\nge = %.17g\n", sc->name, sc->model.dim,
                      sc->model.alpha, sc->model.ge);
   for (int i = 0; i < sc->n_states; i++)
-    off += snprintf(buf + off, len > (size_t)off ? len - off : 0, "state = %s %.17g\n",
+    off += snprintf(len > (size_t)off ? buf + off : NULL, len > (size_t)off ? len - off : 0, "state = %s %.17g\n",
                     sc->states[i].init_spec, sc->states[i].T0);
-  off += snprintf(buf + off, len > (size_t)off ? len - off : 0,
+  off += snprintf(len > (size_t)off ? buf + off : NULL, len > (size_t)off ? len - off : 0,
                   "tmax = %.17g\nnout = %d\nmodules = %s\nobservables = %s\nsonine.closures = %s\n"
                   "solver.grid = %d\nsolver.L = %.17g\nsolver.rtol = %.17g\nsolver.atol = %.17g\n"
                   "threads = %d\ndsmc.particles = %ld\ndsmc.runs = %ld\ndsmc.seed = %llu\n"
