@@ -162,6 +162,10 @@ static int set_value(ks_scene *sc, const key_def *k, char *val, char *why, size_
   case K_STRING: {
     size_t n = strlen(val);
     if (n == 0 || n > (size_t)k->hi) return 0;
+    if (strpbrk(val, "\n#")) { /* (--set) the scene text could not hold it */
+      snprintf(why, wlen, "line breaks and '#' are not allowed");
+      return 0;
+    }
     if (strcmp(k->name, "name") == 0)
       for (size_t i = 0; i < n; i++)
         if (!(isalnum((unsigned char)val[i]) || strchr("_-.", val[i]))) return 0;
