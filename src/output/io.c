@@ -334,6 +334,11 @@ int ks_table_read(const char *path, ks_table **out, char *msg, size_t msglen) {
   while (!rc && (n = getline(&line, &cap, fp)) >= 0) {
     lineno++;
     while (n > 0 && (line[n - 1] == '\n' || line[n - 1] == '\r')) line[--n] = '\0';
+    if (memchr(line, '\0', (size_t)n)) { /* would silently cut the line short */
+      if (msg) snprintf(msg, msglen, "%s:%d: NUL byte: not a text file", path, lineno);
+      rc = KS_EINVAL;
+      break;
+    }
     if (line[0] == '#') {
       const char *c = line + 1;
       if (*c == ' ') c++;
@@ -352,6 +357,10 @@ int ks_table_read(const char *path, ks_table **out, char *msg, size_t msglen) {
       char *save = NULL;
       for (char *tok = strtok_r(line, "\t", &save); tok && t->ncols < nc; tok = strtok_r(NULL, "\t", &save))
         if (!(t->names[t->ncols++] = strdup(tok))) rc = KS_ENOMEM;
+      if (!rc && t->ncols == 0) { /* only tabs */
+        if (msg) snprintf(msg, msglen, "%s:%d: header line without column names", path, lineno);
+        rc = KS_EINVAL;
+      }
       continue;
     }
     if ((size_t)(t->nrows + 1) * t->ncols > rows_cap) {
