@@ -127,6 +127,8 @@ int ks_init_parse(const char *spec, int dim, ks_init *out, char *msg, size_t msg
       double sum = 0.0;
       for (int i = 0; i < dim; i++) sum += r.temp[i];
       for (int i = 0; i < dim; i++) r.temp[i] *= dim / sum;
+      for (int i = 0; i < dim && !bad; i++) /* the sum overflowed or a ratio underflowed */
+        if (!(r.temp[i] > 0.0 && isfinite(r.temp[i]))) bad = "bigauss temperatures out of range (ratio or sum)";
     }
   } else if (strncmp(spec, "file:", 5) == 0) {
     r.kind = KS_INIT_FILE;
