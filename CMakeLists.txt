@@ -164,3 +164,6 @@ if(NOT KS_CORE_ONLY)
   configure_file(cmake/kinsolve.pc.in ${CMAKE_CURRENT_BINARY_DIR}/kinsolve.pc @ONLY)
   install(FILES ${CMAKE_CURRENT_BINARY_DIR}/kinsolve.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 endif()
+
+# Optional libFuzzer harnesses (-DKS_FUZZ=ON, clang; docs/fuzzing.md).
+include(KsFuzz)

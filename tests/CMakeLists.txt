@@ -33,6 +33,6 @@ if(KS_CORE_ONLY)
 endif()
 
 set(KS_CLI $<TARGET_FILE:kinsolve_cli>)
-foreach(mod model sonine cli collision dsmc solver scene bench table)
+foreach(mod model sonine cli collision dsmc solver scene bench table fuzz)
   include(${CMAKE_CURRENT_SOURCE_DIR}/${mod}.cmake OPTIONAL)
 endforeach()
