@@ -67,7 +67,8 @@ function(ks_library_setup tgt)
   target_include_directories(${tgt} PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-  set_target_properties(${tgt} PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
+  set_target_properties(${tgt} PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0
+    POSITION_INDEPENDENT_CODE ON)
   if(BUILD_SHARED_LIBS)
     target_link_options(${tgt} PRIVATE "LINKER:--version-script=${KS_VERSION_SCRIPT}")
     set_property(TARGET ${tgt} APPEND PROPERTY LINK_DEPENDS ${KS_VERSION_SCRIPT})

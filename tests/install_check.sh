@@ -11,7 +11,7 @@
 # `kinsolve sonine --json`, d = 2, alpha = 0.8, to 1e-6).
 #   install_check.sh BUILD_DIR TESTS_SRC_DIR CLI|-
 set -eu
-build=$1 src=$2 cli=$3
+build=$1 src=$(cd "$2" && pwd) cli=$3
 cmake=${CMAKE:-cmake} cc=${CC:-cc}
 prefix=$(mktemp -d "${TMPDIR:-/tmp}/ks_inst.XXXXXX")
 trap 'rm -rf "$prefix"' EXIT
@@ -60,10 +60,12 @@ check() {  # check HOW VALUE
   else bad "$1: installed T_st=$2 vs reference $want"; fi
 }
 
-# 4. pkg-config
+# 4. pkg-config (--static when only static libraries were installed)
 export PKG_CONFIG_PATH="$libdir/pkgconfig"
+static=
+ls "$libdir"/libkinsolve*.so >/dev/null 2>&1 || static=--static
 # shellcheck disable=SC2046
-if "$cc" $defs "$src/install_example.c" $(pkg-config --cflags --libs $pkg) -Wl,-rpath,"$libdir" \
+if "$cc" $defs "$src/install_example.c" $(pkg-config $static --cflags --libs $pkg) -Wl,-rpath,"$libdir" \
      -o "$prefix/example_pc" 2>"$prefix/pc.log"; then
   check "pkg-config $pkg" "$("$prefix/example_pc")"
 else cat "$prefix/pc.log"; bad "build with pkg-config $pkg"; fi
