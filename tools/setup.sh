@@ -9,7 +9,12 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 packages=(build-essential cmake pkg-config libsundials-dev libfftw3-dev libgsl-dev
-          libjson-c-dev librandom123-dev gnuplot-nox)
+          librandom123-dev)
+# json-c (the CLI) and gnuplot (figures) are not needed by the core alone.
+case " ${CMAKE_ARGS:-} " in
+  *" -DKS_CORE_ONLY=ON "*) ;;
+  *) packages+=(libjson-c-dev gnuplot-nox) ;;
+esac
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
