@@ -10,6 +10,8 @@
 #         within 3 se (both ensembles' errors) + the finite-N allowance of
 #         `kinsolve compare` (2|T|/N, 1/N), edge mass <= 1e-8 (no warning),
 #         wall <= 60 s, and the TSV says it is coupled and logs the hand-off.
+#         Also alpha = 0.5, T0 = 0.01 (Delta*_st = 0.37 > 0.3: the hand-off
+#         threshold follows the pilot's end state).
 set -u
 KS=$1; T=$2/coldstart_$4; DATA=$3
 rm -rf "$T"; mkdir -p "$T"
@@ -31,9 +33,10 @@ if [ "$4" = quick ]; then
   [ $rc -eq 2 ] && [ ! -e "$T/scene" ] || bad "scene coldstart with an unknown --set exited $rc or wrote"
   "$KS" scene --list | grep -qx coldstart || bad "scene --list does not name coldstart"
 else
-  for T0 in 1 0.1 0.01 0.001; do
-    D=$T/T$T0
-    "$KS" coldstart --T0 $T0 --compare "$DATA/dsmc_gauss_T$T0.tsv" --json --out "$D" >"$D.json" 2>"$D.err"; rc=$?
+  for T0 in 1 0.1 0.01 0.001 a0.5_T0.01; do
+    D=$T/T$T0; args="--T0 $T0"; data=$DATA/dsmc_gauss_T$T0.tsv
+    [ $T0 = a0.5_T0.01 ] && { D=$T/$T0; args="--alpha 0.5 --T0 0.01"; data=$DATA/dsmc_gauss_$T0.tsv; }
+    "$KS" coldstart $args --compare "$data" --json --out "$D" >"$D.json" 2>"$D.err"; rc=$?
     zT=$(jv "$D.json" max_z_T); za=$(jv "$D.json" max_z_a2); w=$(jv "$D.json" wall_s); tm=$(jv "$D.json" tail_max)
     echo "T0 = $T0: rc=$rc max z T $zT a2 $za (solver rows), t_h $(jv "$D.json" t_handoff), tail $tm, wall $w s"
     [ $rc -eq 0 ] || bad "T0 = $T0 exited $rc: $(tail -3 "$D.err")"

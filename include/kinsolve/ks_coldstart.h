@@ -39,7 +39,8 @@ typedef struct ks_coldstart_options {
   double L;              /* 0: ks_solver_default_L */
   double rtol;           /* 0: solver default */
   int threads;           /* 0: all */
-  double handoff_dstar;  /* hand off at Delta* <= this (default 0.3) */
+  double handoff_dstar;  /* hand off at Delta* <= max(this, 1.15 Delta*_pilot(tmax))
+                            (default 0.3) */
   double handoff_a2;     /* ... and |a2| <= this (default 0.5) */
   long particles;        /* hand-off DSMC N (default 1000) */
   long runs;             /* hand-off DSMC R (default 8000) */
@@ -64,7 +65,7 @@ typedef struct ks_coldstart_result {
       *mom_err, *m2_err;
   int *source;           /* 0: hand-off DSMC row, 1: solver row */
   int handoff;           /* 1 if the hand-off was used */
-  double t_h, T_h, a2_h_dsmc, a2_h_grid, a3_h_dsmc, a3_h_grid, dropped_mass, kernel_sigma, core;
+  double t_h, T_h, a2_h_dsmc, a2_h_grid, a3_h_dsmc, a3_h_grid, dstar_h, dropped_mass, kernel_sigma, core;
   double jump_mass, jump_mom, jump_m2; /* |change| across the hand-off */
   ks_grid grid;
   double tail_max;

@@ -301,11 +301,15 @@ int ks_coldstart_run(const ks_coldstart_options *o, ks_coldstart_result *r) {
     const double vm = d == 2 ? 0.5 * sqrt(M_PI) : 2.0 / sqrt(M_PI);
     const double bd = ks_half_sphere_cos_integral(d) * o->model.ge, dt = o->tmax / o->nout;
     double I = 0, core = 1;
+    /* strongly inelastic gases stop above handoff_dstar (alpha = 0.5:
+       Delta*_st = 0.37): then hand off within 15 % of where the pilot ends */
+    const double dh = fmax(o->handoff_dstar, 1.15 * res->delta_star[o->nout]);
+    r->dstar_h = dh;
     int kh = -1;
     for (int k = 1; k <= o->nout && kh < 0; k++) {
       I += 0.5 * dt * bd * vm * (sqrt(2 * res->T[k - 1]) + sqrt(2 * res->T[k]));
       core = exp(-I);
-      if (res->delta_star[k] <= o->handoff_dstar && fabs(res->a2[k]) <= o->handoff_a2 &&
+      if (res->delta_star[k] <= dh && fabs(res->a2[k]) <= o->handoff_a2 &&
           core <= o->core_max &&
           hist_beyond(res->hist + (size_t)k * res->hist_bins, res->hist_bins, cmax, rmax) <=
               o->drop_max)
@@ -319,7 +323,7 @@ int ks_coldstart_run(const ks_coldstart_options *o, ks_coldstart_result *r) {
                "cold start T0 = %g: the DSMC state does not reach Delta* <= %g, |a2| <= %g, core "
                "<= %g before t = %g, so the grid solver (L = %g, N = %d) cannot take over; use "
                "kinsolve dsmc",
-               o->T0, o->handoff_dstar, o->handoff_a2, o->core_max, o->tmax, r->grid.L, r->grid.n);
+               o->T0, dh, o->handoff_a2, o->core_max, o->tmax, r->grid.L, r->grid.n);
       goto done;
     }
     /* the hand-off ensemble (other seed) to t_h */
@@ -386,11 +390,11 @@ int ks_coldstart_run(const ks_coldstart_options *o, ks_coldstart_result *r) {
     s_off = res->s[kh];
     k0 = kh + 1;
     snprintf(r->log, sizeof r->log,
-             "handoff t=%.17g old=dsmc(N=%ld,R=%ld,seed=%llu) new=grid(L=%.17g,N=%d) T=%.17g "
+             "handoff t=%.17g old=dsmc(N=%ld,R=%ld,seed=%llu) new=grid(L=%.17g,N=%d) T=%.17g dstar_h=%.4g "
              "a2_dsmc=%.6g a2_grid=%.6g a3_dsmc=%.6g a3_grid=%.6g core=%.2g kernel_sigma=%.4g dropped_mass=%.3g dmass=%.2g "
              "dmom=%.2g dm2=%.2g",
              r->t_h, o->particles, o->runs, (unsigned long long)o->seed, r->grid.L, r->grid.n,
-             r->T_h, r->a2_h_dsmc, r->a2_h_grid, r->a3_h_dsmc, r->a3_h_grid, r->core, r->kernel_sigma, r->dropped_mass, r->jump_mass,
+             r->T_h, r->dstar_h, r->a2_h_dsmc, r->a2_h_grid, r->a3_h_dsmc, r->a3_h_grid, r->core, r->kernel_sigma, r->dropped_mass, r->jump_mass,
              r->jump_mom, r->jump_m2);
     ks_dsmc_free(&h);
   }

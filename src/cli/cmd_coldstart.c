@@ -29,7 +29,8 @@ static const char help[] =
     "  --grid N           solver grid, 16..256, even (default 64; 32 in 3D)\n"
     "  --L L              box half-width, 0 < L <= 100 (default ks_solver_default_L)\n"
     "  --rtol R           CVODE rtol, 1e-12..1e-3 (default the solver's)\n"
-    "  --handoff-dstar D  hand off once Delta* <= D, 0.05..2 (default 0.3)\n"
+    "  --handoff-dstar D  hand off once Delta* <= D (or within 15 %% of the pilot's\n"
+    "                     Delta*(tmax) if that is larger), 0.05..2 (default 0.3)\n"
     "  --handoff-a2 A     ... and |a2| <= A, 0.01..100 (default 0.5)\n"
     "  --core-max C       ... and the never-collided cold core <= C, 1e-9..1 (default 1e-3)\n"
     "  --particles N      hand-off DSMC particles, 100..1e6 (default 1000)\n"
@@ -308,7 +309,7 @@ int ks_cmd_coldstart(int argc, char **argv) {
     ks_cli_error("coldstart T0 = %g: %s (rows so far kept in %s)", o.T0, r.reason, tsv);
     rc = KS_EXIT_FAIL;
   }
-  fprintf(stderr, "coldstart T0 = %g: %s\n", o.T0, r.log);
+  if (r.log[0]) fprintf(stderr, "coldstart T0 = %g: %s\n", o.T0, r.log);
   fprintf(stderr, "wall %.2f s (DSMC %.2f s, solver %.2f s, %ld rhs); max edge mass %.2e\n",
           r.wall, r.wall_dsmc, r.wall_solver, r.rhs_evals, r.tail_max);
   cmp_out co = {0};
