@@ -3,6 +3,7 @@
 #include "kinsolve/ks_model.h"
 
 #include <gsl/gsl_sf_gamma.h>
+#include <ctype.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -107,8 +108,8 @@ int ks_init_parse(const char *spec, int dim, ks_init *out, char *msg, size_t msg
     int k = 0;
     while (*p && k < 3) {
       char *end;
-      double v = strtod(p, &end);
-      if (end == p || !isfinite(v) || !(v > 0.0)) {
+      double v = strtod(p, &end); /* no leading white space (strtod skips even line breaks) */
+      if (end == p || isspace((unsigned char)*p) || !isfinite(v) || !(v > 0.0)) {
         bad = "bigauss temperatures must be finite numbers > 0";
         break;
       }
