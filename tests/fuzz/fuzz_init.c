@@ -10,12 +10,14 @@
  *   mode 1, 2, 3: the text as a snapshot file on the grid d = 2, n = 8;
  *           d = 2, n = 16; d = 3, n = 8 (L = ks_solver_default_L, as
  *           written by `kinsolve steady --grid N`)
- * Checks beyond the sanitizers: an accepted bigauss spec has finite
- * temperatures > 0 summing to d (ks_model.h); an accepted snapshot has
+ * Checks beyond the sanitizers: an accepted spec other than file: is one
+ * word (no white space); an accepted bigauss spec has finite temperatures
+ * > 0 summing to d (ks_model.h); an accepted snapshot has
  * finite values, positive mass, <c^2> = d/2 within 0.1% and no momentum. */
 #include "fuzz_util.h"
 
 #include "kinsolve/ks_collision.h"
+#include "kinsolve/ks_io.h" /* in case the snapshot loader moves to the output layer */
 #include "kinsolve/ks_model.h"
 #include "kinsolve/ks_solver.h"
 
@@ -29,6 +31,8 @@ static void check_init(const char *spec, int dim) {
   FZ_MSG_OK(msg);
   if (rc != KS_OK) return;
   FZ_CHECK(in.kind >= KS_INIT_GAUSS && in.kind <= KS_INIT_FILE);
+  /* one word: a scene's "state = INIT T0" and its canonical text rely on it */
+  if (in.kind != KS_INIT_FILE) FZ_CHECK(!strpbrk(spec, " \t\n\r\v\f"));
   if (in.kind == KS_INIT_BIGAUSS) {
     double sum = 0;
     for (int i = 0; i < dim; i++) {
