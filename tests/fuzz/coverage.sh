@@ -20,8 +20,8 @@ for h in "${harnesses[@]}"; do
   # the reader sources, and the reader functions (regex) inside them
   case $h in
     scene) src=(src/app/scene.c) fn='.' ;;
-    init) src=(src/core/model.c src/core/solver.c) fn='^(ks_init_parse|ks_init_a2|ks_solver_load_tsv) ' ;;
-    table) src=(src/output/io.c src/app/scene_run.c) fn='^(ks_table_read|table_add_comment|ks_table_col|ks_table_free|scene_from_table|ks_scene_compare_file) ' ;;
+    init) src=(src/core/model.c src/core/solver.c) fn='^([a-z_]+[.]c:)?(ks_init_parse|ks_init_a2|ks_solver_load_tsv) ' ;;
+    table) src=(src/output/io.c src/app/scene_run.c) fn='^([a-z_]+[.]c:)?(ks_table_read|table_add_comment|ks_table_col|ks_table_free|scene_from_table|ks_scene_compare_file) ' ;;
     opts) src=(src/cli/opts.c) fn='.' ;;
   esac
   inputs=(tests/fuzz/corpus/$h)
