@@ -7,7 +7,8 @@
  * (which ks_mkdir_p refuses), so everything up to the solver run is
  * exercised and the solver never runs: its result must then be an error.
  * Checks beyond the sanitizers: an accepted table has >= 1 named column,
- * finite values and consistent sizes; ks_table_col finds every name. */
+ * finite values and consistent sizes, and came from text without NUL
+ * bytes; ks_table_col finds every name. */
 #include "fuzz_util.h"
 
 #include "kinsolve/ks_io.h"
@@ -27,6 +28,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     FZ_CHECK(t == NULL);
   } else {
     FZ_CHECK(t && t->ncols >= 1 && t->names && t->nrows >= 0);
+    FZ_CHECK(!memchr(data, '\0', size)); /* a text file: no line read cut short */
     for (int j = 0; j < t->ncols; j++) {
       FZ_CHECK(t->names[j] && t->names[j][0]);
       int k = ks_table_col(t, t->names[j]);
