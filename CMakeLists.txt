@@ -23,7 +23,7 @@ add_compile_definitions(_DEFAULT_SOURCE)
 set(KS_CORE_SOURCES
   src/core/model.c src/core/collision_grid.c src/core/collision.c
   src/core/solver.c src/core/solver_run.c src/core/solver_steady.c
-  src/core/sonine.c src/core/dsmc.c src/core/version.c)
+  src/core/sonine.c src/core/dsmc.c src/core/version.c src/core/symmetry.c src/core/lebedev.c)
 set(KS_OUTPUT_SOURCES src/output/io.c)
 set(KS_APP_SOURCES src/app/scene.c src/app/scene_run.c src/app/table.c src/app/bench.c)
 set(KS_CLI_SOURCES

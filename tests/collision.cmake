@@ -26,3 +26,6 @@ ks_add_test(test_collision_gauss2_w test_collision_gauss.c quick 2 64 1e-7 0 0 1
 ks_add_test(test_collision_gauss3_w test_collision_gauss.c quick 3 32 1e-4 0 0 1)
 ks_add_test(test_collision_strong2 test_collision_strong.c quick 64 0 1e-5)
 ks_add_test(test_collision_strong2_32 test_collision_strong.c quick 64 32 1e-7)
+# Symmetry reduction (issue 11): reduced = full operator to 1e-12, detection, Lebedev rules.
+ks_add_test(test_collision_sym2 test_collision_sym.c quick 2 32)
+ks_add_test(test_collision_sym3 test_collision_sym.c quick 3 16)

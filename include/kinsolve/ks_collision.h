@@ -51,6 +51,62 @@ typedef struct ks_grid_moments {
 } ks_grid_moments;
 void ks_grid_moments_of(const ks_grid *g, const double *f, ks_grid_moments *out);
 
+/* Symmetry groups of the grid (signed axis permutations; the periodic index
+ * j maps to (n - j) mod n under c_i -> -c_i).  Order: 1, 2^d, 2^d d!. */
+typedef enum {
+  KS_SYM_AUTO = 0,    /* operator: none; solver/CLI: from the initial state */
+  KS_SYM_NONE = 1,
+  KS_SYM_REFLECT = 2, /* c_i -> -c_i (order 4 in 2D, 8 in 3D) */
+  KS_SYM_FULL = 3     /* reflections and axis permutations (8, 48) */
+} ks_symmetry;
+
+/* Direction sets of the n-quadrature. */
+typedef enum {
+  KS_DIRS_AUTO = 0,    /* = KS_DIRS_PRODUCT */
+  KS_DIRS_PRODUCT = 1, /* d = 2: angles 2 pi k/M; d = 3: Gauss-Legendre x azimuth 2 pi j/nphi */
+  KS_DIRS_OFFSET = 2,  /* the same shifted by half a step in angle (azimuth): no direction on a
+                          mirror line, all D4 orbits of size 8 in 2D */
+  KS_DIRS_LEBEDEV = 3  /* d = 3: Lebedev-Laikov rule with >= n_dirs points (6 .. 86) */
+} ks_dir_set;
+
+/* "auto" | "none" | "reflect" | "full" (NULL for other values). */
+const char *ks_symmetry_name(int sym);
+/* Parses the names above; KS_EINVAL otherwise. */
+int ks_symmetry_parse(const char *s, int *sym);
+/* "product" | "offset" | "lebedev"; parse accepts also "auto". */
+const char *ks_dir_set_name(int set);
+int ks_dir_set_parse(const char *s, int *set);
+/* Elements of a group as signed permutations, (g c)_a = sign[a] c_{perm[a]};
+ * returns their number (<= 48). */
+int ks_symmetry_elements(int dim, int sym, int perm[48][3], int sign[48][3]);
+/* max over g in sym of max_c |phi(g c) - phi(c)| / max|phi| on the grid
+ * (0 for KS_SYM_NONE/AUTO). */
+double ks_grid_asymmetry(const ks_grid *g, const double *phi, int sym);
+/* The largest group whose asymmetry is <= tol (tol <= 0: 1e-12);
+ * asym_reflect / asym_full (may be NULL) receive the measured values. */
+int ks_grid_symmetry_detect(const ks_grid *g, const double *phi, double tol,
+                            double *asym_reflect, double *asym_full);
+/* Exact group of a built-in initial state (gauss, square: full; bigauss:
+ * full if all temperatures are equal, else reflect); KS_SYM_AUTO for file:
+ * (measure the data). */
+int ks_init_symmetry(const ks_init *init, int dim);
+/* Resolves a requested group for the data phi (init may be NULL):
+ * KS_SYM_AUTO -> the exact group of a built-in init, else the detected one
+ * (tol 1e-12); an explicit group is checked (built-in: exactly, data: to
+ * 1e-12).  *group = the group to use; *asym = the measured asymmetry of the
+ * requested group (0 when exact).  KS_EINVAL if the data lack it. */
+int ks_symmetry_resolve(const ks_grid *g, const ks_init *init, const double *phi, int requested,
+                        int *group, double *asym);
+
+/* Lebedev-Laikov rule with npts points (6, 14, 26, 38, 50, 86): unit
+ * vectors xyz[3 i ..] and weights w[i] summing to 1.  Returns the exact
+ * polynomial degree (3, 5, 7, 9, 11, 15) or a negative error code.  The
+ * largest supported rule with at most npts points is used when npts is
+ * not one of the sizes; *used = its size. */
+int ks_lebedev_rule(int npts, double *xyz, double *w, int *used);
+/* The rule size chosen for a request of n points (smallest >= n, or 86). */
+int ks_lebedev_size(int n);
+
 /* Options; 0 means "choose automatically" (ks_collision_options_default
  * fills in the benchmark-chosen values). */
 typedef struct ks_collision_options {
@@ -77,6 +133,13 @@ typedef struct ks_collision_options {
                           (lower rank, assumes phi not much narrower than
                           e^{-2c^2}; inaccurate for rough states such as
                           "square"); -1: unweighted (robust); 0 = default (-1) */
+  int symmetry;        /* ks_symmetry the caller asserts phi has (AUTO = none
+                          here).  The operator then evaluates one direction per
+                          orbit of the largest subgroup H of it that maps the
+                          direction set to itself and averages over H; it
+                          computes J[P phi] with P the average over H, which
+                          equals J[phi] for H-invariant phi */
+  int dir_set;         /* ks_dir_set */
 } ks_collision_options;
 
 void ks_collision_options_default(const ks_grid *g, ks_collision_options *o);
@@ -93,10 +156,20 @@ int ks_collision_create(const ks_grid *grid, const ks_model *model,
  * for concurrent applies. */
 int ks_collision_apply(ks_collision *op, const double *phi, double delta_star,
                        double *J);
-/* Number of FFTs one apply executes and the measured time of one (for the
- * FFT lower bound of the benchmark); either pointer may be NULL. */
+/* Number of FFTs one apply executes and the time of one c2r transform as
+ * last measured by ks_collision_time_fft (0 before); either pointer may be
+ * NULL. */
 int ks_collision_fft_stats(const ks_collision *op, int *ffts_per_apply,
                            double *sec_per_fft);
+/* Times `repeat` (>= 1; 0 = 7) c2r transforms of the size used in apply
+ * and stores their median (for the FFT lower bound of the benchmark).
+ * Overwrites work buffers only; not concurrently with apply. */
+int ks_collision_time_fft(ks_collision *op, int repeat, double *sec_per_fft);
+/* The group in use (ks_symmetry; KS_SYM_REFLECT also when H lies strictly
+ * between reflections and full), its order |H| and the number of
+ * fundamental directions evaluated (= all directions for KS_SYM_NONE);
+ * pointers may be NULL. */
+int ks_collision_symmetry(const ks_collision *op, int *group, int *order, int *fund_dirs);
 /* The options actually in use (after auto choices). */
 void ks_collision_get_options(const ks_collision *op, ks_collision_options *o);
 void ks_collision_free(ks_collision **op);

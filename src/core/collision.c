@@ -55,8 +55,6 @@
 #include <string.h>
 #include <time.h>
 
-#define KS_MAXTHR 64
-
 struct ks_collision {
   ks_grid g;
   ks_model m;
@@ -68,15 +66,21 @@ struct ks_collision {
   double ku, R, Rp, a, b, svd_tol;
   double *dir, *dw, *cax;
   fftw_complex *A, *W;   /* [nrep][rank][nh]; direction i + npair = -(direction i),
-                            direction r*nrot + q = (rot90 about z)^q (direction r*nrot) */
+                            direction r*nrot + q = (rot90 about z)^q (direction r*nrot);
+                            reduced: one table per fundamental direction */
   double *lossk;         /* [nh] */
   double *rin, *lossr;   /* [ntot] */
   fftw_complex *F, *S0;  /* [nh] */
-  fftw_complex *G[KS_MAXTHR][2], *S[KS_MAXTHR][4], *ph[KS_MAXTHR];
-  double *u[KS_MAXTHR][4], *acc[KS_MAXTHR];
+  /* per thread t: G[2t..], S[4t..], u[4t..], ph[t], acc[t] */
+  fftw_complex **G, **S, **ph;
+  double **u, **acc;
   fftw_plan p_r2c, p_c2r, p_c2r1;
   int ffts;
   double t_fft;
+  /* symmetry reduction (sym > KS_SYM_NONE): group H = reflections x perms */
+  int sym, horder, nperm, perm[6][3];
+  fftw_complex *lossc;   /* [nh] sum over fundamental directions of w conj(A) W */
+  double *symtmp;        /* [ntot] */
 };
 
 /* Signed wavenumber index of position j on an axis of length n. */
@@ -122,8 +126,11 @@ static double fperp(int d, double q, double Rp) {
 /* Direction sets with exact antipodes: dir[i + npair] = -dir[i]. */
 static int make_dirs(ks_collision *op, int want) {
   int M, nt = 0, nphi = 0;
+  const int set = op->o.dir_set, off = set == KS_DIRS_OFFSET;
   if (op->d == 2) M = ((want < 4 ? 4 : want) + 3) / 4 * 4;
-  else {
+  else if (set == KS_DIRS_LEBEDEV) {
+    M = ks_lebedev_size(want);
+  } else {
     nt = 2 * (int)lround(sqrt(want / 2.0) / 2); /* even: no equator ring */
     if (nt < 2) nt = 2;
     nphi = (2 * nt + 3) / 4 * 4;
@@ -131,7 +138,7 @@ static int make_dirs(ks_collision *op, int want) {
   }
   op->ndir = M;
   op->npair = M / 2;
-  op->nrot = op->d == 3 ? 4 : 2;
+  op->nrot = op->d == 3 ? (set == KS_DIRS_LEBEDEV ? 1 : 4) : 2;
   op->nrep = op->npair / op->nrot;
   op->dir = calloc((size_t)3 * M, sizeof(double));
   op->dw = calloc((size_t)M, sizeof(double));
@@ -139,7 +146,8 @@ static int make_dirs(ks_collision *op, int want) {
   int k = 0;
   if (op->d == 2) {
     for (int i = 0; i < M / 4; i++) { /* angle t and its exact 90-degree rotation */
-      double t = 2 * M_PI * i / M, cx = i == 0 ? 1 : cos(t), sy = i == 0 ? 0 : sin(t);
+      double t = 2 * M_PI * (i + 0.5 * off) / M;
+      double cx = i == 0 && !off ? 1 : cos(t), sy = i == 0 && !off ? 0 : sin(t);
       op->dir[3 * k] = cx;
       op->dir[3 * k + 1] = sy;
       op->dw[k++] = 2 * M_PI / M;
@@ -147,6 +155,23 @@ static int make_dirs(ks_collision *op, int want) {
       op->dir[3 * k + 1] = cx;
       op->dw[k++] = 2 * M_PI / M;
     }
+  } else if (set == KS_DIRS_LEBEDEV) {
+    double *xyz = malloc(sizeof(double) * 3 * M), *w = malloc(sizeof(double) * M);
+    int used = 0;
+    if (!xyz || !w || ks_lebedev_rule(M, xyz, w, &used) < 0 || used != M) {
+      free(xyz);
+      free(w);
+      return KS_ENUMERIC;
+    }
+    for (int i = 0; i < M; i++) { /* the half with the first nonzero component > 0 */
+      const double *v = xyz + 3 * i;
+      int ax = v[0] != 0 ? 0 : (v[1] != 0 ? 1 : 2);
+      if (v[ax] < 0) continue;
+      for (int c = 0; c < 3; c++) op->dir[3 * k + c] = v[c];
+      op->dw[k++] = 4 * M_PI * w[i];
+    }
+    free(xyz);
+    free(w);
   } else {
     gsl_integration_glfixed_table *t = gsl_integration_glfixed_table_alloc((size_t)nt);
     if (!t) return KS_ENOMEM;
@@ -157,7 +182,8 @@ static int make_dirs(ks_collision *op, int want) {
       double s = sqrt(fmax(0.0, 1 - z * z));
       if (z > 0) continue; /* antipodes below */
       for (int j = 0; j < nphi / 4; j++) {
-        double ph = 2 * M_PI * j / nphi, cx = j == 0 ? 1 : cos(ph), sy = j == 0 ? 0 : sin(ph);
+        double ph = 2 * M_PI * (j + 0.5 * off) / nphi;
+        double cx = j == 0 && !off ? 1 : cos(ph), sy = j == 0 && !off ? 0 : sin(ph);
         double v[3] = {s * cx, s * sy, z};
         for (int q = 0; q < 4; q++, k++) { /* exact 90-degree rotations about z */
           op->dir[3 * k] = v[0];
@@ -178,6 +204,143 @@ static int make_dirs(ks_collision *op, int want) {
     op->dw[i + M / 2] = op->dw[i];
   }
   return KS_OK;
+}
+
+/* Index of the direction equal to v with weight w (tolerance 1e-12), or -1. */
+static int dir_find(const ks_collision *op, const double *v, double w) {
+  for (int j = 0; j < op->ndir; j++) {
+    const double *u = op->dir + 3 * j;
+    if (fabs(u[0] - v[0]) < 1e-12 && fabs(u[1] - v[1]) < 1e-12 && fabs(u[2] - v[2]) < 1e-12 &&
+        fabs(op->dw[j] - w) <= 1e-12 * w)
+      return j;
+  }
+  return -1;
+}
+
+/* Symmetry reduction: H = the elements of the requested group that map the
+ * direction set (with weights) to itself; it must contain all reflections
+ * (else no reduction).  Replaces dir/dw by one direction per H-orbit with
+ * the orbit's total weight (nrot = 1). */
+static int reduce_dirs(ks_collision *op, int sym) {
+  op->sym = KS_SYM_NONE;
+  op->horder = 1;
+  op->nperm = 1;
+  for (int a = 0; a < 3; a++) op->perm[0][a] = a;
+  if (sym <= KS_SYM_NONE || op->ndir > 20000) return KS_OK;
+  int perm[48][3], sign[48][3], keep[48];
+  const int ne = ks_symmetry_elements(op->d, sym, perm, sign), d = op->d, M = op->ndir;
+  int nh = 0, nrefl = 0, np = 0, hp[48][3], hs[48][3];
+  for (int e = 0; e < ne; e++) {
+    keep[e] = 1;
+    for (int i = 0; i < M && keep[e]; i++) {
+      double v[3] = {0, 0, 0};
+      for (int a = 0; a < d; a++) v[a] = sign[e][a] * op->dir[3 * i + perm[e][a]];
+      keep[e] = dir_find(op, v, op->dw[i]) >= 0;
+    }
+    if (!keep[e]) continue;
+    memcpy(hp[nh], perm[e], sizeof hp[0]);
+    memcpy(hs[nh], sign[e], sizeof hs[0]);
+    nh++;
+    int id = 1;
+    for (int a = 0; a < d; a++) id &= perm[e][a] == a;
+    if (id) nrefl++;
+    int seen = 0;
+    for (int q = 0; q < np && !seen; q++) seen = !memcmp(op->perm[q], perm[e], sizeof op->perm[0]);
+    if (!seen) memcpy(op->perm[np++], perm[e], sizeof op->perm[0]);
+  }
+  if (nrefl != 1 << d) {
+    op->nperm = 1;
+    for (int a = 0; a < 3; a++) op->perm[0][a] = a;
+    return KS_OK;
+  }
+  int *rep = malloc(sizeof(int) * M), *mark = malloc(sizeof(int) * M);
+  double *nd = calloc((size_t)3 * M, sizeof(double)), *nw = calloc((size_t)M, sizeof(double));
+  if (!rep || !mark || !nd || !nw) {
+    free(rep);
+    free(mark);
+    free(nd);
+    free(nw);
+    return KS_ENOMEM;
+  }
+  for (int i = 0; i < M; i++) rep[i] = -1;
+  int nf = 0;
+  for (int i = 0; i < M; i++) {
+    if (rep[i] >= 0) continue;
+    double wsum = 0;
+    for (int e = 0; e < nh; e++) {
+      double v[3] = {0, 0, 0};
+      for (int a = 0; a < d; a++) v[a] = hs[e][a] * op->dir[3 * i + hp[e][a]];
+      int j = dir_find(op, v, op->dw[i]);
+      if (j >= 0 && rep[j] < 0) {
+        rep[j] = nf;
+        wsum += op->dw[j];
+      }
+    }
+    for (int a = 0; a < 3; a++) nd[3 * nf + a] = op->dir[3 * i + a];
+    nw[nf++] = wsum;
+  }
+  free(rep);
+  free(mark);
+  free(op->dir);
+  free(op->dw);
+  op->dir = nd;
+  op->dw = nw;
+  op->nrep = nf;
+  op->npair = 0;
+  op->nrot = 1;
+  op->nperm = np;
+  op->horder = nh;
+  op->sym = np == (d == 2 ? 2 : 6) ? KS_SYM_FULL : KS_SYM_REFLECT;
+  return KS_OK;
+}
+
+/* a <- average of a over H (reflections, then the permutations; H is their
+ * semidirect product, so this is the average over all of H). */
+static void sym_average(const ks_collision *op, double *restrict a) {
+  const int n = op->n, d = op->d;
+  const size_t ntot = op->ntot;
+  for (int ax = 0; ax < d; ax++) {
+    const size_t st = ax == d - 1 ? 1 : (ax == d - 2 ? (size_t)n : (size_t)n * n);
+    const size_t outer = ntot / (st * (size_t)n);
+    for (size_t o = 0; o < outer; o++) {
+      double *b = a + o * st * (size_t)n;
+      for (int j = 1; j < n / 2; j++) {
+        double *x = b + (size_t)j * st, *y = b + (size_t)(n - j) * st;
+        for (size_t i = 0; i < st; i++) {
+          double m = 0.5 * (x[i] + y[i]);
+          x[i] = m;
+          y[i] = m;
+        }
+      }
+    }
+  }
+  if (op->nperm <= 1) return;
+  if (d == 2) { /* the swap, in place */
+    for (int i = 0; i < n; i++)
+      for (int j = i + 1; j < n; j++) {
+        double m = 0.5 * (a[(size_t)i * n + j] + a[(size_t)j * n + i]);
+        a[(size_t)i * n + j] = a[(size_t)j * n + i] = m;
+      }
+    return;
+  }
+  double *restrict t = op->symtmp;
+  const size_t str[3] = {(size_t)n * n, (size_t)n, 1};
+  memcpy(t, a, sizeof(double) * ntot);
+  for (int q = 0; q < op->nperm; q++) {
+    const int *p = op->perm[q];
+    if (p[0] == 0 && p[1] == 1) continue; /* identity: already in t */
+    size_t s0 = str[p[0]], s1 = str[p[1]], s2 = str[p[2]];
+    /* the source stride of output axis b is that of axis p^{-1}(b); over a group
+       this only relabels its elements */
+    for (int i0 = 0; i0 < n; i0++)
+      for (int i1 = 0; i1 < n; i1++) {
+        double *restrict to = t + ((size_t)i0 * n + i1) * n;
+        const double *from = a + i0 * s0 + i1 * s1;
+        for (int i2 = 0; i2 < n; i2++) to[i2] += from[i2 * s2];
+      }
+  }
+  const double f = 1.0 / op->nperm;
+  for (size_t i = 0; i < ntot; i++) a[i] = f * t[i];
 }
 
 /* Low-rank factors: A_p(x) = sum_q ca[q][p] e^{i sa r_q x} (l-side) and
@@ -406,15 +569,22 @@ void ks_collision_free(ks_collision **pop) {
   fftw_free(op->lossr);
   fftw_free(op->F);
   fftw_free(op->S0);
-  for (int t = 0; t < KS_MAXTHR; t++) {
+  for (int t = 0; t < op->nthr; t++) {
     for (int k = 0; k < 4; k++) {
-      if (k < 2) fftw_free(op->G[t][k]);
-      fftw_free(op->S[t][k]);
-      fftw_free(op->u[t][k]);
+      if (k < 2 && op->G) fftw_free(op->G[2 * t + k]);
+      if (op->S) fftw_free(op->S[4 * t + k]);
+      if (op->u) fftw_free(op->u[4 * t + k]);
     }
-    fftw_free(op->ph[t]);
-    fftw_free(op->acc[t]);
+    if (op->ph) fftw_free(op->ph[t]);
+    if (op->acc) fftw_free(op->acc[t]);
   }
+  free(op->G);
+  free(op->S);
+  free(op->u);
+  free(op->ph);
+  free(op->acc);
+  fftw_free(op->lossc);
+  fftw_free(op->symtmp);
   free(op->dir);
   free(op->dw);
   free(op->cax);
@@ -430,6 +600,35 @@ void ks_collision_get_options(const ks_collision *op, ks_collision_options *o) {
   o->n_rank = op->rank;
   o->R = op->R;
   o->threads = op->nthr;
+  o->symmetry = op->sym;
+}
+
+int ks_collision_symmetry(const ks_collision *op, int *group, int *order, int *fund) {
+  if (!op) return KS_EINVAL;
+  if (group) *group = op->sym;
+  if (order) *order = op->horder;
+  if (fund) *fund = op->sym > KS_SYM_NONE ? op->nrep : op->ndir;
+  return KS_OK;
+}
+
+int ks_collision_time_fft(ks_collision *op, int repeat, double *sec) {
+  if (!op || repeat < 0) return KS_EINVAL;
+  if (repeat == 0) repeat = 7;
+  double *tm = malloc(sizeof(double) * (size_t)repeat);
+  if (!tm) return KS_ENOMEM;
+  for (int r = 0; r < repeat; r++) {
+    memset(op->S[0], 0, sizeof(fftw_complex) * op->nh);
+    double t0 = ks_wall_seconds();
+    fftw_execute_dft_c2r(op->p_c2r1, op->S[0], op->u[0]);
+    tm[r] = ks_wall_seconds() - t0;
+  }
+  for (int i = 0; i < repeat; i++)
+    for (int j = i + 1; j < repeat; j++)
+      if (tm[j] < tm[i]) { double x = tm[i]; tm[i] = tm[j]; tm[j] = x; }
+  op->t_fft = repeat % 2 ? tm[repeat / 2] : 0.5 * (tm[repeat / 2 - 1] + tm[repeat / 2]);
+  free(tm);
+  if (sec) *sec = op->t_fft;
+  return KS_OK;
 }
 
 int ks_collision_fft_stats(const ks_collision *op, int *ffts, double *sec) {
@@ -452,7 +651,11 @@ int ks_collision_create(const ks_grid *grid, const ks_model *model,
   ks_collision_options o = opt ? *opt : def;
   if (o.n_dirs <= 0) o.n_dirs = def.n_dirs;
   if (o.threads <= 0) o.threads = 1;
-  if (o.threads > KS_MAXTHR) return KS_EINVAL;
+  if (o.threads > 4096) return KS_EINVAL;
+  if (o.symmetry < KS_SYM_AUTO || o.symmetry > KS_SYM_FULL) return KS_EINVAL;
+  if (o.dir_set < KS_DIRS_AUTO || o.dir_set > KS_DIRS_LEBEDEV) return KS_EINVAL;
+  if (o.dir_set == KS_DIRS_AUTO) o.dir_set = KS_DIRS_PRODUCT;
+  if (o.dir_set == KS_DIRS_LEBEDEV && grid->dim != 3) return KS_EINVAL;
   if (o.fftw_flags == 0) o.fftw_flags = FFTW_MEASURE;
   if (o.conservative == 0) o.conservative = 1;
   if (o.lr_weight == 0) o.lr_weight = def.lr_weight;
@@ -478,6 +681,8 @@ int ks_collision_create(const ks_grid *grid, const ks_model *model,
   op->svd_tol = o.lr_tol > 0 ? o.lr_tol : def.lr_tol;
   int rc = make_dirs(op, o.n_dirs);
   if (rc) goto fail;
+  if ((rc = reduce_dirs(op, o.symmetry))) goto fail;
+  op->o.symmetry = op->sym;
   if (op->d == 2) { /* A_{Rn}(k0, k1) = A_n(k1, -k0), conjugate symmetry for -k0 < 0 */
     const int n = op->n, nl = n / 2 + 1;
     op->modemap = malloc(sizeof(int) * (size_t)n * nl);
@@ -529,12 +734,33 @@ int ks_collision_create(const ks_grid *grid, const ks_model *model,
     rc = KS_ENOMEM;
     goto fail;
   }
+  const size_t T = (size_t)op->nthr;
+  op->G = calloc(2 * T, sizeof *op->G);
+  op->S = calloc(4 * T, sizeof *op->S);
+  op->u = calloc(4 * T, sizeof *op->u);
+  op->ph = calloc(T, sizeof *op->ph);
+  op->acc = calloc(T, sizeof *op->acc);
+  if (!op->G || !op->S || !op->u || !op->ph || !op->acc) {
+    lr_free(&f);
+    rc = KS_ENOMEM;
+    goto fail;
+  }
+  if (op->sym > KS_SYM_NONE) {
+    op->lossc = fftw_alloc_complex(nh);
+    op->symtmp = fftw_alloc_real(ntot);
+    if (!op->lossc || !op->symtmp) {
+      lr_free(&f);
+      rc = KS_ENOMEM;
+      goto fail;
+    }
+  }
+  const int nbuf = op->sym > KS_SYM_NONE ? 2 : 4; /* reduced: S, u for n only */
   for (int t = 0; t < op->nthr; t++) {
     int bad = 0;
-    for (int k = 0; k < 4; k++) {
-      if (k < 2) bad |= !(op->G[t][k] = fftw_alloc_complex(nh));
-      bad |= !(op->S[t][k] = fftw_alloc_complex(nh));
-      bad |= !(op->u[t][k] = fftw_alloc_real(ntot));
+    for (int k = 0; k < nbuf; k++) {
+      if (k < 2) bad |= !(op->G[2 * t + k] = fftw_alloc_complex(nh));
+      bad |= !(op->S[4 * t + k] = fftw_alloc_complex(nh));
+      bad |= !(op->u[4 * t + k] = fftw_alloc_real(ntot));
     }
     bad |= !(op->ph[t] = fftw_alloc_complex((size_t)3 * op->n));
     bad |= !(op->acc[t] = fftw_alloc_real(ntot));
@@ -570,6 +796,16 @@ int ks_collision_create(const ks_grid *grid, const ks_model *model,
     const double complex *A = (const double complex *)op->A, *W = (const double complex *)op->W;
     const size_t rows = nh / (size_t)op->nl;
     memset(op->lossk, 0, sizeof(double) * nh);
+    if (op->lossc) { /* reduced: one direction per orbit, complex (Hermitian) multiplier */
+      double complex *Lc = (double complex *)op->lossc;
+      memset(Lc, 0, sizeof(fftw_complex) * nh);
+      for (int i = 0; i < op->nrep; i++)
+        for (int p = 0; p < op->rank; p++) {
+          const double complex *Ap = A + ((size_t)i * op->rank + p) * nh;
+          const double complex *Wp = W + ((size_t)i * op->rank + p) * nh;
+          for (size_t k = 0; k < nh; k++) Lc[k] += op->dw[i] * conj(Ap[k]) * Wp[k];
+        }
+    }
     for (int i = 0; i < op->npair; i++) /* n and -n give the same real part */
       for (int p = 0; p < op->rank; p++) {
         const int r = i / op->nrot, q = i % op->nrot;
@@ -594,31 +830,21 @@ int ks_collision_create(const ks_grid *grid, const ks_model *model,
   {
     int dims[3] = {op->n, op->n, op->n};
     unsigned fl = o.fftw_flags;
-    /* idempotent; the thread count is a planner setting, so set it each time */
+    /* idempotent; the planner thread count is global, so it is restored below */
     if (!fftw_init_threads()) { rc = KS_EUNSUPPORTED; goto fail; }
     fftw_make_planner_thread_safe();
+    const int saved = fftw_planner_nthreads();
     /* FFTW threads only pay for large transforms (and spin badly on a busy machine) */
     fftw_plan_with_nthreads(op->ntot >= 32768 ? op->nthr : 1);
     op->p_r2c = fftw_plan_dft_r2c(op->d, dims, op->rin, op->F, fl);
     op->p_c2r = fftw_plan_dft_c2r(op->d, dims, op->S0, op->lossr, fl);
     fftw_plan_with_nthreads(1); /* per-direction transforms run inside OpenMP */
-    op->p_c2r1 = fftw_plan_dft_c2r(op->d, dims, op->S[0][0], op->u[0][0], fl);
+    op->p_c2r1 = fftw_plan_dft_c2r(op->d, dims, op->S[0], op->u[0], fl);
+    fftw_plan_with_nthreads(saved);
     if (!op->p_r2c || !op->p_c2r || !op->p_c2r1) { rc = KS_ENUMERIC; goto fail; }
   }
-  op->ffts = 2 + 4 * op->npair * op->rank;
-  {
-    double tm[7];
-    for (int r = 0; r < 7; r++) {
-      memset(op->S[0][0], 0, sizeof(fftw_complex) * nh);
-      double t0 = ks_wall_seconds();
-      fftw_execute_dft_c2r(op->p_c2r1, op->S[0][0], op->u[0][0]);
-      tm[r] = ks_wall_seconds() - t0;
-    }
-    for (int i = 0; i < 7; i++)
-      for (int j = i + 1; j < 7; j++)
-        if (tm[j] < tm[i]) { double x = tm[i]; tm[i] = tm[j]; tm[j] = x; }
-    op->t_fft = tm[3];
-  }
+  op->ffts = op->sym > KS_SYM_NONE ? 2 + 2 * op->nrep * op->rank : 2 + 4 * op->npair * op->rank;
+  op->t_fft = 0;
   *out = op;
   return KS_OK;
 fail:
@@ -710,8 +936,94 @@ static inline void factor_products(double ar, double ai, double wr, double wi,
   s4[1] = wr * mi - wi * mr;
 }
 
+/* e^{i D l.n} f_l into g (complex as 2 doubles); ph: 3n scratch. */
+static void phase_shift(const ks_collision *op, const double *nv, double D, const double *restrict f2,
+                        double complex *ph, double *restrict g) {
+  const int d = op->d, n = op->n, nl = op->nl;
+  for (int ax = 0; ax < d; ax++)
+    for (int j = 0; j < n; j++) ph[ax * n + j] = cexp(I * D * op->ku * kidx(j, n) * nv[ax]);
+  const double *pl = (const double *)ph + 2 * (size_t)(d - 1) * n;
+  const int rows = (int)(op->nh / (size_t)nl);
+  for (int row = 0; row < rows; row++) {
+    int j0 = d == 2 ? row : row / n, j1 = row % n;
+    double complex pr = ph[j0];
+    if (d == 3) pr *= ph[n + j1];
+    const double prr = creal(pr), pri = cimag(pr);
+    const size_t k0 = 2 * (size_t)row * nl;
+    for (int jl = 0; jl < nl; jl++) {
+      double tr = prr * pl[2 * jl] - pri * pl[2 * jl + 1];
+      double ti = prr * pl[2 * jl + 1] + pri * pl[2 * jl];
+      double fr = f2[k0 + 2 * jl], fi = f2[k0 + 2 * jl + 1];
+      g[k0 + 2 * jl] = fr * tr - fi * ti;
+      g[k0 + 2 * jl + 1] = fr * ti + fi * tr;
+    }
+  }
+}
+
+/* Reduced apply: J[P phi] from one direction per H-orbit, then the average over H. */
+static int apply_reduced(ks_collision *op, const double *phi, double D, double *J) {
+  const size_t nh = op->nh, ntot = op->ntot;
+  const int P = op->rank, T = op->nthr, nitem = op->nrep * op->rank;
+  const double scale = 1.0 / (double)ntot;
+  double *phis = op->rin;
+  memcpy(phis, phi, sizeof(double) * ntot);
+  sym_average(op, phis);
+  fftw_execute_dft_r2c(op->p_r2c, phis, op->F); /* preserves phis (out of place r2c) */
+  double complex *F = (double complex *)op->F;
+  for (size_t i = 0; i < nh; i++) F[i] *= scale;
+  {
+    double complex *S0 = (double complex *)op->S0;
+    const double complex *Lc = (const double complex *)op->lossc;
+    for (size_t i = 0; i < nh; i++) S0[i] = Lc[i] * F[i];
+    fftw_execute_dft_c2r(op->p_c2r, op->S0, op->lossr);
+  }
+  const double complex *A = (const double complex *)op->A, *W = (const double complex *)op->W;
+#pragma omp parallel num_threads(T)
+  {
+    int t = omp_get_thread_num(), last = -1;
+    double *restrict acc = op->acc[t];
+    double *restrict u1 = op->u[4 * t], *restrict v1 = op->u[4 * t + 1];
+    double *restrict s1 = (double *)op->S[4 * t], *restrict s2 = (double *)op->S[4 * t + 1];
+    double *restrict ga = (double *)op->G[2 * t];
+    const double *gp = (const double *)F;
+    memset(acc, 0, sizeof(double) * ntot);
+#pragma omp for schedule(static)
+    for (int it = 0; it < nitem; it++) {
+      const int i = it / P, p = it % P;
+      if (i != last && D != 0.0) {
+        phase_shift(op, op->dir + 3 * i, D, (const double *)F, (double complex *)op->ph[t], ga);
+        gp = ga;
+      }
+      last = i;
+      const double *restrict a2 = (const double *)(A + ((size_t)i * P + p) * nh);
+      const double *restrict w2 = (const double *)(W + ((size_t)i * P + p) * nh);
+      for (size_t k = 0; k < 2 * nh; k += 2) {
+        const double pr = gp[k], pi = gp[k + 1];
+        s1[k] = a2[k] * pr - a2[k + 1] * pi;
+        s1[k + 1] = a2[k] * pi + a2[k + 1] * pr;
+        s2[k] = w2[k] * pr - w2[k + 1] * pi;
+        s2[k + 1] = w2[k] * pi + w2[k + 1] * pr;
+      }
+      fftw_execute_dft_c2r(op->p_c2r1, (fftw_complex *)s1, u1);
+      fftw_execute_dft_c2r(op->p_c2r1, (fftw_complex *)s2, v1);
+      const double w = op->dw[i];
+      for (size_t k = 0; k < ntot; k++) acc[k] += w * u1[k] * v1[k];
+    }
+  }
+  const double ge = op->m.ge;
+  for (size_t k = 0; k < ntot; k++) {
+    double s = 0;
+    for (int t = 0; t < T; t++) s += op->acc[t][k];
+    J[k] = ge * (s - phis[k] * op->lossr[k]);
+  }
+  sym_average(op, J);
+  if (op->o.conservative > 0) return conserve(op, phis, J);
+  return KS_OK;
+}
+
 int ks_collision_apply(ks_collision *op, const double *phi, double D, double *J) {
   if (!op || !phi || !J || !(D >= 0.0) || !isfinite(D)) return KS_EINVAL;
+  if (op->sym > KS_SYM_NONE) return apply_reduced(op, phi, D, J);
   const size_t nh = op->nh, ntot = op->ntot;
   const int d = op->d, n = op->n, nl = op->nl, P = op->rank, T = op->nthr;
   const double scale = 1.0 / (double)ntot;
@@ -731,10 +1043,10 @@ int ks_collision_apply(ks_collision *op, const double *phi, double D, double *J)
     int t = omp_get_thread_num();
     double complex *ph = (double complex *)op->ph[t];
     double *restrict acc = op->acc[t];
-    double *restrict u1 = op->u[t][0], *restrict v1 = op->u[t][1];
-    double *restrict u2 = op->u[t][2], *restrict v2 = op->u[t][3];
-    double *restrict s1 = (double *)op->S[t][0], *restrict s2 = (double *)op->S[t][1];
-    double *restrict s3 = (double *)op->S[t][2], *restrict s4 = (double *)op->S[t][3];
+    double *restrict u1 = op->u[4 * t], *restrict v1 = op->u[4 * t + 1];
+    double *restrict u2 = op->u[4 * t + 2], *restrict v2 = op->u[4 * t + 3];
+    double *restrict s1 = (double *)op->S[4 * t], *restrict s2 = (double *)op->S[4 * t + 1];
+    double *restrict s3 = (double *)op->S[4 * t + 2], *restrict s4 = (double *)op->S[4 * t + 3];
     memset(acc, 0, sizeof(double) * ntot);
 #pragma omp for schedule(static)
     for (int i = 0; i < op->npair; i++) {
@@ -745,7 +1057,7 @@ int ks_collision_apply(ks_collision *op, const double *phi, double D, double *J)
         for (int ax = 0; ax < d; ax++)
           for (int j = 0; j < n; j++) ph[ax * n + j] = cexp(I * D * op->ku * kidx(j, n) * nv[ax]);
         const double *restrict f2 = (const double *)F;
-        double *restrict ga = (double *)op->G[t][0], *restrict gb = (double *)op->G[t][1];
+        double *restrict ga = (double *)op->G[2 * t], *restrict gb = (double *)op->G[2 * t + 1];
         const double *pl = (const double *)ph + 2 * (size_t)(d - 1) * n;
         const int rows = (int)(nh / (size_t)nl);
         for (int row = 0; row < rows; row++) {
