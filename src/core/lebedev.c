@@ -6,7 +6,7 @@
  * The rules with 6 .. 50 points are in closed form; the 86-point rule
  * (degree 15: a1 + a3 + 2 b + c) is obtained by Gauss-Newton on the moment
  * equations of all even monomials up to degree 14, started from the
- * published values rounded to 4 digits. */
+ * published values (Lebedev-Laikov, LD0086) rounded to 4 digits. */
 #include "kinsolve/ks_collision.h"
 
 #include <gsl/gsl_linalg.h>
@@ -101,7 +101,10 @@ static int solve_rule(leb_orbit *orb, int no, int deg) {
       for (int k = 0; k < m; k++) gsl_matrix_set(Jm, (size_t)k, (size_t)u, (r2[k] - res[k]) / hstep);
     }
     for (int k = 0; k < m; k++) gsl_vector_set(b, (size_t)k, -res[k]);
-    if (gsl_linalg_SV_decomp(Jm, V, S, work) || gsl_linalg_SV_solve(Jm, V, S, b, dx)) break;
+    if (gsl_linalg_SV_decomp(Jm, V, S, work)) break;
+    for (int u = 0; u < nu; u++) /* truncated pseudo-inverse */
+      if (gsl_vector_get(S, (size_t)u) < 1e-10 * gsl_vector_get(S, 0)) gsl_vector_set(S, (size_t)u, 0.0);
+    if (gsl_linalg_SV_solve(Jm, V, S, b, dx)) break;
     for (int u = 0; u < nu; u++) {
       double *p = idx[u] % 2 ? &orb[idx[u] / 2].x : &orb[idx[u] / 2].w;
       *p += gsl_vector_get(dx, (size_t)u);
@@ -163,9 +166,9 @@ int ks_lebedev_rule(int npts, double *xyz, double *w, int *used) {
   default:
     orb[no++] = (leb_orbit){1, 0, 0.01154};
     orb[no++] = (leb_orbit){3, 0, 0.01194};
-    orb[no++] = (leb_orbit){4, 0.1853, 0.01111};
-    orb[no++] = (leb_orbit){4, 0.6904, 0.01188};
-    orb[no++] = (leb_orbit){5, 0.3957, 0.01181};
+    orb[no++] = (leb_orbit){4, 0.3696, 0.01111};
+    orb[no++] = (leb_orbit){4, 0.6944, 0.01188};
+    orb[no++] = (leb_orbit){5, 0.3742, 0.01181};
     deg = 15;
     if (solve_rule(orb, no, deg) != KS_OK) return KS_ENUMERIC;
     break;
