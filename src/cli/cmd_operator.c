@@ -43,6 +43,16 @@ static const char help[] =
     "                    near-Maxwellian phi only (not for --init square)\n"
     "  --kernel K        hard | maxwell (Maxwell: rate theta(g.n)(g.n)/|g|, needs\n"
     "                    alpha = 1; validation only) (default hard)\n"
+    "  --symmetry S      auto | none | reflect | full: evaluate one direction per\n"
+    "                    orbit of the group and average over it (same result to\n"
+    "                    round-off, fewer FFTs).  auto: the group of the state\n"
+    "                    (gauss, square: full; bigauss: reflect, or full if all\n"
+    "                    temperatures are equal).  A group the state lacks: exit 2\n"
+    "                    with its measured asymmetry (default auto)\n"
+    "  --dir-set S       product | offset | lebedev: directions 2 pi k/M (d = 2) or\n"
+    "                    Gauss-Legendre x azimuth (d = 3); the same shifted by half a\n"
+    "                    step (no direction on a mirror line); Lebedev-Laikov rules\n"
+    "                    with 6, 14, 26, 38, 50 or 86 points (d = 3) (default product)\n"
     "  --no-correction   skip the mass/momentum least-squares correction\n"
     "  --threads T       OpenMP + FFTW threads, 1 <= T <= 64 (default 1)\n"
     "  --repeat R        timed applications, 1 <= R <= 100000 (default 5)\n"
@@ -65,6 +75,7 @@ static const char help[] =
 typedef struct {
   ks_model model;
   int grid, threads, repeat, dirs, rank, json, bench, quick, nocorr, estimate, patient, weighted;
+  int sym, dirset;
   double delta, L, R, lr_tol;
   const char *init, *out, *kernel;
 } op_args;
@@ -132,6 +143,18 @@ static int parse(int argc, char **argv, op_args *a) {
         rc = ks_cli_choice("--kernel", v, ch, &k);
         if (!rc) a->model.kernel = k ? KS_KERNEL_MAXWELL : KS_KERNEL_HARD;
       }
+    } else if ((r = ks_cli_match(argc, argv, &i, "--symmetry", &v)) != 0) {
+      if (r < 0) rc = KS_EXIT_USAGE;
+      else {
+        static const char *const ch[] = {"auto", "none", "reflect", "full", NULL};
+        rc = ks_cli_choice("--symmetry", v, ch, &a->sym);
+      }
+    } else if ((r = ks_cli_match(argc, argv, &i, "--dir-set", &v)) != 0) {
+      if (r < 0) rc = KS_EXIT_USAGE;
+      else {
+        static const char *const ch[] = {"auto", "product", "offset", "lebedev", NULL};
+        rc = ks_cli_choice("--dir-set", v, ch, &a->dirset);
+      }
     } else if ((r = ks_cli_match(argc, argv, &i, "--threads", &v)) != 0) {
       rc = r < 0 ? KS_EXIT_USAGE : ks_cli_int("--threads", v, 1, 64, &a->threads);
     } else if ((r = ks_cli_match(argc, argv, &i, "--repeat", &v)) != 0) {
@@ -177,6 +200,10 @@ static int parse(int argc, char **argv, op_args *a) {
     ks_cli_error("option --bench-quick: only with --bench");
     return KS_EXIT_USAGE;
   }
+  if (a->dirset == KS_DIRS_LEBEDEV && a->model.dim != 3) {
+    ks_cli_error("option --dir-set lebedev: needs --dim 3");
+    return KS_EXIT_USAGE;
+  }
   if (a->L <= 0) a->L = ks_grid_default_L(a->model.dim, a->grid);
   if (a->R > 2 * a->L) {
     ks_cli_error("option --R: '%g': 0 < R <= 2L = %g", a->R, 2 * a->L);
@@ -189,7 +216,7 @@ static int parse(int argc, char **argv, op_args *a) {
 typedef struct {
   ks_grid_moments mo;
   double ms, cpu_ms, fft_ms;
-  int ffts;
+  int ffts, order, fund;
   ks_collision_options used;
 } op_result;
 
@@ -216,8 +243,10 @@ static int run_one(const ks_grid *g, const ks_model *m, const ks_collision_optio
     res->ms = median(tw, repeat);
     res->cpu_ms = median(tc, repeat);
     ks_grid_moments_of(g, J, &res->mo);
-    double sf;
-    ks_collision_fft_stats(op, &res->ffts, &sf);
+    double sf = 0;
+    ks_collision_time_fft(op, 7, &sf);
+    ks_collision_fft_stats(op, &res->ffts, NULL);
+    ks_collision_symmetry(op, NULL, &res->order, &res->fund);
     res->fft_ms = 1e3 * sf * res->ffts;
     ks_collision_get_options(op, &res->used);
   }
@@ -247,10 +276,12 @@ static int bench(const op_args *a) {
   }
   snprintf(comment, sizeof comment,
            "kinsolve operator --bench: threads %d, repeats %d (medians), FFTW_MEASURE, "
+           "symmetry %s (Gaussian input), direction set %s, "
            "load average at start %.2f %.2f %.2f\n"
            "err_moments: max over Delta* in {0,0.15,0.5} of rel. errors of M2, M4 (3.14, A3); "
            "err_pointwise: max|J-J_ref|/max phi at Delta*=0.5, J_ref = same grid, dense quadrature",
-           a->threads, a->repeat, load[0], load[1], load[2]);
+           a->threads, a->repeat, ks_symmetry_name(a->sym == KS_SYM_AUTO ? KS_SYM_FULL : a->sym),
+           ks_dir_set_name(a->dirset ? a->dirset : KS_DIRS_PRODUCT), load[0], load[1], load[2]);
   ks_tsv *t = NULL;
   if (ks_tsv_open(&t, path, 14, cols, comment)) {
     ks_cli_error("cannot write %s", path);
@@ -295,6 +326,8 @@ static int bench(const op_args *a) {
           for (int it = 0; it < nt && !rc; it++) {
             ks_collision_options_default(&g, &o);
             o.threads = a->threads;
+            o.symmetry = a->sym == KS_SYM_AUTO ? KS_SYM_FULL : a->sym; /* Gaussian input */
+            o.dir_set = a->dirset;
             o.n_dirs = d == 2 ? d2dirs[id] : d3dirs[id];
             if (m.alpha < 1) o.lr_tol = d == 2 ? tols2[it] : tols3[it];
             if (m.alpha < 1 && it == nt - 1 && !a->quick) o.lr_weight = 1;
@@ -408,6 +441,7 @@ int ks_cmd_operator(int argc, char **argv) {
   }
   ks_collision_options o;
   ks_collision_options_default(&g, &o);
+  o.dir_set = a.dirset;
   if (a.dirs) o.n_dirs = a.dirs;
   o.n_rank = a.rank;
   if (a.lr_tol > 0) o.lr_tol = a.lr_tol;
@@ -423,6 +457,19 @@ int ks_cmd_operator(int argc, char **argv) {
     free(J);
     ks_cli_error("cannot set up the initial state");
     return KS_EXIT_FAIL;
+  }
+  {
+    int grp;
+    double asym = 0;
+    if (ks_symmetry_resolve(&g, &init, phi, a.sym, &grp, &asym) != KS_OK) {
+      ks_cli_error("option --symmetry %s: the state '%s' does not have this group (measured "
+                   "asymmetry max|phi(gc) - phi(c)|/max phi = %.3g; its group: %s)",
+                   ks_symmetry_name(a.sym), a.init, asym, ks_symmetry_name(grp));
+      free(phi);
+      free(J);
+      return KS_EXIT_USAGE;
+    }
+    o.symmetry = grp;
   }
   op_result res;
   rc = run_one(&g, &a.model, &o, phi, a.delta, a.repeat, J, &res, NULL);
@@ -455,6 +502,10 @@ int ks_cmd_operator(int argc, char **argv) {
     json_object_object_add(j, "dirs", json_object_new_int(res.used.n_dirs));
     json_object_object_add(j, "rank", json_object_new_int(res.used.n_rank));
     json_object_object_add(j, "threads", json_object_new_int(a.threads));
+    json_object_object_add(j, "symmetry", json_object_new_string(ks_symmetry_name(res.used.symmetry)));
+    json_object_object_add(j, "group_order", json_object_new_int(res.order));
+    json_object_object_add(j, "fund_dirs", json_object_new_int(res.fund));
+    json_object_object_add(j, "dir_set", json_object_new_string(ks_dir_set_name(res.used.dir_set)));
     json_object_object_add(j, "M2", ks_cli_json_num(res.mo.m2));
     json_object_object_add(j, "M4", ks_cli_json_num(res.mo.m4));
     json_object_object_add(j, "Mxx", ks_cli_json_num(res.mo.mxx));
@@ -476,8 +527,10 @@ int ks_cmd_operator(int argc, char **argv) {
     }
     ks_cli_print_json(j);
   } else {
-    printf("operator: d=%d N=%d L=%g R=%g alpha=%g Delta*=%g dirs=%d rank=%d\n", a.model.dim,
-           a.grid, a.L, res.used.R, a.model.alpha, a.delta, res.used.n_dirs, res.used.n_rank);
+    printf("operator: d=%d N=%d L=%g R=%g alpha=%g Delta*=%g dirs=%d (%s) rank=%d symmetry=%s "
+           "(order %d, %d fundamental directions)\n", a.model.dim, a.grid, a.L, res.used.R,
+           a.model.alpha, a.delta, res.used.n_dirs, ks_dir_set_name(res.used.dir_set), res.used.n_rank,
+           ks_symmetry_name(res.used.symmetry), res.order, res.fund);
     printf("M2 %.15g\nM4 %.15g\nMxx %.15g\nmass %.3g\nmomentum %.3g\n", res.mo.m2, res.mo.m4,
            res.mo.mxx, res.mo.mass, mom);
     if (exact)

@@ -876,46 +876,64 @@ static int small_solve(int m, double M[4][4], double *y) {
   return KS_OK;
 }
 
-static void coords_of(const ks_collision *op, size_t idx, double *c) {
-  const int n = op->n;
-  c[0] = c[1] = c[2] = 0;
-  for (int ax = op->d - 1; ax >= 0; ax--) {
-    c[ax] = op->cax[idx % (size_t)n];
-    idx /= (size_t)n;
-  }
-}
-
 /* Mass + momentum correction J += |phi| (l0 + l.c), least squares. */
 static int conserve(const ks_collision *op, const double *phi, double *J) {
-  const int m = op->d + 1;
+  const int m = op->d + 1, n = op->n, d = op->d;
+  const size_t rows = op->ntot / (size_t)n;
   double M[4][4] = {{0}}, y[4] = {0};
-  for (size_t idx = 0; idx < op->ntot; idx++) {
-    double c[3], e[4];
-    coords_of(op, idx, c);
-    e[0] = 1;
-    for (int ax = 0; ax < op->d; ax++) e[ax + 1] = c[ax];
-    int seam = 0;
-    {
-      size_t r = idx;
-      for (int ax = 0; ax < op->d; ax++, r /= (size_t)op->n)
-        if (r % (size_t)op->n == 0) seam = 1;
+  double sw = 0, swc[3] = {0, 0, 0}, swcc[3][3] = {{0}}, sj = 0, sjc[3] = {0, 0, 0};
+  for (size_t row = 0; row < rows; row++) {
+    const int j0 = d == 2 ? (int)row : (int)(row / (size_t)n), j1 = (int)(row % (size_t)n);
+    double *Jr = J + row * (size_t)n;
+    const double *pr = phi + row * (size_t)n;
+    if (j0 == 0 || (d == 3 && j1 == 0)) { /* periodic seam c = -L: see header comment */
+      memset(Jr, 0, sizeof(double) * (size_t)n);
+      continue;
     }
-    if (seam) J[idx] = 0.0; /* periodic seam c = -L: see header comment */
-    double w = seam ? 0.0 : fabs(phi[idx]);
-    for (int a = 0; a < m; a++) {
-      y[a] -= J[idx] * e[a];
-      for (int b = 0; b < m; b++) M[a][b] += w * e[a] * e[b];
+    Jr[0] = 0.0;
+    const double c0 = op->cax[j0], c1 = op->cax[j1];
+    double rw = 0, rwc = 0, rwcc = 0, rj = 0, rjc = 0;
+    for (int k = 1; k < n; k++) {
+      const double w = fabs(pr[k]), c = op->cax[k];
+      rw += w;
+      rwc += w * c;
+      rwcc += w * c * c;
+      rj += Jr[k];
+      rjc += Jr[k] * c;
     }
+    /* accumulate sums of w e_a e_b and J e_a with e = (1, c) */
+    const int last = d - 1; /* the fast axis */
+    const double cr[3] = {c0, d == 3 ? c1 : 0, 0};
+    sw += rw;
+    sj += rj;
+    for (int a = 0; a < last; a++) {
+      swc[a] += rw * cr[a];
+      sjc[a] += rj * cr[a];
+      for (int b = 0; b < last; b++) swcc[a][b] += rw * cr[a] * cr[b];
+      swcc[a][last] += rwc * cr[a];
+      swcc[last][a] += rwc * cr[a];
+    }
+    swc[last] += rwc;
+    sjc[last] += rjc;
+    swcc[last][last] += rwcc;
+  }
+  M[0][0] = sw;
+  y[0] = -sj;
+  for (int a = 0; a < d; a++) {
+    M[0][a + 1] = M[a + 1][0] = swc[a];
+    y[a + 1] = -sjc[a];
+    for (int b = 0; b < d; b++) M[a + 1][b + 1] = swcc[a][b];
   }
   int rc = small_solve(m, M, y);
   if (rc) return rc;
-  for (size_t idx = 0; idx < op->ntot; idx++) {
-    double c[3];
-    coords_of(op, idx, c);
-    double s = y[0];
-    for (int ax = 0; ax < op->d; ax++) s += y[ax + 1] * c[ax];
-    if (c[0] != op->cax[0] && c[1] != op->cax[0] && (op->d == 2 || c[2] != op->cax[0]))
-      J[idx] += fabs(phi[idx]) * s;
+  for (size_t row = 0; row < rows; row++) {
+    const int j0 = d == 2 ? (int)row : (int)(row / (size_t)n), j1 = (int)(row % (size_t)n);
+    if (j0 == 0 || (d == 3 && j1 == 0)) continue;
+    double base = y[0] + y[1] * op->cax[j0] + (d == 3 ? y[2] * op->cax[j1] : 0.0);
+    const double yl = y[d];
+    double *Jr = J + row * (size_t)n;
+    const double *pr = phi + row * (size_t)n;
+    for (int k = 1; k < n; k++) Jr[k] += fabs(pr[k]) * (base + yl * op->cax[k]);
   }
   return KS_OK;
 }
