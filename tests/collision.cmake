@@ -29,3 +29,4 @@ ks_add_test(test_collision_strong2_32 test_collision_strong.c quick 64 32 1e-7)
 # Symmetry reduction (issue 11): reduced = full operator to 1e-12, detection, Lebedev rules.
 ks_add_test(test_collision_sym2 test_collision_sym.c quick 2 32)
 ks_add_test(test_collision_sym3 test_collision_sym.c quick 3 16)
+ks_add_test(test_solver_sym2 test_solver_sym.c quick 2 48 4)

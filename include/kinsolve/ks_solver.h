@@ -71,7 +71,8 @@ typedef struct ks_solver_options {
                           cooling; T in units of T(0), t in l/sqrt(T(0)/m) */
   double steady_tol;   /* stop when |dT/ds|/T = |zeta| < steady_tol (0 = off) */
   double s_max;        /* never integrate past this s */
-  ks_collision_options collision;
+  ks_collision_options collision; /* .symmetry: auto (0) = the group of the initial
+                                    state, resolved in ks_solver_init */
   ks_solver_collision_fn collision_fn; /* NULL: the spectral operator */
   void *collision_ctx;
 } ks_solver_options;
@@ -140,6 +141,9 @@ int ks_solver_get_state(ks_solver *s, ks_solver_state *st);
 /* Current phi (n^d values). */
 const double *ks_solver_phi(const ks_solver *s);
 const ks_grid *ks_solver_grid(const ks_solver *s);
+/* The collision operator in use (NULL with collision_fn), e.g. for
+ * ks_collision_symmetry after ks_solver_init. */
+const ks_collision *ks_solver_collision(const ks_solver *s);
 /* The drift term div_c(c phi) exactly as the integrator uses it (filtered). */
 int ks_solver_drift(ks_solver *s, const double *phi, double *D);
 

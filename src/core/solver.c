@@ -103,6 +103,7 @@ void ks_solver_options_default(const ks_grid *g, ks_solver_options *o) {
 const char *ks_solver_error(const ks_solver *S) { return S->err[0] ? S->err : "no error"; }
 const double *ks_solver_phi(const ks_solver *S) { return N_VGetArrayPointer(S->y); }
 const ks_grid *ks_solver_grid(const ks_solver *S) { return &S->g; }
+const ks_collision *ks_solver_collision(const ks_solver *S) { return S->op; }
 
 /* Solves the k x k system sum_v M[u][v] x[v] = r[u] (SPD Gram matrix, k <= 5). */
 static void solve_small(int k, double M[5][5], double *r, double *x) {
@@ -801,6 +802,31 @@ static int fix_moments(const ks_solver *S, double *phi, double a2) {
   return rc;
 }
 
+/* Collision symmetry from the corrected initial state, measured to 1e-12
+ * (ks_symmetry_resolve): auto -> its group (operator rebuilt reduced); a
+ * requested group it lacks is refused with the measured asymmetry. */
+static int sym_setup(ks_solver *S, const double *phi, char *msg, size_t msglen) {
+  const int want = S->o.collision.symmetry;
+  int grp;
+  double asym = 0;
+  if (ks_symmetry_resolve(&S->g, NULL, phi, want, &grp, &asym) != KS_OK) {
+    if (msg)
+      snprintf(msg, msglen, "symmetry %s requested, but the initial state lacks it (asymmetry %.3g; "
+               "its group: %s)", ks_symmetry_name(want), asym, ks_symmetry_name(grp));
+    return KS_EINVAL;
+  }
+  if (want != KS_SYM_AUTO || grp == KS_SYM_NONE) return KS_OK;
+  ks_collision_options co = S->o.collision;
+  if (S->o.threads > 0) co.threads = S->o.threads;
+  co.symmetry = grp;
+  ks_collision *op = NULL;
+  int rc = ks_collision_create(&S->g, &S->m, &co, &op);
+  if (rc) return rc;
+  ks_collision_free(&S->op);
+  S->op = op;
+  return KS_OK;
+}
+
 int ks_solver_init(ks_solver *S, const ks_init *init, double T0, char *msg, size_t msglen) {
   if (!S || !init) return KS_EINVAL;
   if (msg && msglen) msg[0] = 0;
@@ -821,6 +847,7 @@ int ks_solver_init(ks_solver *S, const ks_init *init, double T0, char *msg, size
     rc = ks_solver_set_state(S, phi, T0);
     if (rc && msg) snprintf(msg, msglen, "invalid initial state (%s)", ks_strerror(rc));
   }
+  if (!rc && S->op) rc = sym_setup(S, ks_solver_phi(S), msg, msglen);
   free(phi);
   return rc;
 }
