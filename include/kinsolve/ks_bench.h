@@ -46,6 +46,8 @@ typedef struct ks_bench_options {
                         solver use one thread */
   int plots;         /* 1 (default): PNG files through gnuplot */
   int reuse_reference; /* 1 (default): read the cached solver reference */
+  int symmetry;      /* ks_symmetry of the operator/scaling timings (Gaussian input;
+                        auto = full); 0 = auto */
   ks_bench_log_fn log; /* may be NULL */
   void *user;
 } ks_bench_options;

@@ -267,9 +267,12 @@ static void ref_moments(const ks_grid *g, const double *J, double m[4]) {
 
 typedef struct {
   stat3 wall, cpu;
-  int ffts, dirs, rank;
+  int ffts, dirs, rank, order, fund;
   double fft_ms;
 } op_timing;
+
+/* The group of the operator timings (Gaussian input: auto = full). */
+static int bench_sym(const bctx *c) { return c->o->symmetry == KS_SYM_AUTO ? KS_SYM_FULL : c->o->symmetry; }
 
 /* Times `repeat` applies (after one untimed warm-up). tw, tc: scratch of length repeat. */
 static int time_apply(ks_collision *op, const double *phi, double *J, int repeat, double *tw,
@@ -285,8 +288,10 @@ static int time_apply(ks_collision *op, const double *phi, double *J, int repeat
   r->wall = stat_of(tw, repeat);
   r->cpu = stat_of(tc, repeat);
   double sec = 0;
-  ks_collision_fft_stats(op, &r->ffts, &sec);
+  ks_collision_time_fft(op, 7, &sec);
+  ks_collision_fft_stats(op, &r->ffts, NULL);
   r->fft_ms = 1e3 * sec * r->ffts;
+  ks_collision_symmetry(op, NULL, &r->order, &r->fund);
   ks_collision_options used;
   ks_collision_get_options(op, &used);
   r->dirs = used.n_dirs;
@@ -294,9 +299,9 @@ static int time_apply(ks_collision *op, const double *phi, double *J, int repeat
   return KS_OK;
 }
 
-/* Creates the operator for (dim, N, dirs, threads) at alpha = 0.8. */
-static int make_op(int dim, int N, int dirs, int threads, unsigned flags, double lr_tol,
-                   ks_grid *g, ks_collision **op) {
+/* Creates the operator for (dim, N, dirs, set, symmetry, threads) at alpha = 0.8. */
+static int make_op_sym(int dim, int N, int dirs, int set, int sym, int threads, unsigned flags,
+                       double lr_tol, ks_grid *g, ks_collision **op) {
   g->dim = dim;
   g->n = N;
   g->L = ks_grid_default_L(dim, N);
@@ -309,14 +314,164 @@ static int make_op(int dim, int N, int dirs, int threads, unsigned flags, double
   o.threads = threads;
   if (flags) o.fftw_flags = flags;
   if (lr_tol > 0) o.lr_tol = lr_tol;
+  o.dir_set = set;
+  o.symmetry = sym;
   return ks_collision_create(g, &m, &o, op);
 }
 
+static int make_op(int dim, int N, int dirs, int threads, unsigned flags, double lr_tol,
+                   ks_grid *g, ks_collision **op) {
+  return make_op_sym(dim, N, dirs, KS_DIRS_PRODUCT, KS_SYM_NONE, threads, flags, lr_tol, g, op);
+}
+
+/* Max over Delta* in {0, 0.15, 0.5} of the relative Gaussian M2, M4 errors. */
+static int gauss_error(ks_collision *op, const ks_grid *g, const double *phi, double *J, double *err) {
+  static const double Ds[3] = {0.0, 0.15, 0.5};
+  double eg = 0;
+  for (int k = 0; k < 3; k++) {
+    int rc = ks_collision_apply(op, phi, Ds[k], J);
+    if (rc) return rc;
+    ks_grid_moments mo;
+    ks_grid_moments_of(g, J, &mo);
+    double M2, M4;
+    gauss_moments(g->dim, KS_BENCH_ALPHA, Ds[k], &M2, &M4);
+    eg = fmax(eg, fmax(rel_or_abs(mo.m2, M2), rel_or_abs(mo.m4, M4)));
+  }
+  *err = eg;
+  return KS_OK;
+}
+
+/* bench_operator_sym.tsv: the full operator and the symmetry-reduced one
+ * (same grid and direction set) side by side, timed alternately in one run. */
+static int part_operator_sym(bctx *c) {
+  const ks_bench_options *o = c->o;
+  typedef struct { int d, N, dirs, set; } cfg;
+  static const cfg full[] = {{2, 64, 16, KS_DIRS_PRODUCT}, {2, 64, 16, KS_DIRS_OFFSET}, {2, 64, 24, KS_DIRS_PRODUCT},
+                             {2, 128, 32, KS_DIRS_PRODUCT}, {3, 32, 72, KS_DIRS_PRODUCT}, {3, 32, 32, KS_DIRS_OFFSET},
+                             {3, 32, 50, KS_DIRS_LEBEDEV}, {3, 32, 14, KS_DIRS_LEBEDEV}, {3, 32, 6, KS_DIRS_LEBEDEV},
+                             {3, 48, 72, KS_DIRS_PRODUCT}, {3, 48, 32, KS_DIRS_OFFSET}, {3, 48, 14, KS_DIRS_LEBEDEV}};
+  static const cfg quick[] = {{2, 64, 16, KS_DIRS_PRODUCT}, {2, 64, 16, KS_DIRS_OFFSET}, {3, 16, 32, KS_DIRS_OFFSET}};
+  const cfg *cf = o->quick ? quick : full;
+  const int ncf = o->quick ? 3 : (int)(sizeof full / sizeof *full);
+  const int sym = bench_sym(c) == KS_SYM_NONE ? KS_SYM_FULL : bench_sym(c);
+  static const char *const cols[] = {"dim", "N", "dirs", "dir_set", "rank", "group_order", "fund_dirs",
+                                     "full_ms_med", "red_ms_med", "full_cpu_ms_med", "red_cpu_ms_med",
+                                     "full_ffts", "red_ffts", "fft_ms", "full_fft_bound_ms", "red_fft_bound_ms",
+                                     "speedup", "full_err_gauss", "red_err_gauss", "red_vs_full"};
+  char path[4096], extra[1024];
+  snprintf(extra, sizeof extra,
+           "full (symmetry none) against reduced (symmetry %s; group order in group_order) operator, "
+           "alpha = 0.8, one thread, FFTW_MEASURE, L = ks_grid_default_L, Gaussian input, timed at "
+           "Delta* = 0.15, the two alternating (repeat x 3 applies each, medians)\n"
+           "dir_set: 1 product (2D 2 pi k/M; 3D Gauss-Legendre x azimuth), 2 offset (half-step shift), "
+           "3 Lebedev-Laikov\n"
+           "fft_ms = measured time of one c2r (ks_collision_time_fft); *_fft_bound_ms = ffts x fft_ms\n"
+           "err_gauss: max over Delta* in {0, 0.15, 0.5} of the relative M2, M4 errors against (3.14), "
+           "(A3); red_vs_full = max|J_red - J_full|/max|J_full| at Delta* = 0.5",
+           ks_symmetry_name(sym));
+  ks_tsv *t = NULL;
+  int rc = open_tsv(c, "bench_operator_sym.tsv", 20, cols, extra, &t, path, sizeof path);
+  if (rc) return rc;
+  strbuf md = {0};
+  sb_printf(&md, "### Collision operator: full against symmetry-reduced (group %s; α = 0.8; one thread)\n\n"
+                 "From `bench_operator_sym.tsv`. Both operators on the same grid and direction set, timed "
+                 "alternately in one run (medians). FFT bound = FFTs per apply × measured time of one c2r.\n\n"
+                 "| d | N | dirs | set | rank | order of H | fund. dirs | full ms | reduced ms | speed-up | "
+                 "full FFTs / bound ms | reduced FFTs / bound ms | Gauss error full / reduced | reduced vs full |\n"
+                 "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n", ks_symmetry_name(sym));
+  const int rep = 3 * o->repeat;
+  double *tw = malloc(sizeof(double) * rep), *tc = malloc(sizeof(double) * rep);
+  double *tw2 = malloc(sizeof(double) * rep), *tc2 = malloc(sizeof(double) * rep);
+  if (!tw || !tc || !tw2 || !tc2) rc = KS_ENOMEM;
+  for (int k = 0; k < ncf && !rc; k++) {
+    ks_grid g;
+    ks_collision *opf = NULL, *opr = NULL;
+    rc = make_op_sym(cf[k].d, cf[k].N, cf[k].dirs, cf[k].set, KS_SYM_NONE, 1, 0, 0, &g, &opf);
+    if (!rc) rc = make_op_sym(cf[k].d, cf[k].N, cf[k].dirs, cf[k].set, sym, 1, 0, 0, &g, &opr);
+    size_t tot = ks_grid_size(&g);
+    double *phi = malloc(sizeof(double) * tot), *J = malloc(sizeof(double) * tot),
+           *J2 = malloc(sizeof(double) * tot);
+    ks_init gauss = {.kind = KS_INIT_GAUSS};
+    if (!rc && (!phi || !J || !J2)) rc = KS_ENOMEM;
+    if (!rc) rc = ks_grid_fill_init(&g, &gauss, phi);
+    if (!rc) rc = ks_collision_apply(opf, phi, KS_BENCH_DSTAR, J);
+    if (!rc) rc = ks_collision_apply(opr, phi, KS_BENCH_DSTAR, J2);
+    for (int r = 0; r < rep && !rc; r++) {
+      double w0 = ks_wall_seconds(), c0 = ks_cpu_seconds();
+      rc = ks_collision_apply(opf, phi, KS_BENCH_DSTAR, J);
+      tc[r] = 1e3 * (ks_cpu_seconds() - c0);
+      tw[r] = 1e3 * (ks_wall_seconds() - w0);
+      w0 = ks_wall_seconds();
+      c0 = ks_cpu_seconds();
+      if (!rc) rc = ks_collision_apply(opr, phi, KS_BENCH_DSTAR, J2);
+      tc2[r] = 1e3 * (ks_cpu_seconds() - c0);
+      tw2[r] = 1e3 * (ks_wall_seconds() - w0);
+    }
+    double ef = 0, er = 0, dv = 0, jm = 0, sec = 0;
+    if (!rc) rc = gauss_error(opf, &g, phi, J, &ef);
+    if (!rc) rc = gauss_error(opr, &g, phi, J2, &er);
+    if (!rc) { /* both hold Delta* = 0.5 */
+      for (size_t i = 0; i < tot; i++) {
+        jm = fmax(jm, fabs(J[i]));
+        dv = fmax(dv, fabs(J[i] - J2[i]));
+      }
+      rc = ks_collision_time_fft(opf, 15, &sec);
+    }
+    int ff = 0, fr = 0, order = 1, fund = 0;
+    ks_collision_options used;
+    if (!rc) {
+      ks_collision_fft_stats(opf, &ff, NULL);
+      ks_collision_fft_stats(opr, &fr, NULL);
+      ks_collision_symmetry(opr, NULL, &order, &fund);
+      ks_collision_get_options(opf, &used);
+    }
+    free(phi);
+    free(J);
+    free(J2);
+    ks_collision_free(&opf);
+    ks_collision_free(&opr);
+    if (rc) break;
+    stat3 wf = stat_of(tw, rep), wr = stat_of(tw2, rep), cfu = stat_of(tc, rep), cr = stat_of(tc2, rep);
+    double fms = 1e3 * sec;
+    double row[20] = {cf[k].d, cf[k].N, used.n_dirs, cf[k].set, used.n_rank, order, fund, wf.med, wr.med,
+                      cfu.med, cr.med, ff, fr, fms, ff * fms, fr * fms, wf.med / wr.med, ef, er, dv / jm};
+    rc = ks_tsv_row(t, row);
+    say(c, "operator sym: d=%d N=%d dirs=%d (%s) rank=%d |H|=%d fund=%d: full %.3f ms, reduced %.3f ms "
+           "(x%.1f); FFT bounds %.3f / %.3f ms; Gauss err %.2e / %.2e; reduced vs full %.1e",
+        cf[k].d, cf[k].N, used.n_dirs, ks_dir_set_name(cf[k].set), used.n_rank, order, fund, wf.med, wr.med,
+        wf.med / wr.med, ff * fms, fr * fms, ef, er, dv / jm);
+    sb_printf(&md, "| %d | %d | %d | %s | %d | %d | %d | %.3g | %.3g | %.1f | %d / %.3g | %d / %.3g | %.1e / %.1e | %.0e |\n",
+              cf[k].d, cf[k].N, used.n_dirs, ks_dir_set_name(cf[k].set), used.n_rank, order, fund, wf.med,
+              wr.med, wf.med / wr.med, ff, ff * fms, fr, fr * fms, ef, er, dv / jm);
+  }
+  free(tw);
+  free(tc);
+  free(tw2);
+  free(tc2);
+  if (rc && c->msg && !c->msg[0]) set_msg(c, "operator symmetry benchmark: %s", ks_strerror(rc));
+  rc = close_tsv(c, &t, rc, path);
+  sb_printf(&md, "\n![operator symmetry](bench_operator_sym.png)\n\n");
+  if (!rc) rc = write_md(c, "bench_operator_sym.md", &md);
+  sb_free(&md);
+  if (rc) return rc;
+  char script[4096];
+  const char *files[] = {path};
+  snprintf(script, sizeof script,
+           "set title 'collision operator: full against symmetry-reduced (alpha = 0.8, one thread, medians)'\n"
+           "set logscale y\nset grid\nset key top left font ',9'\nset ylabel 'wall ms per apply'\n"
+           "set style data histogram\nset style histogram cluster gap 1\nset style fill solid 0.6 border -1\n"
+           "set boxwidth 0.9\nset xtics rotate by -35 font ',8'\nf = file0\n"
+           "lab(d,n,m,s) = sprintf('d=%%d N=%%d %%d %%s', d, n, m, s==1?'prod':(s==2?'offs':'leb'))\n"
+           "plot f u 8:xtic(lab($1,$2,$3,$4)) t 'full', '' u 9 t 'reduced', '' u 16 t 'reduced FFT bound'\n");
+  plot(c, "bench_operator_sym.png", 1400, 650, script, 1, files);
+  return KS_OK;
+}
+
 /* Times the operator (default directions, `threads`) on the Gaussian. */
-static int time_gauss_op(int dim, int N, int threads, int repeat, double *tw, double *tc,
-                         ks_grid *g, op_timing *tm) {
+static int time_gauss_op_sym(int dim, int N, int threads, int sym, int repeat, double *tw, double *tc,
+                             ks_grid *g, op_timing *tm) {
   ks_collision *op = NULL;
-  int rc = make_op(dim, N, 0, threads, 0, 0, g, &op);
+  int rc = make_op_sym(dim, N, 0, KS_DIRS_PRODUCT, sym, threads, 0, 0, g, &op);
   size_t tot = ks_grid_size(g);
   double *phi = malloc(sizeof(double) * tot), *J = malloc(sizeof(double) * tot);
   ks_init gauss = {.kind = KS_INIT_GAUSS};
@@ -327,6 +482,11 @@ static int time_gauss_op(int dim, int N, int threads, int repeat, double *tw, do
   free(J);
   ks_collision_free(&op);
   return rc;
+}
+
+static int time_gauss_op(int dim, int N, int threads, int repeat, double *tw, double *tc,
+                         ks_grid *g, op_timing *tm) {
+  return time_gauss_op_sym(dim, N, threads, KS_SYM_NONE, repeat, tw, tc, g, tm);
 }
 
 static int part_operator(bctx *c) {
@@ -341,19 +501,21 @@ static int part_operator(bctx *c) {
   const int nN2 = o->quick ? 2 : 5, nD2 = o->quick ? 3 : 5, nN3 = o->quick ? 1 : 3, nD3 = o->quick ? 2 : 3;
   static const char *const cols[] = {"dim", "N", "L", "alpha", "dirs", "rank", "wall_ms_med", "wall_ms_min",
                                      "wall_ms_max", "cpu_ms_med", "ffts", "fft_bound_ms", "wall_over_fft",
-                                     "err_gauss", "err_ref"};
-  char path[4096];
+                                     "err_gauss", "err_ref", "group_order"};
+  char path[4096], extra[1536];
+  snprintf(extra, sizeof extra,
+           "collision operator, alpha = 0.8, one thread, FFTW_MEASURE, L = ks_grid_default_L; "
+           "timed applies at Delta* = 0.15 on the Gaussian; symmetry %s (group_order = |H| of the timed "
+           "operator; the bigauss err_ref applies use reflect)\n"
+           "fft_bound_ms = FFTs per apply x measured time of one FFT (ks_collision_time_fft)\n"
+           "err_gauss: max over Delta* in {0, 0.15, 0.5} of the relative errors of M2 = int c^2 J "
+           "and M4 = int c^4 J against (3.14) and (A3), Gaussian input\n"
+           "err_ref (d = 2): bigauss:1.5,0.5 input at Delta* = 0.5, max over M2, M4, M6 and "
+           "Mxx - M2/2 of |M - M_ref|/|M_ref|, reference N = 128, 64 directions, lr_tol 1e-12; "
+           "-1 = not measured (d = 3)",
+           ks_symmetry_name(bench_sym(c)));
   ks_tsv *t = NULL;
-  int rc = open_tsv(c, "bench_operator.tsv", 15, cols,
-                    "collision operator, alpha = 0.8, one thread, FFTW_MEASURE, L = ks_grid_default_L; "
-                    "timed applies at Delta* = 0.15 on the Gaussian\n"
-                    "fft_bound_ms = FFTs per apply x measured time of one FFT (ks_collision_fft_stats)\n"
-                    "err_gauss: max over Delta* in {0, 0.15, 0.5} of the relative errors of M2 = int c^2 J "
-                    "and M4 = int c^4 J against (3.14) and (A3), Gaussian input\n"
-                    "err_ref (d = 2): bigauss:1.5,0.5 input at Delta* = 0.5, max over M2, M4, M6 and "
-                    "Mxx - M2/2 of |M - M_ref|/|M_ref|, reference N = 128, 64 directions, lr_tol 1e-12; "
-                    "-1 = not measured (d = 3)",
-                    &t, path, sizeof path);
+  int rc = open_tsv(c, "bench_operator.tsv", 16, cols, extra, &t, path, sizeof path);
   if (rc) return rc;
   strbuf md = {0};
   sb_printf(&md, "### Collision operator: run time against error (d = 2, 3; α = 0.8; one thread)\n\n"
@@ -398,7 +560,7 @@ static int part_operator(bctx *c) {
         int dirs = d == 2 ? D2[iD] : D3[iD];
         ks_grid g;
         ks_collision *op = NULL;
-        rc = make_op(d, N, dirs, 1, 0, 0, &g, &op);
+        rc = make_op_sym(d, N, dirs, KS_DIRS_PRODUCT, bench_sym(c), 1, 0, 0, &g, &op);
         size_t tot = ks_grid_size(&g);
         double *phi = malloc(sizeof(double) * tot), *pb = malloc(sizeof(double) * tot),
                *J = malloc(sizeof(double) * tot);
@@ -418,6 +580,10 @@ static int part_operator(bctx *c) {
           gauss_moments(d, KS_BENCH_ALPHA, Ds[k], &M2, &M4);
           eg = fmax(eg, fmax(rel_or_abs(mo.m2, M2), rel_or_abs(mo.m4, M4)));
         }
+        if (!rc && d == 2 && bench_sym(c) == KS_SYM_FULL) { /* bigauss has the reflections only */
+          ks_collision_free(&op);
+          rc = make_op_sym(d, N, dirs, KS_DIRS_PRODUCT, KS_SYM_REFLECT, 1, 0, 0, &g, &op);
+        }
         if (!rc && d == 2) {
           rc = ks_collision_apply(op, pb, KS_BENCH_DSTAR_REF, J);
           double m[4];
@@ -431,8 +597,8 @@ static int part_operator(bctx *c) {
         ks_collision_free(&op);
         if (rc) break;
         double ratio = tm.fft_ms > 0 ? tm.wall.med / tm.fft_ms : 0;
-        double row[15] = {d, N, g.L, KS_BENCH_ALPHA, tm.dirs, tm.rank, tm.wall.med, tm.wall.min,
-                          tm.wall.max, tm.cpu.med, tm.ffts, tm.fft_ms, ratio, eg, er};
+        double row[16] = {d, N, g.L, KS_BENCH_ALPHA, tm.dirs, tm.rank, tm.wall.med, tm.wall.min,
+                          tm.wall.max, tm.cpu.med, tm.ffts, tm.fft_ms, ratio, eg, er, tm.order};
         rc = ks_tsv_row(t, row);
         say(c, "operator: d=%d N=%d dirs=%d rank=%d: %.3f ms (min %.3f, max %.3f; FFT bound %.3f) "
                "err_gauss %.2e err_ref %.2e", d, N, tm.dirs, tm.rank, tm.wall.med, tm.wall.min,
@@ -486,7 +652,7 @@ static int part_operator(bctx *c) {
            "plot for [n in '32 48 64 96 128'] f u ($1==2&&$2==n+0?$7:1/0):($15>1e-16?$15:1e-16) w lp t 'd=2 N='.n\n"
            "unset multiplot\n");
   plot(c, "bench_operator.png", 1400, 600, script, 1, files);
-  return KS_OK;
+  return part_operator_sym(c);
 }
 
 /* ------------------------------------------------------------------ */
@@ -499,15 +665,16 @@ static int part_scaling(bctx *c) {
   static const int N3f[] = {16, 24, 32, 48, 64}, N3q[] = {16, 24, 32};
   static const char *const cols[] = {"dim", "N", "L", "dirs", "rank", "wall_ms_med", "wall_ms_min",
                                      "wall_ms_max", "cpu_ms_med", "ffts", "fft_bound_ms",
-                                     "ns_per_NdlogN"};
+                                     "ns_per_NdlogN", "group_order"};
   static const char *const fcols[] = {"dim", "p", "p_se", "p_expected", "N_min", "N_max", "points"};
-  char path[4096], fpath[4096];
+  char path[4096], fpath[4096], extra[512];
   ks_tsv *t = NULL, *tf = NULL;
-  int rc = open_tsv(c, "bench_scaling.tsv", 12, cols,
-                    "time per apply against N: alpha = 0.8, default directions (24 for d = 2, 72 for "
-                    "d = 3) and low-rank cut, one thread, Delta* = 0.15\n"
-                    "ns_per_NdlogN = wall_ms_med * 1e6 / (N^d ln N)",
-                    &t, path, sizeof path);
+  snprintf(extra, sizeof extra,
+           "time per apply against N: alpha = 0.8, default directions (24 for d = 2, 72 for "
+           "d = 3) and low-rank cut, one thread, Delta* = 0.15, Gaussian input, symmetry %s "
+           "(group_order = |H|)\n"
+           "ns_per_NdlogN = wall_ms_med * 1e6 / (N^d ln N)", ks_symmetry_name(bench_sym(c)));
+  int rc = open_tsv(c, "bench_scaling.tsv", 13, cols, extra, &t, path, sizeof path);
   if (!rc)
     rc = open_tsv(c, "bench_scaling_fit.tsv", 7, fcols,
                   "least-squares fit ln t = c + p ln N over the rows of bench_scaling.tsv; p_se from the "
@@ -535,11 +702,11 @@ static int part_scaling(bctx *c) {
       int N = Ns[iN];
       ks_grid g;
       op_timing tm;
-      rc = time_gauss_op(d, N, 1, rep, tw, tc, &g, &tm);
+      rc = time_gauss_op_sym(d, N, 1, bench_sym(c), rep, tw, tc, &g, &tm);
       if (rc) break;
       double nd = pow(N, d) * log((double)N);
-      double row[12] = {d, N, g.L, tm.dirs, tm.rank, tm.wall.med, tm.wall.min, tm.wall.max,
-                        tm.cpu.med, tm.ffts, tm.fft_ms, tm.wall.med * 1e6 / nd};
+      double row[13] = {d, N, g.L, tm.dirs, tm.rank, tm.wall.med, tm.wall.min, tm.wall.max,
+                        tm.cpu.med, tm.ffts, tm.fft_ms, tm.wall.med * 1e6 / nd, tm.order};
       rc = ks_tsv_row(t, row);
       lx[np] = log((double)N);
       ly[np] = log(tm.wall.med);

@@ -3,6 +3,7 @@
 #include "cli.h"
 
 #include "kinsolve/ks_bench.h"
+#include "kinsolve/ks_collision.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -34,6 +35,9 @@ static const char help[] =
     "  --threads T       threads for DSMC and the Sonine-table solves, and the top of the\n"
     "                    thread scan, 1 <= T <= 256 (default 2); operator and solver\n"
     "                    timings use one thread\n"
+    "  --symmetry S      auto | none | reflect | full: group of the operator and scaling\n"
+    "                    timings (Gaussian input, so auto = full); bench_operator_sym.tsv\n"
+    "                    always compares none with the group (full for none) (default auto)\n"
     "  --no-plot         no PNG files\n"
     "  --fresh-reference recompute the solver reference even if cached (needed after\n"
     "                    any change to the solver or the collision operator)\n"
@@ -108,6 +112,12 @@ static int parse(int argc, char **argv, bench_args *a) {
       rc = r < 0 ? KS_EXIT_USAGE : ks_cli_int("--threads", v, 1, 256, &a->o.threads);
     } else if ((r = ks_cli_match(argc, argv, &i, "--only", &v)) != 0) {
       rc = r < 0 ? KS_EXIT_USAGE : parse_only(v, &a->o.parts);
+    } else if ((r = ks_cli_match(argc, argv, &i, "--symmetry", &v)) != 0) {
+      if (r < 0) rc = KS_EXIT_USAGE;
+      else {
+        static const char *const ch[] = {"auto", "none", "reflect", "full", NULL};
+        rc = ks_cli_choice("--symmetry", v, ch, &a->o.symmetry);
+      }
     } else if (ks_cli_flag(argv, i, "--quick")) {
       a->o.quick = 1;
     } else if (ks_cli_flag(argv, i, "--no-plot")) {
@@ -151,6 +161,7 @@ int ks_cmd_bench(int argc, char **argv) {
     json_object_object_add(j, "status", json_object_new_string(rc ? "failed" : "ok"));
     json_object_object_add(j, "quick", json_object_new_boolean(a.o.quick));
     json_object_object_add(j, "repeat", json_object_new_int(a.o.repeat));
+    json_object_object_add(j, "symmetry", json_object_new_string(ks_symmetry_name(a.o.symmetry)));
     json_object_object_add(j, "files", json_object_new_int(s.files));
     add_num(j, "wall_s", s.wall_s);
     json_object *op = json_object_new_object();
