@@ -173,6 +173,46 @@ int main(int argc, char **argv) {
     KS_CHECK_CLOSE("measured asymmetry of a 1e-9 point perturbation / 1e-9", asym / 1e-9, 1.0, 1e-3);
     KS_CHECK(grp == KS_SYM_NONE, "detected none");
   }
+  /* operator level: auto asserts nothing (full operator); issue 13: no FFT timing
+     in create, the planner thread count restored, more than 64 threads */
+  {
+    ks_model m = ks_model_default();
+    m.dim = d;
+    m.alpha = 0.8;
+    ks_collision_options o;
+    ks_collision_options_default(&g, &o);
+    o.fftw_flags = FFTW_ESTIMATE;
+    o.n_dirs = d == 2 ? 8 : 14;
+    o.symmetry = KS_SYM_AUTO;
+    fftw_init_threads();
+    fftw_plan_with_nthreads(3);
+    ks_collision *a = NULL, *b = NULL;
+    KS_CHECK(ks_collision_create(&g, &m, &o, &a) == KS_OK, "create auto");
+    KS_CHECK(fftw_planner_nthreads() == 3, "planner threads %d after create (set 3)", fftw_planner_nthreads());
+    fftw_plan_with_nthreads(1);
+    int grp = -1;
+    double sec = -1;
+    ks_collision_symmetry(a, &grp, NULL, NULL);
+    KS_CHECK(grp == KS_SYM_NONE, "auto at the operator level = none (got %d)", grp);
+    ks_collision_fft_stats(a, NULL, &sec);
+    KS_CHECK(sec == 0.0, "create timed FFTs (%g)", sec);
+    ks_collision_time_fft(a, 5, &sec);
+    KS_CHECK(sec > 0.0, "ks_collision_time_fft: %g", sec);
+    o.threads = 70;
+    KS_CHECK(ks_collision_create(&g, &m, &o, &b) == KS_OK, "create with 70 threads");
+    state(&g, KS_SYM_REFLECT, phi);
+    if (a && b && !ks_collision_apply(a, phi, 0.3, J0) && !ks_collision_apply(b, phi, 0.3, J1)) {
+      double jm = 0, e = 0;
+      for (size_t i = 0; i < tot; i++) {
+        jm = fmax(jm, fabs(J0[i]));
+        e = fmax(e, fabs(J0[i] - J1[i]));
+      }
+      /* the same sums, split over threads: round-off only */
+      KS_CHECK_CLOSE("70 threads vs 1 (rel. max)", e / jm, 0.0, 1e-13);
+    } else KS_CHECK(0, "apply");
+    ks_collision_free(&a);
+    ks_collision_free(&b);
+  }
   /* Lebedev rules */
   if (d == 3) {
     const int sizes[6] = {6, 14, 26, 38, 50, 86}, degs[6] = {3, 5, 7, 9, 11, 15};

@@ -345,19 +345,23 @@ static int gauss_error(ks_collision *op, const ks_grid *g, const double *phi, do
  * (same grid and direction set) side by side, timed alternately in one run. */
 static int part_operator_sym(bctx *c) {
   const ks_bench_options *o = c->o;
-  typedef struct { int d, N, dirs, set; } cfg;
-  static const cfg full[] = {{2, 64, 16, KS_DIRS_PRODUCT}, {2, 64, 16, KS_DIRS_OFFSET}, {2, 64, 24, KS_DIRS_PRODUCT},
-                             {2, 128, 32, KS_DIRS_PRODUCT}, {3, 32, 72, KS_DIRS_PRODUCT}, {3, 32, 32, KS_DIRS_OFFSET},
-                             {3, 32, 50, KS_DIRS_LEBEDEV}, {3, 32, 14, KS_DIRS_LEBEDEV}, {3, 32, 6, KS_DIRS_LEBEDEV},
-                             {3, 48, 72, KS_DIRS_PRODUCT}, {3, 48, 32, KS_DIRS_OFFSET}, {3, 48, 14, KS_DIRS_LEBEDEV}};
-  static const cfg quick[] = {{2, 64, 16, KS_DIRS_PRODUCT}, {2, 64, 16, KS_DIRS_OFFSET}, {3, 16, 32, KS_DIRS_OFFSET}};
+  typedef struct { int d, N, dirs, set; double lr_tol; } cfg; /* lr_tol 0: default */
+  static const cfg full[] = {{2, 64, 16, KS_DIRS_PRODUCT, 0}, {2, 64, 16, KS_DIRS_OFFSET, 0},
+                             {2, 64, 24, KS_DIRS_PRODUCT, 0}, {2, 128, 32, KS_DIRS_PRODUCT, 0},
+                             {3, 32, 72, KS_DIRS_PRODUCT, 0}, {3, 32, 32, KS_DIRS_OFFSET, 0},
+                             {3, 32, 50, KS_DIRS_LEBEDEV, 0}, {3, 32, 14, KS_DIRS_LEBEDEV, 0},
+                             {3, 32, 6, KS_DIRS_LEBEDEV, 0}, {3, 40, 32, KS_DIRS_OFFSET, 1e-6},
+                             {3, 48, 72, KS_DIRS_PRODUCT, 1e-6}, {3, 48, 32, KS_DIRS_OFFSET, 1e-6},
+                             {3, 48, 14, KS_DIRS_LEBEDEV, 1e-6}};
+  static const cfg quick[] = {{2, 64, 16, KS_DIRS_PRODUCT, 0}, {2, 64, 16, KS_DIRS_OFFSET, 0},
+                              {3, 16, 32, KS_DIRS_OFFSET, 0}};
   const cfg *cf = o->quick ? quick : full;
   const int ncf = o->quick ? 3 : (int)(sizeof full / sizeof *full);
   const int sym = bench_sym(c) == KS_SYM_NONE ? KS_SYM_FULL : bench_sym(c);
   static const char *const cols[] = {"dim", "N", "dirs", "dir_set", "rank", "group_order", "fund_dirs",
                                      "full_ms_med", "red_ms_med", "full_cpu_ms_med", "red_cpu_ms_med",
                                      "full_ffts", "red_ffts", "fft_ms", "full_fft_bound_ms", "red_fft_bound_ms",
-                                     "speedup", "full_err_gauss", "red_err_gauss", "red_vs_full"};
+                                     "speedup", "full_err_gauss", "red_err_gauss", "red_vs_full", "lr_tol"};
   char path[4096], extra[1024];
   snprintf(extra, sizeof extra,
            "full (symmetry none) against reduced (symmetry %s; group order in group_order) operator, "
@@ -370,7 +374,7 @@ static int part_operator_sym(bctx *c) {
            "(A3); red_vs_full = max|J_red - J_full|/max|J_full| at Delta* = 0.5",
            ks_symmetry_name(sym));
   ks_tsv *t = NULL;
-  int rc = open_tsv(c, "bench_operator_sym.tsv", 20, cols, extra, &t, path, sizeof path);
+  int rc = open_tsv(c, "bench_operator_sym.tsv", 21, cols, extra, &t, path, sizeof path);
   if (rc) return rc;
   strbuf md = {0};
   sb_printf(&md, "### Collision operator: full against symmetry-reduced (group %s; α = 0.8; one thread)\n\n"
@@ -386,8 +390,8 @@ static int part_operator_sym(bctx *c) {
   for (int k = 0; k < ncf && !rc; k++) {
     ks_grid g;
     ks_collision *opf = NULL, *opr = NULL;
-    rc = make_op_sym(cf[k].d, cf[k].N, cf[k].dirs, cf[k].set, KS_SYM_NONE, 1, 0, 0, &g, &opf);
-    if (!rc) rc = make_op_sym(cf[k].d, cf[k].N, cf[k].dirs, cf[k].set, sym, 1, 0, 0, &g, &opr);
+    rc = make_op_sym(cf[k].d, cf[k].N, cf[k].dirs, cf[k].set, KS_SYM_NONE, 1, 0, cf[k].lr_tol, &g, &opf);
+    if (!rc) rc = make_op_sym(cf[k].d, cf[k].N, cf[k].dirs, cf[k].set, sym, 1, 0, cf[k].lr_tol, &g, &opr);
     size_t tot = ks_grid_size(&g);
     double *phi = malloc(sizeof(double) * tot), *J = malloc(sizeof(double) * tot),
            *J2 = malloc(sizeof(double) * tot);
@@ -433,13 +437,14 @@ static int part_operator_sym(bctx *c) {
     if (rc) break;
     stat3 wf = stat_of(tw, rep), wr = stat_of(tw2, rep), cfu = stat_of(tc, rep), cr = stat_of(tc2, rep);
     double fms = 1e3 * sec;
-    double row[20] = {cf[k].d, cf[k].N, used.n_dirs, cf[k].set, used.n_rank, order, fund, wf.med, wr.med,
-                      cfu.med, cr.med, ff, fr, fms, ff * fms, fr * fms, wf.med / wr.med, ef, er, dv / jm};
+    double row[21] = {cf[k].d, cf[k].N, used.n_dirs, cf[k].set, used.n_rank, order, fund, wf.med, wr.med,
+                      cfu.med, cr.med, ff, fr, fms, ff * fms, fr * fms, wf.med / wr.med, ef, er, dv / jm,
+                      used.lr_tol};
     rc = ks_tsv_row(t, row);
-    say(c, "operator sym: d=%d N=%d dirs=%d (%s) rank=%d |H|=%d fund=%d: full %.3f ms, reduced %.3f ms "
-           "(x%.1f); FFT bounds %.3f / %.3f ms; Gauss err %.2e / %.2e; reduced vs full %.1e",
-        cf[k].d, cf[k].N, used.n_dirs, ks_dir_set_name(cf[k].set), used.n_rank, order, fund, wf.med, wr.med,
-        wf.med / wr.med, ff * fms, fr * fms, ef, er, dv / jm);
+    say(c, "operator sym: d=%d N=%d dirs=%d (%s) rank=%d |H|=%d fund=%d: full %.3f ms (CPU %.3f), reduced "
+           "%.3f ms (CPU %.3f, x%.1f); FFT bounds %.3f / %.3f ms; Gauss err %.2e / %.2e; reduced vs full %.1e",
+        cf[k].d, cf[k].N, used.n_dirs, ks_dir_set_name(cf[k].set), used.n_rank, order, fund, wf.med, cfu.med,
+        wr.med, cr.med, wf.med / wr.med, ff * fms, fr * fms, ef, er, dv / jm);
     sb_printf(&md, "| %d | %d | %d | %s | %d | %d | %d | %.3g | %.3g | %.1f | %d / %.3g | %d / %.3g | %.1e / %.1e | %.0e |\n",
               cf[k].d, cf[k].N, used.n_dirs, ks_dir_set_name(cf[k].set), used.n_rank, order, fund, wf.med,
               wr.med, wf.med / wr.med, ff, ff * fms, fr, fr * fms, ef, er, dv / jm);
