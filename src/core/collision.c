@@ -325,6 +325,30 @@ static void sym_average(const ks_collision *op, double *restrict a) {
   }
   double *restrict t = op->symtmp;
   const size_t str[3] = {(size_t)n * n, (size_t)n, 1};
+  int has01 = 0;
+  for (int q = 0; q < op->nperm; q++) has01 |= op->perm[q][0] == 1 && op->perm[q][1] == 0;
+  if (has01 && (op->nperm == 2 || op->nperm == 6)) {
+    /* S3 = C3 x {id, (01)} uniquely: average over the swap of axes 0, 1 (whole
+       contiguous rows), then over the cyclic shifts */
+    for (int i = 0; i < n; i++)
+      for (int j = i + 1; j < n; j++) {
+        double *x = a + ((size_t)i * n + j) * n, *y = a + ((size_t)j * n + i) * n;
+        for (int k = 0; k < n; k++) {
+          double m = 0.5 * (x[k] + y[k]);
+          x[k] = y[k] = m;
+        }
+      }
+    if (op->nperm == 2) return;
+    for (int i0 = 0; i0 < n; i0++)
+      for (int i1 = 0; i1 < n; i1++) {
+        double *restrict to = t + ((size_t)i0 * n + i1) * n;
+        const double *x = a + ((size_t)i0 * n + i1) * n, *y = a + (size_t)i1 * str[0] + i0, /* (i1, i2, i0) */
+                     *z = a + (size_t)i0 * str[1] + i1;                                  /* (i2, i0, i1) */
+        for (int i2 = 0; i2 < n; i2++) to[i2] = (x[i2] + y[(size_t)i2 * n] + z[(size_t)i2 * str[0]]) * (1.0 / 3);
+      }
+    memcpy(a, t, sizeof(double) * ntot);
+    return;
+  }
   memcpy(t, a, sizeof(double) * ntot);
   for (int q = 0; q < op->nperm; q++) {
     const int *p = op->perm[q];
