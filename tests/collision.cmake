@@ -30,3 +30,13 @@ ks_add_test(test_collision_strong2_32 test_collision_strong.c quick 64 32 1e-7)
 ks_add_test(test_collision_sym2 test_collision_sym.c quick 2 32)
 ks_add_test(test_collision_sym3 test_collision_sym.c quick 3 16)
 ks_add_test(test_solver_sym2 test_solver_sym.c quick 2 48 4)
+# CLI --symmetry: a group the state lacks exits 2 with the measured asymmetry; auto
+# resolves the Gaussian to full and records it in the JSON.
+add_test(NAME cli_operator_sym_refuse COMMAND sh -c
+         "\"$0\" operator --grid 32 --init bigauss:1.3,0.7 --symmetry full --estimate 2>&1 | grep -q 'asymmetry'; \"$0\" operator --grid 32 --init bigauss:1.3,0.7 --symmetry full --estimate; test $? -eq 2"
+         ${KS_CLI})
+set_tests_properties(cli_operator_sym_refuse PROPERTIES LABELS quick)
+add_test(NAME cli_operator_sym_json COMMAND ${KS_CLI} operator --grid 32 --dirs 16 --dir-set offset
+         --estimate --repeat 1 --json)
+set_tests_properties(cli_operator_sym_json PROPERTIES LABELS quick
+  PASS_REGULAR_EXPRESSION "\"symmetry\":\"full\".*\"group_order\":8.*\"fund_dirs\":2.*\"dir_set\":\"offset\"")
