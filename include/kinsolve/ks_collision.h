@@ -1,7 +1,8 @@
 /* ks_collision.h — fast Fourier-spectral collision operator n*J_B[phi] of
  * eq. (3.7) for the Delta collision rule (2.1)-(2.2), d = 2 and 3, on a
  * uniform periodic velocity grid (FFTW).  Also the grid helpers shared by the
- * spectral solver.  Method and truncation rules: see src/collision.c.
+ * spectral solver.  Method and truncation rules: see src/core/collision.c and
+ * docs/operator.md.
  *
  * Grid: n^dim points c_j = -L + j h, h = 2L/n, row-major (last index
  * fastest).  Arrays passed in/out are plain double arrays of ks_grid_size().
@@ -114,7 +115,8 @@ typedef struct ks_collision_options {
                           d = 2, 72 for d = 3).  d = 2: rounded up to a
                           multiple of 4; d = 3: nt x nphi Gauss-Legendre x
                           azimuth points, nt even ~ sqrt(n_dirs/2), nphi a
-                          multiple of 4 ~ 2 nt (actual count: get_options) */
+                          multiple of 4 ~ 2 nt; see dir_set (actual count:
+                          get_options) */
   int n_rank;          /* terms of the low-rank expansion of the inelastic
                           r-coupling (alpha < 1); 0 = auto */
   double R;            /* truncation radius of g (<= 0: auto, from L) */

@@ -38,6 +38,12 @@
  * A direction and its exact 90-degree rotations (about z in d = 3) share one
  * table, read through a mode map (d = 2, with conjugate symmetry) or a row
  * map (d = 3), since A_{Rn}(k) = A_n(R^T k).
+ * Symmetry (options.symmetry): for phi invariant under a group H of signed
+ * axis permutations that also maps the direction set to itself, the
+ * direction gn contributes at c what n contributes at g^{-1} c, so one
+ * direction per H-orbit (weighted by the orbit) followed by the average over
+ * H gives the same J; -n lies in the orbit, so 2 c2r per direction and rank
+ * term.  The loss uses the same fundamental directions (docs/operator.md).
  * Optional (lr_weight = 1): the SVD is weighted with e^{-r^2/8} e^{-y^2/8},
  * the square roots of the pair density and spectrum of a unit-temperature
  * state, which lowers the rank by about a third for near-Maxwellian phi. */
@@ -253,11 +259,10 @@ static int reduce_dirs(ks_collision *op, int sym) {
     for (int a = 0; a < 3; a++) op->perm[0][a] = a;
     return KS_OK;
   }
-  int *rep = malloc(sizeof(int) * M), *mark = malloc(sizeof(int) * M);
+  int *rep = malloc(sizeof(int) * M);
   double *nd = calloc((size_t)3 * M, sizeof(double)), *nw = calloc((size_t)M, sizeof(double));
-  if (!rep || !mark || !nd || !nw) {
+  if (!rep || !nd || !nw) {
     free(rep);
-    free(mark);
     free(nd);
     free(nw);
     return KS_ENOMEM;
@@ -280,7 +285,6 @@ static int reduce_dirs(ks_collision *op, int sym) {
     nw[nf++] = wsum;
   }
   free(rep);
-  free(mark);
   free(op->dir);
   free(op->dw);
   op->dir = nd;
