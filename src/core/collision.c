@@ -1006,6 +1006,28 @@ static void phase_shift(const ks_collision *op, const double *nv, double D, cons
   }
 }
 
+/* s1 = a g, s2 = w g (complex as 2 doubles); AVX2 clone chosen at load time. */
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define KS_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define KS_CLONES
+#endif
+KS_CLONES static void mul2(const double *restrict a2, const double *restrict w2, const double *restrict gp,
+                           double *restrict s1, double *restrict s2, size_t nh) {
+  for (size_t k = 0; k < 2 * nh; k += 2) {
+    const double pr = gp[k], pi = gp[k + 1];
+    s1[k] = a2[k] * pr - a2[k + 1] * pi;
+    s1[k + 1] = a2[k] * pi + a2[k + 1] * pr;
+    s2[k] = w2[k] * pr - w2[k + 1] * pi;
+    s2[k + 1] = w2[k] * pi + w2[k + 1] * pr;
+  }
+}
+
+KS_CLONES static void acc_uv(double *restrict acc, double w, const double *restrict u, const double *restrict v,
+                             size_t n) {
+  for (size_t k = 0; k < n; k++) acc[k] += w * u[k] * v[k];
+}
+
 /* Reduced apply: J[P phi] from one direction per H-orbit, then the average over H. */
 static int apply_reduced(ks_collision *op, const double *phi, double D, double *J) {
   const size_t nh = op->nh, ntot = op->ntot;
@@ -1043,17 +1065,10 @@ static int apply_reduced(ks_collision *op, const double *phi, double D, double *
       last = i;
       const double *restrict a2 = (const double *)(A + ((size_t)i * P + p) * nh);
       const double *restrict w2 = (const double *)(W + ((size_t)i * P + p) * nh);
-      for (size_t k = 0; k < 2 * nh; k += 2) {
-        const double pr = gp[k], pi = gp[k + 1];
-        s1[k] = a2[k] * pr - a2[k + 1] * pi;
-        s1[k + 1] = a2[k] * pi + a2[k + 1] * pr;
-        s2[k] = w2[k] * pr - w2[k + 1] * pi;
-        s2[k + 1] = w2[k] * pi + w2[k + 1] * pr;
-      }
+      mul2(a2, w2, gp, s1, s2, nh);
       fftw_execute_dft_c2r(op->p_c2r1, (fftw_complex *)s1, u1);
       fftw_execute_dft_c2r(op->p_c2r1, (fftw_complex *)s2, v1);
-      const double w = op->dw[i];
-      for (size_t k = 0; k < ntot; k++) acc[k] += w * u1[k] * v1[k];
+      acc_uv(acc, op->dw[i], u1, v1, ntot);
     }
   }
   const double ge = op->m.ge;
