@@ -40,3 +40,4 @@ add_test(NAME cli_operator_sym_json COMMAND ${KS_CLI} operator --grid 32 --dirs 
          --estimate --repeat 1 --json)
 set_tests_properties(cli_operator_sym_json PROPERTIES LABELS quick
   PASS_REGULAR_EXPRESSION "\"symmetry\":\"full\".*\"group_order\":8.*\"fund_dirs\":2.*\"dir_set\":\"offset\"")
+ks_add_test(test_solver_sym3 test_solver_sym.c long 3 20 2)
