@@ -37,7 +37,7 @@ static const char help[] =
     "                    timings use one thread\n"
     "  --symmetry S      auto | none | reflect | full: group of the operator and scaling\n"
     "                    timings (Gaussian input, so auto = full); bench_operator_sym.tsv\n"
-    "                    always compares none with the group (full for none) (default auto)\n"
+    "                    always compares none with the group (full for none) (default none)\n"
     "  --no-plot         no PNG files\n"
     "  --fresh-reference recompute the solver reference even if cached (needed after\n"
     "                    any change to the solver or the collision operator)\n"
@@ -143,6 +143,7 @@ int ks_cmd_bench(int argc, char **argv) {
   memset(&a, 0, sizeof a);
   ks_bench_options_default(&a.o);
   a.o.out = "data/bench";
+  a.o.symmetry = KS_SYM_NONE; /* the operator/scaling rows time the full operator unless asked */
   int rc = parse(argc, argv, &a);
   if (rc < 0) return KS_EXIT_OK;
   if (rc) return rc;
