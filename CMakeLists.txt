@@ -24,8 +24,8 @@ set(KS_CORE_SOURCES
   src/core/model.c src/core/collision_grid.c src/core/collision.c
   src/core/solver.c src/core/solver_run.c src/core/solver_steady.c
   src/core/sonine.c src/core/dsmc.c src/core/version.c)
-set(KS_OUTPUT_SOURCES src/output/io.c)
-set(KS_APP_SOURCES src/app/scene.c src/app/scene_run.c src/app/table.c src/app/bench.c)
+set(KS_OUTPUT_SOURCES src/output/io.c src/output/solver_out.c)
+set(KS_APP_SOURCES src/app/scene.c src/app/scene_run.c src/app/solve.c src/app/table.c src/app/bench.c)
 set(KS_CLI_SOURCES
   src/cli/main.c src/cli/opts.c src/cli/cmd_solve.c src/cli/cmd_steady.c
   src/cli/cmd_operator.c src/cli/cmd_sonine.c src/cli/cmd_dsmc.c src/cli/cmd_scene.c

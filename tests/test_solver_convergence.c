@@ -25,7 +25,7 @@ static int traj(int n, double rtol, double *T, double *a2) {
   ks_solver *S = NULL;
   if (ks_solver_create(&g, &m, &o, &S)) return 1;
   ks_init init = {.kind = KS_INIT_GAUSS};
-  int rc = ks_solver_init(S, &init, 10.0, NULL, 0);
+  int rc = ks_solver_init(S, &init, 10.0);
   for (int k = 0; k < NT && !rc; k++) {
     ks_solver_stop why;
     ks_solver_state st;

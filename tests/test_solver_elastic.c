@@ -31,7 +31,7 @@ int main(int argc, char **argv) {
   KS_CHECK(ks_solver_create(&g, &m, &o, &S) == KS_OK, "create");
   if (!S) KS_TEST_DONE();
   ks_init init = {.kind = KS_INIT_GAUSS};
-  KS_CHECK(ks_solver_init(S, &init, 1.0, NULL, 0) == KS_OK, "init");
+  KS_CHECK(ks_solver_init(S, &init, 1.0) == KS_OK, "init");
   size_t np = ks_grid_size(&g);
   double *phi0 = malloc(np * sizeof(double)), pmax = 0;
   for (size_t i = 0; i < np; i++) pmax = fmax(pmax, phi0[i] = ks_solver_phi(S)[i]);

@@ -75,8 +75,7 @@ static void run(int dim, int n, ks_solver_method meth, double T0, double dtol, d
   KS_CHECK(ks_solver_create(&g, &m, &o, &S) == KS_OK, "create");
   if (!S) return;
   ks_init init = {.kind = KS_INIT_GAUSS};
-  char msg[256];
-  KS_CHECK(ks_solver_init(S, &init, T0, msg, sizeof msg) == KS_OK, "init: %s", msg);
+  KS_CHECK(ks_solver_init(S, &init, T0) == KS_OK, "init: %s", ks_solver_error(S));
   double Di = ks_delta_star_from_T(T0);
   char what[128];
   /* drift of the Gaussian */

@@ -39,7 +39,7 @@ static double hcs_a2(int n, const ks_model *m) {
   ks_init init = {.kind = KS_INIT_GAUSS};
   ks_solver_state st = {0};
   ks_solver_stop why;
-  if (!S || ks_solver_init(S, &init, 1.0, NULL, 0) || ks_solver_advance_s(S, 25.0, &why) ||
+  if (!S || ks_solver_init(S, &init, 1.0) || ks_solver_advance_s(S, 25.0, &why) ||
       ks_solver_get_state(S, &st))
     st.a2 = NAN;
   ks_solver_free(&S);
@@ -59,7 +59,7 @@ int main(int argc, char **argv) {
   for (int r = 0; r < 2; r++) {
     ks_solver *S = make(n, &m, 0);
     ks_init init = {.kind = KS_INIT_GAUSS};
-    KS_CHECK(S && ks_solver_init(S, &init, T0s[r], NULL, 0) == KS_OK, "init");
+    KS_CHECK(S && ks_solver_init(S, &init, T0s[r]) == KS_OK, "init");
     if (!S) continue;
     double t[NT], T[NT], Th[NT], Tg[NT];
     for (int k = 0; k < NT; k++) {

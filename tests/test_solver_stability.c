@@ -28,7 +28,7 @@ static ks_solver_state one(int n, double send, double alpha, double T0, ks_init_
   KS_CHECK(ks_solver_create(&g, &m, &o, &S) == KS_OK, "create");
   if (!S) return st;
   ks_init init = {.kind = kind};
-  KS_CHECK(ks_solver_init(S, &init, T0, NULL, 0) == KS_OK, "init");
+  KS_CHECK(ks_solver_init(S, &init, T0) == KS_OK, "init");
   ks_solver_get_state(S, &st0);
   ks_solver_stop why;
   double minphi = 0, negm = 0, tail = 0;
@@ -104,7 +104,7 @@ int main(int argc, char **argv) {
     ks_solver *S = NULL;
     ks_solver_create(&g, &m, &o, &S);
     ks_init init = {.kind = KS_INIT_GAUSS};
-    ks_solver_init(S, &init, 20.0, NULL, 0);
+    ks_solver_init(S, &init, 20.0);
     ks_steady_options so;
     ks_steady_options_default(&so);
     ks_steady_result sr;
@@ -126,7 +126,7 @@ int main(int argc, char **argv) {
     ks_solver *S = NULL;
     ks_solver_create(&g, &m, &o, &S);
     ks_init init = {.kind = KS_INIT_GAUSS};
-    ks_solver_init(S, &init, 200.0, NULL, 0);
+    ks_solver_init(S, &init, 200.0);
     ks_solver_stop why;
     int rc = ks_solver_advance_s(S, 50.0, &why);
     ks_solver_state st;

@@ -24,7 +24,7 @@ static int steady_at(int n, double L, const ks_model *m, double T0, ks_steady_re
   ks_solver *S = NULL;
   if (ks_solver_create(&g, m, &o, &S)) return 1;
   ks_init init = {.kind = KS_INIT_GAUSS};
-  int rc = ks_solver_init(S, &init, T0, NULL, 0);
+  int rc = ks_solver_init(S, &init, T0);
   if (!rc && integ) {
     /* long-time integration to |zeta| < 1e-10 */
     ks_solver_stop why = KS_SOLVER_REACHED;
@@ -33,7 +33,7 @@ static int steady_at(int n, double L, const ks_model *m, double T0, ks_steady_re
     printf("   N=%d integration: stop %d at s=%.1f T=%.12g a2=%.10f zeta=%.2e\n", n, why,
            integ->s, integ->T, integ->a2, integ->zeta);
     KS_CHECK(why == KS_SOLVER_STEADY, "N=%d: integration reached steady state", n);
-    rc |= ks_solver_init(S, &init, T0, NULL, 0);
+    rc |= ks_solver_init(S, &init, T0);
   }
   ks_steady_options so;
   ks_steady_options_default(&so);

@@ -16,11 +16,11 @@ static double vne_a2(int d, double a) {
 /* zeta*(D, abar2(D)): its zero is the fixed point of the hydrodynamic T
  * equation (3.18); found here by bisection, independently of the module's
  * own root finder. */
-static double hydro_fixed_point(const ks_sonine *s, double lo, double hi) {
+static double hydro_fixed_point(const ks_sonine *s, double s_alpha, int s_dim, double lo, double hi) {
   for (int it = 0; it < 200; it++) {
     double mid = 0.5 * (lo + hi), a2;
     ks_sonine_a2bar(s, mid, &a2);
-    if (ks_sonine_zeta(s, mid, a2) > 0.0) lo = mid;
+    if (ks_sonine_zeta(s_alpha, mid, s_dim, a2) > 0.0) lo = mid;
     else hi = mid;
   }
   return 0.5 * (lo + hi);
@@ -51,20 +51,20 @@ int main(void) {
 
       /* Steady state: both equations. */
       double A0, A1, B0, B1;
-      ks_sonine_coeffs(s, st.delta_star_st, &A0, &A1, &B0, &B1);
+      ks_sonine_coeffs(a, st.delta_star_st, d, &A0, &A1, &B0, &B1);
       snprintf(what, sizeof what, "d=%d alpha=%.2f zeta*(steady)", d, a);
-      KS_CHECK_CLOSE(what, ks_sonine_zeta(s, st.delta_star_st, st.a2_st), 0.0, 1e-12);
+      KS_CHECK_CLOSE(what, ks_sonine_zeta(a, st.delta_star_st, d, st.a2_st), 0.0, 1e-12);
       snprintf(what, sizeof what, "d=%d alpha=%.2f B0+B1 a2 (steady)", d, a);
       KS_CHECK_CLOSE(what, B0 + B1 * st.a2_st, 0.0, 1e-12);
 
       /* Identity: zeta* = pref (A0 + A1 a2)/(d+2), tying (3.14) to (A1)-(A2). */
       const double D = 0.37, a2 = 0.05;
-      ks_sonine_coeffs(s, D, &A0, &A1, NULL, NULL);
+      ks_sonine_coeffs(a, D, d, &A0, &A1, NULL, NULL);
       snprintf(what, sizeof what, "d=%d alpha=%.2f (3.14) = pref(A0+A1 a2)/(d+2)", d, a);
-      KS_CHECK_CLOSE(what, ks_sonine_zeta(s, D, a2),
+      KS_CHECK_CLOSE(what, ks_sonine_zeta(a, D, d, a2),
                      ks_zeta_prefactor(d) * (A0 + A1 * a2) / (d + 2.0), 1e-14);
       /* A0 vanishes at the Gaussian steady point (the singularity of (3.17)). */
-      ks_sonine_coeffs(s, st.delta_star_st_gauss, &A0, NULL, NULL, NULL);
+      ks_sonine_coeffs(a, st.delta_star_st_gauss, d, &A0, NULL, NULL, NULL);
       snprintf(what, sizeof what, "d=%d alpha=%.2f A0(Delta*_st,gauss)", d, a);
       KS_CHECK_CLOSE(what, A0, 0.0, 1e-14);
       /* (3.24) is (3.21) with a2 = 0 at the Gaussian steady point. */
@@ -77,7 +77,7 @@ int main(void) {
       /* T(t) from above and below T_st: monotone, and it converges on the
        * fixed point of (3.18) found by bisection; that point differs from
        * the joint steady state only at O(a2^2). */
-      const double Dfix = hydro_fixed_point(s, 0.5 * st.delta_star_st, 1.5 * st.delta_star_st);
+      const double Dfix = hydro_fixed_point(s, a, d, 0.5 * st.delta_star_st, 1.5 * st.delta_star_st);
       const double Tfix = ks_T_from_delta_star(Dfix);
       snprintf(what, sizeof what, "d=%d alpha=%.2f hydro fixed point vs T_st (rel)", d, a);
       KS_CHECK_CLOSE(what, Tfix / st.T_st - 1.0, 0.0, 4.0 * st.a2_st * st.a2_st + 1e-6);

@@ -7,6 +7,9 @@
 
 #include <stddef.h>
 
+#include "kinsolve/ks_model.h" /* status codes, timings */
+#include "kinsolve/ks_solver.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -66,9 +69,67 @@ int ks_gp_label(char *dst, size_t len, const char *s);
 int ks_plot_png(const char *png_path, int width, int height, const char *script, int nfiles,
                 const char *const *files);
 
-/* Monotonic wall-clock and process CPU time in seconds (timings). */
-double ks_wall_seconds(void);
-double ks_cpu_seconds(void);
+
+/* ---- solver files (src/output/solver_out.c) ---- */
+
+/* Snapshot TSV: '#' lines (grid n, L, s, t, Delta*, then `header`), one
+ * header line, then n^d rows "c_x c_y [c_z] phi" in row-major grid order;
+ * a valid initial state (init file:PATH) on the same grid. */
+int ks_snapshot_write(const char *path, const ks_solver *s, const ks_solver_state *st,
+                      const char *header);
+/* Reads a snapshot for grid g into phi (n^d); checks the coordinates and
+ * requires |mom| <= 1e-6 and |<c^2> - d/2| <= 1e-3 (d/2) after mass
+ * normalisation.  msg says what is wrong. */
+int ks_snapshot_load(const ks_grid *g, const char *path, double *phi, char *msg, size_t msglen);
+/* Radial average (ks_solver_radial, nbins shells) as a TSV (c, phi_avg, npoints). */
+int ks_radial_write(const char *path, const ks_solver *s, int nbins, double s_now,
+                    const char *header);
+/* ks_solver_init, reading file:PATH data with ks_snapshot_load first;
+ * msg gets the reason on failure. */
+int ks_solver_init_from(ks_solver *s, const ks_init *init, double T0, char *msg, size_t msglen);
+
+/* The run TSV DIR/run_<index>.tsv: '#' header lines, then the columns
+ * t s T Delta_star a2 a3 zeta_star mass_err min_phi mom_err m2_err neg_mass
+ * tail_mass, one row per output row of ks_solver_run (its observer:
+ * ks_run_writer_observe); snapshots snapshot_<index>_t<time>.tsv and
+ * radial_<index>_t<time>.tsv at flagged rows.  Finish marks a failed run
+ * "# INCOMPLETE: reason" (rows so far kept) and writes the final
+ * snapshot_<index>_final.tsv / radial_<index>_final.tsv on request. */
+#define KS_RUN_NCOLS 13
+typedef struct ks_run_writer ks_run_writer;
+int ks_run_writer_open(ks_run_writer **w, const char *dir, int index, const char *header);
+int ks_run_writer_observe(const ks_solver *s, const ks_solver_sample *smp, void *w);
+int ks_run_writer_finish(ks_run_writer *w, const ks_solver *s, const ks_solver_run_result *r,
+                         double tail_warn, int final_snapshot);
+void ks_run_writer_free(ks_run_writer **w);
+const char *ks_run_writer_path(const ks_run_writer *w);
+/* The 13 run columns of a state. */
+void ks_run_row(const ks_solver_state *st, double *row);
+/* snapshot_<index>_<tag>.tsv and radial_<index>_<tag>.tsv of the current state. */
+int ks_run_snapshot(const ks_solver *s, const ks_solver_state *st, const char *dir, int index,
+                    const char *tag, const char *header);
+
+/* Progress line on stderr (only on a terminal, only after KS_PROGRESS_AFTER
+ * seconds, at most twice a second): "label: what, ETA x s". */
+#define KS_PROGRESS_AFTER 2.0
+typedef struct ks_progress {
+  char label[64];
+  int enabled, shown;
+  double last;
+} ks_progress;
+void ks_progress_init(ks_progress *p, const char *label, int enabled);
+void ks_progress_update(ks_progress *p, double elapsed, double fraction, const char *what);
+void ks_progress_done(ks_progress *p); /* ends the line if one was shown */
+/* Observer printing s, T and the ETA (user = ks_progress). */
+int ks_progress_observe(const ks_solver *s, const ks_solver_sample *smp, void *user);
+
+/* Several observers in order (user = ks_observers); the first failure stops. */
+typedef struct ks_observers {
+  ks_solver_observer fn[4];
+  void *user[4];
+  int n;
+} ks_observers;
+int ks_observers_call(const ks_solver *s, const ks_solver_sample *smp, void *user);
 
 #ifdef __cplusplus
 }

@@ -31,6 +31,18 @@ enum ks_status {
 };
 const char *ks_strerror(int status);
 
+/* Error model (every module): functions return a status; a function that
+ * validates input without a handle (ks_*_check, parsers, loaders) writes
+ * into msg (may be NULL) one line naming the field and its value, e.g.
+ * "alpha = 1.5: must be 0 < alpha <= 1"; a handle keeps the last such
+ * message of its own calls (ks_solver_error, ks_dsmc_error).  Messages
+ * name library fields, never command-line flags. */
+#define KS_MSG_MAX 512
+
+/* Monotonic wall-clock and process CPU time in seconds (timings). */
+double ks_wall_seconds(void);
+double ks_cpu_seconds(void);
+
 /* Collision kernel: hard disks/spheres, rate theta(g.n)(g.n) (the paper);
  * or "Maxwell", rate theta(g.n)(g.n)/|g| (validation only). */
 typedef enum { KS_KERNEL_HARD = 0, KS_KERNEL_MAXWELL = 1 } ks_kernel;
@@ -47,7 +59,9 @@ typedef struct ks_model {
 
 /* Default model: d = 2, alpha = 0.8, g_e = 1, hard disks. */
 ks_model ks_model_default(void);
-/* Checks ranges; on failure writes a message into msg (may be NULL). */
+/* Checks ranges (dim 2..3, 0 < alpha <= 1, 0 < ge <= 1e6, kernel); on
+ * failure msg names the field and value (may be NULL). */
+#define KS_GE_MAX 1e6
 int ks_model_check(const ks_model *m, char *msg, size_t msglen);
 
 /* 2^{3/2} pi^{(d-1)/2} / (Gamma(d/2) d), the prefactor of (3.14). */

@@ -14,6 +14,8 @@
 #include <stdint.h>
 
 #include "kinsolve/ks_model.h"
+#include "kinsolve/ks_solver.h"
+#include "kinsolve/ks_sonine.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -79,6 +81,7 @@ typedef struct ks_scene {
   double finite_n_a2;  /* allowance c_a2 / N for the bias of a2 */
   char out[KS_SCENE_PATH_MAX];
   char command[KS_SCENE_PATH_MAX]; /* the command that ran it (recorded in file headers; not a key) */
+  int quiet;           /* no progress line on stderr (not a key) */
 } ks_scene;
 
 /* Defaults of every key (ks_scene_keys_help shows them). */
@@ -164,6 +167,7 @@ typedef struct ks_steady_table_options {
   int batches;          /* DSMC ensemble split into this many independent
                            batches for the jackknife error (default 10) */
   const char *curves_dir; /* non-NULL: write relax_{solver,dsmc}_<alpha>.tsv there */
+  int quiet;            /* no progress line on stderr */
 } ks_steady_table_options;
 void ks_steady_table_options_default(ks_steady_table_options *o);
 
@@ -194,6 +198,60 @@ typedef struct ks_steady_row {
  * jackknife and the chi^2 error.  Details in src/table.c. */
 int ks_steady_table(const double *alphas, int n, const ks_steady_table_options *o, ks_steady_row *rows,
                     ks_scene_log_fn log, void *user, char *msg, size_t msglen);
+
+
+/* ---- kinsolve solve: relaxation runs from several T0 (src/app/solve.c) ---- */
+
+typedef struct ks_solve_config {
+  ks_model model;
+  ks_grid grid;
+  ks_solver_options so; /* threads: ignored (split from `threads`) */
+  ks_init init;
+  const double *T0;     /* nT0 initial temperatures, 1e-6..1e8 */
+  int nT0;
+  const double *times;  /* rows at these physical times (ntimes > 0), else every ds in s */
+  int ntimes;
+  double ds;
+  const double *snaps;  /* snapshot times */
+  int nsnaps;
+  int strict;           /* tail mass above KS_SOLVER_TAIL_WARN fails the run */
+  int plot;             /* temperature.png */
+  int quiet;            /* no progress line */
+  int verbose;          /* a log line per run */
+  int threads;          /* 0: all cores; runs in parallel, the rest inside each operator */
+  const char *out;      /* output folder */
+  const char *command;  /* command line for the file headers (may be NULL) */
+} ks_solve_config;
+void ks_solve_config_default(ks_solve_config *c);
+/* Checks every field (ks_solver_options_check, run options, T0 range). */
+int ks_solve_config_check(const ks_solve_config *c, char *msg, size_t msglen);
+
+typedef struct ks_solve_run {
+  double T0;
+  ks_solver_run_result rr; /* rows, final state, lambda, stats */
+  int status;
+  int have_sonine;         /* sonine_<i>.tsv written */
+  char error[KS_MSG_MAX];
+  char tsv[1200];
+} ks_solve_run;
+
+typedef struct ks_solve_result {
+  int n;
+  ks_solve_run *run;
+  ks_sonine_steady sst; /* Sonine steady state (hard kernel, not HCS) */
+  int have_sst;
+  double a2_hcs;        /* HCS: Sonine a2 (van Noije-Ernst) */
+  int have_hcs;
+  double wall;
+  int threads;
+} ks_solve_result;
+
+/* Runs the relaxations into c->out (run_<i>.tsv, snapshot/radial files,
+ * sonine_<i>.tsv, temperature.png).  Returns the first failing run's
+ * status (every run's in res->run[i]).  Free with ks_solve_result_free. */
+int ks_solve(const ks_solve_config *c, ks_solve_result *res, ks_scene_log_fn log, void *user,
+             char *msg, size_t msglen);
+void ks_solve_result_free(ks_solve_result *res);
 
 #ifdef __cplusplus
 }

@@ -78,6 +78,27 @@ typedef struct ks_solver_options {
 
 void ks_solver_options_default(const ks_grid *g, ks_solver_options *o);
 
+/* Valid ranges of the solver (written only here; the CLI and the scene
+ * parser check through ks_solver_options_check). */
+#define KS_SOLVER_GRID_MIN 8
+#define KS_SOLVER_GRID_MAX 512
+#define KS_SOLVER_L_MIN 2.0
+#define KS_SOLVER_L_MAX 100.0
+#define KS_SOLVER_RTOL_MIN 1e-14
+#define KS_SOLVER_RTOL_MAX 1e-2
+#define KS_SOLVER_ATOL_MIN 1e-18
+#define KS_SOLVER_ATOL_MAX 1e-2
+#define KS_SOLVER_DIRS_MIN 4
+#define KS_SOLVER_DIRS_MAX 4096
+#define KS_SOLVER_FILTER_MAX 256
+
+/* Checks grid (even n in [GRID_MIN, GRID_MAX], L in [L_MIN, L_MAX]), model
+ * (ks_model_check; dim = grid dim) and options; msg (may be NULL) names the
+ * field and the value, e.g. "grid.n = 7: must be even, 8 <= n <= 512".
+ * ks_solver_create refuses what this refuses. */
+int ks_solver_options_check(const ks_grid *g, const ks_model *m, const ks_solver_options *o,
+                            char *msg, size_t msglen);
+
 /* The solver's box rule: L = 2 + 0.7 sqrt(N) in 2D (a finer spacing than the
  * operator's ks_grid_default_L, which leaves the discrete steady state nearly
  * non-unique at N <= 64), ks_grid_default_L in 3D. */
@@ -99,25 +120,23 @@ int ks_solver_create(const ks_grid *g, const ks_model *m, const ks_solver_option
 void ks_solver_free(ks_solver **s);
 
 /* Initial state at s = t = 0 with temperature T0 (T0 = 1 in HCS mode).
- * gauss/square/bigauss from ks_grid_fill_init (square: filtered), file:PATH
- * from a TSV (format: ks_solver_load_tsv).  The data are normalised to unit
- * mass and corrected to <c^2> = d/2 exactly on the grid by adding
- * beta (d/2 - c^2) pi^{-d/2} e^{-c^2}.  msg gets a reason on failure. */
-int ks_solver_init(ks_solver *s, const ks_init *init, double T0, char *msg, size_t msglen);
+ * gauss/square/bigauss from ks_grid_fill_init (square: filtered).  The data
+ * are normalised to unit mass and corrected to <c^2> = d/2 exactly on the
+ * grid by adding beta (d/2 - c^2) pi^{-d/2} e^{-c^2}.  file:PATH is read by
+ * the caller (ks_snapshot_load, ks_io.h) and passed to ks_solver_init_data;
+ * here it is refused.  On failure ks_solver_error() says why. */
+int ks_solver_init(ks_solver *s, const ks_init *init, double T0);
+/* Initial state from file data (n^d grid values): filtered like square
+ * data (init_filter_order), then as ks_solver_set_state. */
+int ks_solver_init_data(ks_solver *s, const double *phi, double T0);
 /* Same from explicit grid values (copied, normalised and corrected). */
 int ks_solver_set_state(ks_solver *s, const double *phi, double T0);
 
-/* Snapshot TSV format (written by ks_solver_write_snapshot, read by
- * file:PATH): '#' comment lines, one header line, then n^d rows
- * "c_x c_y [c_z] phi" in row-major grid order on the solver's grid (n, L).
- * Loading checks the coordinates and requires |mom| <= 1e-6 and
- * |<c^2> - d/2| <= 1e-3 (d/2) after mass normalisation. */
-int ks_solver_load_tsv(const ks_grid *g, const char *path, double *phi, char *msg,
-                       size_t msglen);
-int ks_solver_write_snapshot(const ks_solver *s, const char *path);
-/* Angular average of phi on nbins shells of width rmax/nbins: r[i] (shell
- * centre) and f[i] (mean of phi over grid points in the shell; 0 if empty). */
-int ks_solver_write_radial(const ks_solver *s, const char *path, int nbins);
+/* Angular average of the current phi on nbins shells of width L/nbins:
+ * r[i] (shell centre), f[i] (mean of phi over the grid points of shell i;
+ * 0 if empty) and count[i] (points; may be NULL).  Written to files by
+ * ks_radial_write (ks_io.h). */
+int ks_solver_radial(const ks_solver *s, int nbins, double *r, double *f, long *count);
 
 /* The edge layer of the box whose mass measures truncation of the tails,
  * and the default threshold above which a run warns (or fails, strict). */
@@ -156,6 +175,7 @@ typedef enum {
  * the last successful step. */
 int ks_solver_advance_s(ks_solver *s, double s_out, ks_solver_stop *why);
 int ks_solver_advance_t(ks_solver *s, double t_out, ks_solver_stop *why);
+/* The handle's last error: one line naming what failed (and the value). */
 const char *ks_solver_error(const ks_solver *s);
 
 typedef struct ks_solver_stats {
@@ -172,42 +192,84 @@ void ks_solver_get_stats(const ks_solver *s, ks_solver_stats *st);
 int ks_solver_fit_decay(const double *x, const double *y, int n, double ylo, double yhi,
                         double *lambda, double *err, int *used);
 
-/* ---- one relaxation run (src/solver_run.c) ---- */
-#define KS_SOLVER_RUN_NCOLS 13
+/* ---- the hydrodynamic decay rate lambda (src/solver_run.c) ----
+ *
+ * The one procedure for the solver's lambda (solve, table, bench): along a
+ * relaxation sampled at rows (s, zeta), with lambda_ref the Sonine value
+ * (3.22):
+ *   zeta_floor = max |zeta| over the rows with s >= 20/lambda_ref (0 if the
+ *                run stopped before: its stop is then above the floor);
+ *   window     = the contiguous rows from the first with 0 < zeta <=
+ *                1e-3 lambda_ref while max(300 zeta_floor, 1e-14) <= zeta
+ *                <= 1e-3 lambda_ref (the linear regime above the floor);
+ *   lambda     = least squares of ln zeta = c - lambda s over the window
+ *                (at least 6 rows), err = max(standard error, |difference
+ *                of the fits over the two halves of the window|). */
+typedef struct ks_lambda_fit {
+  double lambda, err;
+  double zeta_floor;
+  int first, last; /* window rows; used = last - first + 1 */
+  int used;
+} ks_lambda_fit;
+int ks_solver_fit_lambda(const ks_solver_state *rows, int n, double lambda_ref, ks_lambda_fit *f);
+
+/* ---- the run driver (src/solver_run.c): the one advance/sample loop ---- */
+
+/* A sample handed to the observer at every output row. */
+#define KS_SAMPLE_SNAPSHOT 1u /* the row is the first at or after snap_time */
+typedef struct ks_solver_sample {
+  const ks_solver_state *st;
+  int index;         /* row number; 0 = the starting state */
+  unsigned flags;    /* KS_SAMPLE_* */
+  double snap_time;  /* with KS_SAMPLE_SNAPSHOT: the requested time */
+  const double *phi; /* grid values (n^d) at the row */
+  double progress;   /* fraction of the run done, 0..1 (by s or t; an estimate
+                        when the run ends at the steady stop) */
+  double elapsed;    /* wall seconds since the run started */
+} ks_solver_sample;
+/* Returns KS_OK to go on, any other status to stop the run with it. */
+typedef int (*ks_solver_observer)(const ks_solver *s, const ks_solver_sample *smp, void *user);
+
 typedef struct ks_solver_run_options {
   const double *times; /* rows at these physical times (ntimes > 0), else */
   int ntimes;
   double ds;           /* rows every ds in s until the solver stops (default 2) */
-  const double *snaps; /* snapshots at the first row with t >= snaps[k] */
+  double s_end;        /* without times: stop at the first row with s >= s_end (0 = none) */
+  const double *snaps; /* rows flagged KS_SAMPLE_SNAPSHOT: the first with t >= snaps[k] */
   int nsnaps;
-  int no_final_snapshot;
-  const char *out_dir; /* run_<index>.tsv, snapshot_<index>_<tag>.tsv, radial_... */
-  int index;
-  const char *comment; /* header comment of the TSV (may be NULL) */
-  double fit_lo, fit_hi; /* fit window of |zeta| for lambda (default 1e-8..1e-3) */
+  double lambda_ref;   /* > 0: fit lambda (ks_solver_fit_lambda) with this reference */
   double tail_warn;    /* tail-mass threshold (default KS_SOLVER_TAIL_WARN; 0 = off) */
   int strict;          /* 1: exceeding it stops the run with KS_EDOMAIN */
+  ks_solver_observer observer; /* may be NULL */
+  void *user;
 } ks_solver_run_options;
 void ks_solver_run_options_default(ks_solver_run_options *o);
+/* Checks the run options; msg names the field and value. */
+int ks_solver_run_options_check(const ks_solver_run_options *o, char *msg, size_t msglen);
 
 typedef struct ks_solver_run_result {
-  ks_solver_state fin;   /* the last state */
+  ks_solver_state *rows; /* every output row (owned; ks_solver_run_result_free) */
+  int nrows;
+  ks_solver_state fin;   /* the last state (the last row, or the state after a failure) */
   ks_solver_stop stop;
-  int status;            /* KS_OK or the failure; the TSV is then marked incomplete */
-  double lambda, lambda_err; /* fit of zeta(s) ~ exp(-lambda s); NaN if no fit */
-  int lambda_used;
+  int status;            /* KS_OK or the failure (ks_solver_error says why) */
+  ks_lambda_fit lambda;  /* lambda.lambda NaN without a fit */
   double T_err, a2_err;  /* remaining relaxation |X'|/lambda at the end */
   double tail_max;       /* largest tail_mass seen */
   int tail_flag;         /* tail_max exceeded tail_warn */
   double wall;
   ks_solver_stats stats;
-  char reason[1400];
-  char tsv[1200];
 } ks_solver_run_result;
-/* Runs the solver from its current state: rows at ntimes physical times or
- * every ds in s until steady/s_max, writing the TSV atomically (marked
- * incomplete on failure, rows so far kept).  Returns the status. */
+/* Runs the solver from its current state: a row at the start, then at
+ * each of the ntimes physical times, or every ds in s until steady, s_max
+ * or s_end.  Each row is stored in r->rows and passed to the observer.
+ * Returns the status (also in r->status). */
 int ks_solver_run(ks_solver *s, const ks_solver_run_options *o, ks_solver_run_result *r);
+void ks_solver_run_result_free(ks_solver_run_result *r);
+
+/* Split of `threads` between n independent runs: outer runs at once,
+ * inner threads inside each collision operator. */
+void ks_solver_thread_split(int threads, int n, int *outer, int *inner);
 
 /* ---- direct steady state (KINSOL) ---- */
 typedef struct ks_steady_options {
@@ -215,6 +277,7 @@ typedef struct ks_steady_options {
   double pre_s;       /* integrate this far in s (Adams) before Newton (default 10) */
   int max_iters;      /* Newton iterations (default 50) */
   int maxl;           /* GMRES dimension (default 60) */
+  int print_level;    /* KINSetPrintLevel (0 = silent, default; 1 = per iteration on stdout) */
 } ks_steady_options;
 void ks_steady_options_default(ks_steady_options *o);
 

@@ -20,19 +20,28 @@
 extern "C" {
 #endif
 
+/* ---- closed forms: plain functions of (alpha, Delta*, d), no workspace ---- */
+
+/* zeta*(alpha, Delta*, a2) of (3.14), linear in a2 (Boltzmann value, no g_e). */
+double ks_sonine_zeta(double alpha, double delta_star, int dim, double a2);
+/* A0, A1, B0, B1 of (A1)-(A4); any output may be NULL. */
+void ks_sonine_coeffs(double alpha, double delta_star, int dim, double *A0, double *A1,
+                      double *B0, double *B1);
+double ks_sonine_A0(double alpha, double delta_star, int dim); /* (A1) */
+double ks_sonine_A1(double alpha, double delta_star, int dim); /* (A2) */
+double ks_sonine_B0(double alpha, double delta_star, int dim); /* (A3) */
+double ks_sonine_B1(double alpha, double delta_star, int dim); /* (A4) */
+/* Right-hand side d a2 / d Delta* of (3.17). */
+double ks_sonine_da2(double alpha, double delta_star, int dim, double a2);
+
+/* ---- workspace: steady state, tabulated curve, integrations ---- */
+
 typedef struct ks_sonine ks_sonine;
 
-/* Creates a Sonine workspace for the model (kernel must be HARD). */
+/* Creates a Sonine workspace for the model (kernel must be HARD; the
+ * message of a refused model comes from ks_model_check). */
 int ks_sonine_create(const ks_model *m, ks_sonine **out);
 void ks_sonine_free(ks_sonine **s);
-
-/* (3.14), linear in a2. */
-double ks_sonine_zeta(const ks_sonine *s, double delta_star, double a2);
-/* (A1)-(A4). */
-void ks_sonine_coeffs(const ks_sonine *s, double delta_star, double *A0, double *A1,
-                      double *B0, double *B1);
-/* Right-hand side of (3.17). */
-double ks_sonine_da2(const ks_sonine *s, double delta_star, double a2);
 
 typedef struct ks_sonine_steady {
   double delta_star_st;       /* zeta*(D, a2) = 0 with B0(D) + B1(D) a2 = 0 */

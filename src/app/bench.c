@@ -710,7 +710,8 @@ typedef struct {
 static double out_time(int k) { return KS_BENCH_TMAX * (k + 1) / KS_BENCH_NT; }
 
 /* One default-scene solve (alpha = 0.8, d = 2, Gaussian at T0) on N with
- * rtol: T, a2 at the output times, then on to the steady state. */
+ * rtol: T, a2 at the output times (ks_solver_run), then on to the steady
+ * state (one more run of a single step of KS_BENCH_STEADY_DS in s). */
 static int solve_once(bctx *c, int N, double rtol, double T0, int to_steady, solve_out *r) {
   ks_grid g = {2, N, ks_solver_default_L(2, N)};
   ks_model m = ks_model_default();
@@ -722,31 +723,48 @@ static int solve_once(bctx *c, int N, double rtol, double T0, int to_steady, sol
   so.steady_tol = KS_BENCH_STEADY_TOL;
   ks_solver *S = NULL;
   ks_init gauss = {.kind = KS_INIT_GAUSS};
-  char emsg[256] = "";
+  double times[KS_BENCH_NT];
+  for (int k = 0; k < KS_BENCH_NT; k++) times[k] = out_time(k);
   double w0 = ks_wall_seconds(), c0 = ks_cpu_seconds();
   int rc = ks_solver_create(&g, &m, &so, &S);
   double w1 = ks_wall_seconds();
-  if (!rc) rc = ks_solver_init(S, &gauss, T0, emsg, sizeof emsg);
-  ks_solver_state st;
-  ks_solver_stop why = KS_SOLVER_REACHED;
-  int k = 0;
-  for (; k < KS_BENCH_NT && !rc; k++) {
-    if (why == KS_SOLVER_REACHED) rc = ks_solver_advance_t(S, out_time(k), &why);
-    if (!rc) rc = ks_solver_get_state(S, &st);
-    if (rc) break;
-    /* an early steady stop: the state is steady to steady_tol from here on */
-    r->T[k] = st.T;
-    r->a2[k] = st.a2;
+  if (!rc) rc = ks_solver_init(S, &gauss, T0);
+  ks_solver_run_options ro;
+  ks_solver_run_options_default(&ro);
+  ro.times = times;
+  ro.ntimes = KS_BENCH_NT;
+  ro.tail_warn = 0;
+  ks_solver_run_result rr, r2;
+  memset(&rr, 0, sizeof rr);
+  memset(&r2, 0, sizeof r2);
+  if (!rc) rc = ks_solver_run(S, &ro, &rr);
+  /* rows 1..: the output times; an early steady stop ends the rows, and the
+     state is steady to steady_tol from there on */
+  for (int k = 0; !rc && k < KS_BENCH_NT; k++) {
+    const ks_solver_state *st = &rr.rows[k + 1 < rr.nrows ? k + 1 : rr.nrows - 1];
+    r->T[k] = st->T;
+    r->a2[k] = st->a2;
   }
   double w2 = ks_wall_seconds();
   /* on to the steady stop, but at most KS_BENCH_STEADY_DS further in s (lambda ~ 0.25 at alpha = 0.8:
      e^{-37} below any numerical floor of zeta, so a stop that the floor prevents costs a bounded time) */
-  if (!rc && to_steady && why == KS_SOLVER_REACHED) rc = ks_solver_advance_s(S, st.s + KS_BENCH_STEADY_DS, &why);
-  if (!rc) rc = ks_solver_get_state(S, &st);
+  ks_solver_stop why = rc ? KS_SOLVER_REACHED : rr.stop;
+  ks_solver_state st = rc ? (ks_solver_state){0} : rr.fin;
+  if (!rc && to_steady && why == KS_SOLVER_REACHED) {
+    ks_solver_run_options_default(&ro);
+    ro.ds = KS_BENCH_STEADY_DS;
+    ro.s_end = st.s + KS_BENCH_STEADY_DS;
+    ro.tail_warn = 0;
+    rc = ks_solver_run(S, &ro, &r2);
+    if (!rc) {
+      why = r2.stop;
+      st = r2.fin;
+    }
+  }
   double w3 = ks_wall_seconds();
   if (rc) {
     set_msg(c, "solver N=%d rtol=%g T0=%g: %s%s%s", N, rtol, T0, ks_strerror(rc), S ? ": " : "",
-            S ? (emsg[0] ? emsg : ks_solver_error(S)) : "");
+            S ? ks_solver_error(S) : "");
   } else {
     r->Tst = st.T;
     r->a2st = st.a2;
@@ -759,6 +777,8 @@ static int solve_once(bctx *c, int N, double rtol, double T0, int to_steady, sol
     r->wall_total = w3 - w0;
     r->cpu_total = ks_cpu_seconds() - c0;
   }
+  ks_solver_run_result_free(&rr);
+  ks_solver_run_result_free(&r2);
   ks_solver_free(&S);
   return rc;
 }
@@ -1193,17 +1213,15 @@ static int part_dsmc(bctx *c) {
 /* Sonine theory against the solver                                   */
 
 typedef struct {
-  double T, a2, lambda, lambda_se, lambda_halves, zeta_floor, wall;
+  double T, a2, lambda, lambda_se, zeta_floor, wall;
   int fit_points;
 } son_solver_row;
 
 /* The solver's steady state and lambda at one alpha: relaxation from a
  * Gaussian at 1.3 T_st(Sonine) with |zeta| < 1e-10 as the stop, zeta(s)
- * sampled every 0.5/lambda0; lambda from ks_solver_fit_decay over
- * max(1e-9, 300 zeta_floor) < |zeta| < 1e-3, zeta_floor = max |zeta| over
- * the last 5 samples: the late, linear decay above the numerical noise. */
-static int son_solver(bctx *c, double alpha, int grid, double T0, double lam0, double *hs, double *hz,
-                      int cap, son_solver_row *r) {
+ * sampled every 0.5/lambda0; lambda by the solver's one procedure
+ * (ks_solver_fit_lambda, as the table). */
+static int son_solver(bctx *c, double alpha, int grid, double T0, double lam0, son_solver_row *r) {
   ks_grid g = {2, grid, ks_solver_default_L(2, grid)};
   ks_model m = ks_model_default();
   m.alpha = alpha;
@@ -1214,50 +1232,29 @@ static int son_solver(bctx *c, double alpha, int grid, double T0, double lam0, d
   so.s_max = 30.0 / lam0 + 20.0;
   ks_solver *S = NULL;
   ks_init gauss = {.kind = KS_INIT_GAUSS};
-  char emsg[256] = "";
   double w0 = ks_wall_seconds();
   int rc = ks_solver_create(&g, &m, &so, &S);
-  if (!rc) rc = ks_solver_init(S, &gauss, T0, emsg, sizeof emsg);
-  const double ds = 0.5 / lam0;
-  int n = 0;
-  ks_solver_state st;
-  while (!rc && n < cap) {
-    rc = ks_solver_get_state(S, &st);
-    if (rc) break;
-    hs[n] = st.s;
-    hz[n++] = st.zeta;
-    ks_solver_stop why;
-    rc = ks_solver_advance_s(S, st.s + ds, &why);
-    if (!rc && why != KS_SOLVER_REACHED) {
-      rc = ks_solver_get_state(S, &st);
-      break;
-    }
-  }
+  if (!rc) rc = ks_solver_init(S, &gauss, T0);
+  ks_solver_run_options ro;
+  ks_solver_run_options_default(&ro);
+  ro.ds = 0.5 / lam0;
+  ro.tail_warn = 0;
+  ro.lambda_ref = lam0;
+  ks_solver_run_result rr;
+  memset(&rr, 0, sizeof rr);
+  if (!rc) rc = ks_solver_run(S, &ro, &rr);
   if (rc) {
-    set_msg(c, "sonine: solver at alpha = %g: %s: %s", alpha, ks_strerror(rc),
-            emsg[0] ? emsg : (S ? ks_solver_error(S) : ""));
+    set_msg(c, "sonine: solver at alpha = %g: %s: %s", alpha, ks_strerror(rc), S ? ks_solver_error(S) : "");
   } else {
-    r->T = st.T;
-    r->a2 = st.a2;
-    int used = 0;
-    double floor = fabs(st.zeta);
-    for (int i = n > 5 ? n - 5 : 0; i < n; i++) floor = fmax(floor, fabs(hz[i]));
-    r->zeta_floor = floor;
-    const double ylo = fmax(1e-9, 300 * floor), yhi = 1e-3, ymid = sqrt(ylo * yhi);
-    if (ks_solver_fit_decay(hs, hz, n, ylo, yhi, &r->lambda, &r->lambda_se, &used) != KS_OK)
-      r->lambda = r->lambda_se = NAN;
-    r->fit_points = used;
-    /* systematic part: the two halves of the window (in log |zeta|) fitted separately */
-    double l1, e1, l2, e2;
-    int u1, u2;
-    r->lambda_halves = NAN;
-    if (isfinite(r->lambda) && ks_solver_fit_decay(hs, hz, n, ylo, ymid, &l1, &e1, &u1) == KS_OK &&
-        ks_solver_fit_decay(hs, hz, n, ymid, yhi, &l2, &e2, &u2) == KS_OK) {
-      r->lambda_halves = 0.5 * fabs(l1 - l2);
-      r->lambda_se = fmax(r->lambda_se, r->lambda_halves);
-    }
+    r->T = rr.fin.T;
+    r->a2 = rr.fin.a2;
+    r->zeta_floor = rr.lambda.zeta_floor;
+    r->lambda = rr.lambda.lambda;
+    r->lambda_se = rr.lambda.err;
+    r->fit_points = rr.lambda.used;
   }
   r->wall = ks_wall_seconds() - w0;
+  ks_solver_run_result_free(&rr);
   ks_solver_free(&S);
   return rc;
 }
@@ -1267,10 +1264,9 @@ static int part_sonine(bctx *c) {
   static const double Af[] = {0.3, 0.5, 0.7, 0.8, 0.9, 0.95, 0.99}, Aq[] = {0.5, 0.8};
   const int nA = o->quick ? 2 : 7;
   const double *As = o->quick ? Aq : Af;
-  const int grid = o->quick ? 48 : 64, cap = 8000;
-  double *us = malloc(sizeof(double) * o->repeat), *hs = malloc(sizeof(double) * cap),
-         *hz = malloc(sizeof(double) * cap);
-  int rc = (us && hs && hz) ? KS_OK : KS_ENOMEM;
+  const int grid = o->quick ? 48 : 64;
+  double *us = malloc(sizeof(double) * o->repeat);
+  int rc = us ? KS_OK : KS_ENOMEM;
   /* timing of the theory itself: workspace creation + steady state */
   for (int k = 0; k < o->repeat && !rc; k++) {
     ks_model m = ks_model_default();
@@ -1293,10 +1289,10 @@ static int part_sonine(bctx *c) {
            "Sonine model error against the solver: d = 2; Sonine: ks_sonine_steady_state (T_st, a2_st, lambda "
            "of (3.22)); solver: N = %d, L = ks_solver_default_L, ks_solver_options_default, relaxed from a "
            "Gaussian at 1.3 T_st(Sonine) to |zeta| < 1e-10 (or s = 30/lambda + 20), zeta(s) sampled every "
-           "0.5/lambda; lambda_solver: ks_solver_fit_decay over max(1e-9, 300 zeta_floor) < |zeta| < 1e-3, "
-           "zeta_floor = max |zeta| over the last 5 samples (the numerical noise floor) "
-           "(-1: no fit window); lambda_solver_se = max(fit standard error, half the difference of the fits "
-           "over the lower and upper halves of the window in log |zeta|)\n"
+           "0.5/lambda; lambda_solver, lambda_solver_se, zeta_floor: the solver's one lambda procedure "
+           "ks_solver_fit_lambda (ks_solver.h; the table's): window max(300 zeta_floor, 1e-14) <= zeta <= "
+           "1e-3 lambda_sonine, zeta_floor = max |zeta| over s >= 20/lambda_sonine, error = max(fit standard "
+           "error, difference of the fits over the two halves of the window) (-1: no fit window)\n"
            "rel_err_T = (T_sonine - T_solver)/T_solver, err_a2 = a2_sonine - a2_solver, rel_err_lambda likewise "
            "(-1 without a fit); sonine_us_med: ks_sonine_create + steady state at alpha = 0.8, median of the "
            "repeats, microseconds",
@@ -1304,8 +1300,6 @@ static int part_sonine(bctx *c) {
   ks_tsv *t = NULL;
   if (!rc) rc = open_tsv(c, "bench_sonine.tsv", 15, cols, extra, &t, path, sizeof path);
   if (rc) {
-    free(hs);
-    free(hz);
     return rc;
   }
   strbuf md = {0};
@@ -1327,7 +1321,7 @@ static int part_sonine(bctx *c) {
     ks_sonine_free(&so);
     if (rc) break;
     son_solver_row r;
-    int r1 = son_solver(c, As[k], grid, 1.3 * st.T_st, st.lambda, hs, hz, cap, &r);
+    int r1 = son_solver(c, As[k], grid, 1.3 * st.T_st, st.lambda, &r);
     if (r1) {
       char line[700];
       snprintf(line, sizeof line, "alpha = %g: no solver result (%s)", As[k], c->msg ? c->msg : "");
@@ -1356,8 +1350,6 @@ static int part_sonine(bctx *c) {
       sb_printf(&md, "| %g | %.6g | %.8g | %+.2e | %.4f | %.4f | %+.4f | %.5f | no fit | – |\n", As[k], st.T_st,
                 r.T, eT, st.a2_st, r.a2, ea, st.lambda);
   }
-  free(hs);
-  free(hz);
   if (!rc && !nok) {
     set_msg(c, "sonine: the solver failed for every alpha");
     rc = KS_ECONV;

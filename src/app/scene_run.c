@@ -163,8 +163,38 @@ static int run_sonine(run_ctx *c, const ks_sonine *so, const ks_scene_state *st,
 
 /* ---- spectral solver --------------------------------------------------- */
 
-/* Runs the solver on an n-point grid; T[], a2[] at the output times.  With
- * a path, writes the solver TSV (columns per the scene's observables). */
+/* Scene solver TSV: the columns the scene's observables ask for. */
+typedef struct {
+  ks_tsv *f;
+  int want_a2, want_a3;
+  ks_progress pg;
+} solver_tsv;
+
+static int solver_row_out(const ks_solver *S, const ks_solver_sample *smp, void *user) {
+  (void)S;
+  solver_tsv *w = user;
+  const ks_solver_state *s = smp->st;
+  char what[96];
+  snprintf(what, sizeof what, "s = %.4g, T = %.6g", s->s, s->T);
+  ks_progress_update(&w->pg, smp->elapsed, smp->progress, what);
+  if (!w->f) return KS_OK;
+  double row[12];
+  int k = 0;
+  row[k++] = s->t;
+  row[k++] = s->s;
+  row[k++] = s->T;
+  row[k++] = s->delta_star;
+  if (w->want_a2) row[k++] = s->a2;
+  if (w->want_a3) row[k++] = s->a3;
+  row[k++] = s->zeta_star;
+  row[k++] = s->mass_err;
+  row[k++] = s->min_phi;
+  return ks_tsv_row(w->f, row);
+}
+
+/* Runs the solver on an n-point grid; T[], a2[] at the output times
+ * (t[0] = 0: the starting state).  With a path, writes the solver TSV
+ * (columns per the scene's observables). */
 static int run_solver(run_ctx *c, const ks_scene_state *st, int n, const char *path,
                       double *T, double *a2, ks_scene_state_result *r) {
   const ks_scene *sc = c->sc;
@@ -177,27 +207,32 @@ static int run_solver(run_ctx *c, const ks_scene_state *st, int n, const char *p
   o.steady_tol = 0.0; /* every output time is wanted, also after steady state */
   o.s_max = 1e12;
   ks_solver *S = NULL;
-  char m[256];
-  int rc = ks_solver_create(&g, &sc->model, &o, &S);
+  char m[KS_MSG_MAX];
+  int rc = ks_solver_options_check(&g, &sc->model, &o, m, sizeof m);
+  if (rc) return fail(c, rc, "solver on grid %d: %s", n, m);
+  rc = ks_solver_create(&g, &sc->model, &o, &S);
   if (rc) return fail(c, rc, "solver set-up failed (grid %d, L = %g): %s", n, g.L, ks_strerror(rc));
-  rc = ks_solver_init(S, &st->init, st->T0, m, sizeof m);
+  rc = ks_solver_init_from(S, &st->init, st->T0, m, sizeof m);
   if (rc) {
     ks_solver_free(&S);
     return fail(c, rc, "solver initial state %s: %s", st->init_spec, m);
   }
-  const int want_a2 = (sc->observables & KS_OBS_A2) != 0, want_a3 = (sc->observables & KS_OBS_A3) != 0;
+  solver_tsv w;
+  memset(&w, 0, sizeof w);
+  w.want_a2 = (sc->observables & KS_OBS_A2) != 0;
+  w.want_a3 = (sc->observables & KS_OBS_A3) != 0;
+  ks_progress_init(&w.pg, path ? "  solver" : "  solver (error-bound grid)", !sc->quiet);
   const char *cols[12];
   int nc = 0;
   cols[nc++] = "t";
   cols[nc++] = "s";
   cols[nc++] = "T";
   cols[nc++] = "Delta_star";
-  if (want_a2) cols[nc++] = "a2";
-  if (want_a3) cols[nc++] = "a3";
+  if (w.want_a2) cols[nc++] = "a2";
+  if (w.want_a3) cols[nc++] = "a3";
   cols[nc++] = "zeta_star";
   cols[nc++] = "mass_err";
   cols[nc++] = "min_phi";
-  ks_tsv *f = NULL;
   if (path) {
     char meta[2048];
     meta_text(sc, "solver", st, meta, sizeof meta);
@@ -205,52 +240,48 @@ static int run_solver(run_ctx *c, const ks_scene_state *st, int n, const char *p
     snprintf(extra, sizeof extra, "\ngrid %d^%d on [-%.6g, %.6g)^%d, rtol %.3g, atol %.3g", n, g.dim,
              g.L, g.L, g.dim, o.rtol, o.atol);
     strncat(meta, extra, sizeof meta - strlen(meta) - 1);
-    rc = ks_tsv_open(&f, path, nc, cols, meta);
+    rc = ks_tsv_open(&w.f, path, nc, cols, meta);
   }
+  /* output times after the start (the scene's t[0] = 0 is the starting row) */
+  const int skip = c->nt > 0 && c->t[0] == 0.0 ? 1 : 0;
+  ks_solver_run_options ro;
+  ks_solver_run_options_default(&ro);
+  ro.times = c->t + skip;
+  ro.ntimes = c->nt - skip;
+  ro.tail_warn = 0;
+  ro.observer = solver_row_out;
+  ro.user = &w;
+  ks_solver_run_result rr;
   const double t0 = ks_wall_seconds();
   const char *why = NULL;
-  for (int i = 0; !rc && i < c->nt; i++) {
-    ks_solver_stop stop;
-    if (c->t[i] > 0.0) {
-      rc = ks_solver_advance_t(S, c->t[i], &stop);
-      if (rc) why = ks_solver_error(S);
+  if (!rc) {
+    rc = ks_solver_run(S, &ro, &rr);
+    if (rc) why = ks_solver_error(S);
+    /* the starting row is sample 0; without t[0] = 0 it is not an output */
+    for (int i = 0; !rc && i < c->nt; i++) {
+      T[i] = rr.rows[i + 1 - skip].T;
+      a2[i] = rr.rows[i + 1 - skip].a2;
     }
-    ks_solver_state s;
-    if (!rc) rc = ks_solver_get_state(S, &s);
-    if (rc) break;
-    T[i] = s.T;
-    a2[i] = s.a2;
-    if (f) {
-      double row[12];
-      int k = 0;
-      row[k++] = s.t;
-      row[k++] = s.s;
-      row[k++] = s.T;
-      row[k++] = s.delta_star;
-      if (want_a2) row[k++] = s.a2;
-      if (want_a3) row[k++] = s.a3;
-      row[k++] = s.zeta_star;
-      row[k++] = s.mass_err;
-      row[k++] = s.min_phi;
-      rc = ks_tsv_row(f, row);
-      if (rc == KS_ENUMERIC) why = "a NaN or Inf value";
-    }
+  } else {
+    memset(&rr, 0, sizeof rr);
   }
-  if (f) {
-    int frc = ks_tsv_finish(f, rc ? (why ? why : ks_strerror(rc)) : NULL);
+  ks_progress_done(&w.pg);
+  if (w.f) {
+    int frc = ks_tsv_finish(w.f, rc ? (why ? why : ks_strerror(rc)) : NULL);
     if (!rc) rc = frc;
-    ks_tsv_free(&f);
+    ks_tsv_free(&w.f);
   }
-  if (r && path) {
-    ks_solver_stats stats;
-    ks_solver_get_stats(S, &stats);
-    r->rhs_evals = stats.rhs_evals;
+  if (r && path && !rc) {
+    r->rhs_evals = rr.stats.rhs_evals;
     r->wall_solver = ks_wall_seconds() - t0;
     r->T_solver = T[c->nt - 1];
     r->a2_solver = a2[c->nt - 1];
   }
+  ks_solver_run_result_free(&rr);
+  char whybuf[KS_MSG_MAX];
+  snprintf(whybuf, sizeof whybuf, "%s", why ? why : ks_strerror(rc));
   ks_solver_free(&S);
-  if (rc) return fail(c, rc, "solver failed for %s on grid %d: %s", st->init_spec, n, why ? why : ks_strerror(rc));
+  if (rc) return fail(c, rc, "solver failed for %s on grid %d: %s", st->init_spec, n, whybuf);
   return KS_OK;
 }
 

@@ -58,12 +58,13 @@ static void say(ks_scene_log_fn log, void *user, const char *fmt, ...) {
  * the solver's zeta has a numerical floor (|zeta| ~ 1e-8 at alpha = 0.99,
  * N = 64, from a slow drift of <c^2>), where ln|zeta| stops being linear.
  *
- * Solver: linear fit of ln zeta against s over the contiguous samples with
- * 300 zeta_floor <= zeta <= 1e-3 lambda_Sonine (zeta ~ lambda x: x <= 1e-3);
- * zeta_floor = max |zeta| over s >= 20/lambda_Sonine, where the true zeta is
- * below 1e-9 lambda.  Error: the larger of the fit's standard error and the
- * difference of the fits over the two halves of the window (which bounds
- * what is left of the nonlinear and floor effects).
+ * Solver: the solver's one lambda procedure, ks_solver_fit_lambda
+ * (ks_solver.h): linear fit of ln zeta against s over the contiguous samples
+ * with 300 zeta_floor <= zeta <= 1e-3 lambda_Sonine (zeta ~ lambda x:
+ * x <= 1e-3); zeta_floor = max |zeta| over s >= 20/lambda_Sonine, where the
+ * true zeta is below 1e-9 lambda.  Error: the larger of the fit's standard
+ * error and the difference of the fits over the two halves of the window
+ * (which bounds what is left of the nonlinear and floor effects).
  *
  * DSMC: T(s) = T_st + A exp(-lambda s), jointly in (T_st, A, lambda), weighted
  * by 1/se^2, over every sample from the first one with |T - T_st|/T_st <=
@@ -184,7 +185,8 @@ static void curve_path(char *buf, size_t len, const char *dir, const char *what,
 static double fin(double v) { return isfinite(v) ? v : -999.0; /* TSV rows must be finite */ }
 
 /* Solver: relax from a Gaussian at T0 to s = 25/lambda_Sonine, sampling
- * (s, T, zeta, a2, a3) every 0.025/lambda_Sonine. */
+ * (s, T, zeta, a2, a3) every 0.025/lambda_Sonine; lambda by the solver's one
+ * procedure (ks_solver_fit_lambda). */
 static int solver_row(const ks_model *m, const ks_steady_table_options *o, double T0, double lam0,
                       ks_steady_row *r, char *msg, size_t msglen) {
   ks_grid g = {m->dim, o->grid, o->L > 0 ? o->L : ks_solver_default_L(m->dim, o->grid)};
@@ -194,75 +196,74 @@ static int solver_row(const ks_model *m, const ks_steady_table_options *o, doubl
   so.steady_tol = 0.0;
   const double s_end = 25.0 / lam0, ds = 0.025 / lam0;
   so.s_max = s_end + 2.0 * ds;
-  const int cap = (int)(s_end / ds) + 8;
   ks_solver *S = NULL;
-  int rc = ks_solver_create(&g, m, &so, &S);
+  int rc = ks_solver_options_check(&g, m, &so, msg, msglen);
+  if (!rc) rc = ks_solver_create(&g, m, &so, &S);
   ks_init gauss = {KS_INIT_GAUSS, {1, 1, 1}, ""};
-  if (!rc) rc = ks_solver_init(S, &gauss, T0, msg, msglen);
-  double *buf = malloc(sizeof(double) * cap * 6);
-  double *hs = buf, *hT = buf + cap, *hz = buf + 2 * cap, *ha2 = buf + 3 * cap, *ha3 = buf + 4 * cap,
-         *hw = buf + 5 * cap;
-  if (!buf && !rc) rc = KS_ENOMEM;
-  int n = 0;
-  ks_solver_state st;
-  const double t0 = ks_wall_seconds();
-  while (!rc && n < cap) {
-    rc = ks_solver_get_state(S, &st);
-    if (rc) break;
-    hs[n] = st.s;
-    hT[n] = st.T;
-    hz[n] = st.zeta;
-    ha2[n] = st.a2;
-    ha3[n++] = st.a3;
-    if (st.s >= s_end) break;
-    ks_solver_stop why;
-    rc = ks_solver_advance_s(S, st.s + ds, &why);
-    if (rc) snprintf(msg, msglen, "solver: %s", ks_solver_error(S));
-    if (why != KS_SOLVER_REACHED) break;
-  }
-  r->sol_wall = ks_wall_seconds() - t0;
   if (!rc) {
-    ks_solver_stats stats;
-    ks_solver_get_stats(S, &stats);
-    r->sol_rhs = stats.rhs_evals;
-    r->sol_zeta_end = hz[n - 1];
-    double floor = 0;
-    for (int i = 0; i < n; i++)
-      if (hs[i] >= 20.0 / lam0) floor = fmax(floor, fabs(hz[i]));
-    r->sol_zeta_floor = floor;
-    const double zhi = 1e-3 * lam0, zlo = fmax(300.0 * floor, 1e-14);
-    int i0 = 0;
-    while (i0 < n && !(hz[i0] > 0 && hz[i0] <= zhi)) i0++;
-    int i1 = i0;
-    while (i1 + 1 < n && hz[i1 + 1] >= zlo && hz[i1 + 1] <= zhi) i1++;
-    int used = 0, k = i1 - i0 + 1;
-    double lam = NAN, se = NAN, la = NAN, lb = NAN, ea, eb;
-    if (i0 < n && k >= 6 && ks_solver_fit_decay(hs + i0, hz + i0, k, zlo, zhi, &lam, &se, &used) == KS_OK &&
-        ks_solver_fit_decay(hs + i0, hz + i0, k / 2, zlo, zhi, &la, &ea, NULL) == KS_OK &&
-        ks_solver_fit_decay(hs + i0 + k / 2, hz + i0 + k / 2, k - k / 2, zlo, zhi, &lb, &eb, NULL) == KS_OK) {
+    rc = ks_solver_init(S, &gauss, T0);
+    if (rc) snprintf(msg, msglen, "solver: %s", ks_solver_error(S));
+  }
+  ks_solver_run_options ro;
+  ks_solver_run_options_default(&ro);
+  ro.ds = ds;
+  ro.s_end = s_end;
+  ro.tail_warn = 0;
+  ro.lambda_ref = lam0;
+  ks_progress pg;
+  char label[64];
+  snprintf(label, sizeof label, "  alpha = %g solver", m->alpha);
+  ks_progress_init(&pg, label, !o->quiet);
+  ro.observer = ks_progress_observe;
+  ro.user = &pg;
+  ks_solver_run_result rr;
+  memset(&rr, 0, sizeof rr);
+  if (!rc) {
+    rc = ks_solver_run(S, &ro, &rr);
+    if (rc) snprintf(msg, msglen, "solver: %s", ks_solver_error(S));
+  }
+  ks_progress_done(&pg);
+  r->sol_wall = rr.wall;
+  const int n = rr.nrows;
+  const ks_solver_state *h = rr.rows;
+  double *buf = n > 0 ? malloc(sizeof(double) * (size_t)n * 3) : NULL;
+  if (!rc && !buf) rc = KS_ENOMEM;
+  double *hs = buf, *hT = buf ? buf + n : NULL, *hw = buf ? buf + 2 * n : NULL;
+  for (int i = 0; !rc && i < n; i++) {
+    hs[i] = h[i].s;
+    hT[i] = h[i].T;
+    hw[i] = 1.0;
+  }
+  if (!rc) {
+    r->sol_rhs = rr.stats.rhs_evals;
+    r->sol_zeta_end = h[n - 1].zeta;
+    const ks_lambda_fit *lf = &rr.lambda;
+    r->sol_zeta_floor = lf->zeta_floor;
+    if (isfinite(lf->lambda)) {
+      const int i1 = lf->last;
+      const double lam = lf->lambda;
       r->sol_lambda = lam;
-      r->sol_lambda_err = fmax(se, fabs(la - lb));
-      r->sol_fit_points = used;
+      r->sol_lambda_err = lf->err;
+      r->sol_fit_points = lf->used;
       /* the steady state: the end of the window plus the remaining linear
        * decay, delta T / T = zeta / lambda */
-      r->sol_T = hT[i1] * (1.0 - hz[i1] / lam);
-      r->sol_T_err = floor * r->sol_T / lam + fabs(hz[i1] / lam) * 1e-3 * r->sol_T;
-      r->sol_a2 = ha2[i1];
-      r->sol_a3 = ha3[i1];
+      r->sol_T = h[i1].T * (1.0 - h[i1].zeta / lam);
+      r->sol_T_err = lf->zeta_floor * r->sol_T / lam + fabs(h[i1].zeta / lam) * 1e-3 * r->sol_T;
+      r->sol_a2 = h[i1].a2;
+      r->sol_a3 = h[i1].a3;
       r->sol_delta_star = ks_delta_star_from_T(r->sol_T);
       /* the DSMC procedure on the solver's own T(s), over the DSMC's range */
       int m2 = 0;
       while (m2 < n && hs[m2] <= 20.0 / lam0 + 0.5 * ds) m2++;
       int j0 = window_start(hT, m2, r->sol_T, o->window_hi);
-      for (int i = 0; i < n; i++) hw[i] = 1.0;
       expfit f;
       if (m2 - j0 >= 5 && expfit_run(hs + j0, hT + j0, hw + j0, m2 - j0, o->fit_order, lam0, &f) == KS_OK)
         r->sol_lambda_tfit = f.lambda;
     } else {
       snprintf(msg, msglen,
-               "solver: no linear decay window for the lambda fit (alpha = %g: %d samples between "
-               "%.3g and %.3g)",
-               m->alpha, k, zlo, zhi);
+               "alpha = %g: the solver's relaxation has no linear decay window for the lambda fit "
+               "(%d rows, zeta floor %.3g)",
+               m->alpha, n, lf->zeta_floor);
       rc = KS_ECONV;
     }
   }
@@ -280,11 +281,11 @@ static int solver_row(const ks_model *m, const ks_steady_table_options *o, doubl
       double lz = NAN, lt = NAN;
       if (i > 0 && i + 1 < n) {
         double h2 = hs[i + 1] - hs[i - 1];
-        if (hz[i - 1] > 0 && hz[i + 1] > 0) lz = -log(hz[i + 1] / hz[i - 1]) / h2;
+        if (h[i - 1].zeta > 0 && h[i + 1].zeta > 0) lz = -log(h[i + 1].zeta / h[i - 1].zeta) / h2;
         double d0 = hT[i - 1] - r->sol_T, d1 = hT[i + 1] - r->sol_T;
         if (d0 > 0 && d1 > 0) lt = -log(d1 / d0) / h2;
       }
-      double row[7] = {hs[i], hT[i], hz[i], ha2[i], hT[i] / r->sol_T - 1.0, fin(lz), fin(lt)};
+      double row[7] = {hs[i], hT[i], h[i].zeta, h[i].a2, hT[i] / r->sol_T - 1.0, fin(lz), fin(lt)};
       wrc = ks_tsv_row(f, row);
     }
     if (!wrc) wrc = ks_tsv_finish(f, NULL);
@@ -295,6 +296,7 @@ static int solver_row(const ks_model *m, const ks_steady_table_options *o, doubl
     }
   }
   free(buf);
+  ks_solver_run_result_free(&rr);
   ks_solver_free(&S);
   return rc;
 }

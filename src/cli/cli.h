@@ -62,6 +62,17 @@ extern const char ks_cli_model_help[];
  * one of them: returns 1 if consumed (status in *rc), 0 otherwise. */
 int ks_cli_out_threads_option(int argc, char **argv, int *i, const char **out, int *threads, int *rc);
 
+/* Parsing only (the library checks the range): a finite number, an integer. */
+int ks_cli_num(const char *opt, const char *s, double *out);
+int ks_cli_integer(const char *opt, const char *s, long *out);
+int ks_cli_int_value(const char *opt, const char *s, int *out);
+/* A library check message ("field = value: ...") as "option --flag: ..."
+ * (the CLI maps library fields to flags); returns KS_EXIT_USAGE. */
+int ks_cli_lib_error(const char *msg);
+const char *ks_cli_flag_of(const char *msg);
+/* "kinsolve arg1 arg2 ..." on one line, for file headers (argv[0] is the command name). */
+void ks_cli_command_line(int argc, char **argv, char *buf, size_t len);
+
 /* Unknown option or argument: message and KS_EXIT_USAGE. */
 int ks_cli_unknown(const char *cmd, const char *arg);
 

@@ -128,22 +128,16 @@ static int parse(int argc, char **argv, dsmc_args *a) {
 }
 
 typedef struct {
-  double start, last;
-  int quiet, printed;
+  double start;
+  ks_progress pg;
 } progress_state;
 
+/* The shared progress line (terminal only, after 2 s; --quiet silences it). */
 static void progress(long done, long total, void *user) {
   progress_state *p = user;
-  const double t = ks_wall_seconds();
-  if (p->quiet || (done < total && t - p->last < 2.0)) return;
-  if (done == total && !p->printed) return; /* short run: stay silent */
-  p->last = t;
-  p->printed = 1;
-  const double el = t - p->start, left = done > 0 ? el * (total - done) / done : 0.0;
-  fprintf(stderr, "\rdsmc: %ld/%ld trajectories (%.1f%%), %.1f s elapsed, ~%.0f s left   ", done,
-          total, 100.0 * done / total, el, left);
-  if (done == total) fputc('\n', stderr);
-  fflush(stderr);
+  char what[96];
+  snprintf(what, sizeof what, "%ld/%ld trajectories (%.1f%%)", done, total, 100.0 * done / total);
+  ks_progress_update(&p->pg, ks_wall_seconds() - p->start, total > 0 ? (double)done / total : NAN, what);
 }
 
 static json_object *num(double x) { return ks_cli_json_num(x); }
@@ -262,10 +256,13 @@ int ks_cmd_dsmc(int argc, char **argv) {
     return rc;
   }
 
-  progress_state ps = {ks_wall_seconds(), ks_wall_seconds(), a.quiet, 0};
+  progress_state ps;
+  ps.start = ks_wall_seconds();
+  ks_progress_init(&ps.pg, "dsmc", !a.quiet);
   const ks_dsmc_results *r = NULL;
   const clock_t cpu0 = clock(); /* process CPU time, all threads */
   st = ks_dsmc_run(h, &r, progress, &ps);
+  ks_progress_done(&ps.pg);
   const double cpu_s = (double)(clock() - cpu0) / CLOCKS_PER_SEC;
   if (st) {
     ks_cli_error("dsmc: run failed: %s", ks_strerror(st));

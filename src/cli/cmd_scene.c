@@ -12,7 +12,7 @@
 #include <string.h>
 
 static const char scene_help[] =
-    "Usage: kinsolve scene NAME|FILE [--set KEY=VALUE]... [--out DIR] [--threads T] [--json]\n"
+    "Usage: kinsolve scene NAME|FILE [--set KEY=VALUE]... [--out DIR] [--threads T] [--json] [--quiet]\n"
     "       kinsolve --scene NAME|FILE [...]\n"
     "       kinsolve scene --keys | --list\n\n"
     "Runs one scene: the chosen initial states through the chosen modules (solver,\n"
@@ -82,7 +82,7 @@ int ks_cmd_scene(int argc, char **argv) {
   ks_scene sc;
   const char *which = NULL, *out = NULL;
   const char *sets[64];
-  int nsets = 0, json = 0, threads = -1, rc, orc = 0;
+  int nsets = 0, json = 0, threads = -1, rc, orc = 0, quiet = 0;
   for (int i = 1; i < argc; i++) {
     const char *v;
     int r;
@@ -109,6 +109,8 @@ int ks_cmd_scene(int argc, char **argv) {
       which = v;
     } else if (ks_cli_flag(argv, i, "--json")) {
       json = 1;
+    } else if (ks_cli_flag(argv, i, "--quiet")) {
+      quiet = 1;
     } else if (argv[i][0] != '-' && !which) {
       which = argv[i];
     } else {
@@ -129,6 +131,7 @@ int ks_cmd_scene(int argc, char **argv) {
     }
   if (out) snprintf(sc.out, sizeof sc.out, "%s", out);
   if (threads >= 0) sc.threads = threads;
+  sc.quiet = quiet;
   int off = snprintf(sc.command, sizeof sc.command, "kinsolve scene");
   for (int i = 1; i < argc && off < (int)sizeof sc.command; i++)
     off += snprintf(sc.command + off, sizeof sc.command - off, " %s", argv[i]);
@@ -146,17 +149,18 @@ int ks_cmd_scene(int argc, char **argv) {
 }
 
 static const char figures_help[] =
-    "Usage: kinsolve figures [--out DIR] [--quick] [--dsmc-data DIR] [--threads T]\n\n"
+    "Usage: kinsolve figures [--out DIR] [--quick] [--dsmc-data DIR] [--threads T] [--quiet]\n\n"
     "Regenerates the paper's Figs. 1-4 from the built-in scenes fig1..fig4 into\n"
     "DIR/figN/ (default DIR = out/figures): PNG figures with the TSV data behind them.\n"
     "--dsmc-data DIR  use the stored DSMC results DIR/fig2 (Figs. 2, 3) and DIR/fig4\n"
     "                 (e.g. data/dsmc) instead of running DSMC at the paper's sizes\n"
     "--quick          small DSMC ensembles (R = 200) and a 32-point grid: a fast look\n"
-    "                 only, the 32-point solver is not converged\n";
+    "                 only, the 32-point solver is not converged\n"
+    "--quiet          no progress line on stderr (shown on a terminal for runs over 2 s)\n";
 
 int ks_cmd_figures(int argc, char **argv) {
   const char *out = "out/figures", *data = NULL;
-  int quick = 0, threads = -1, orc = 0;
+  int quick = 0, threads = -1, orc = 0, quiet = 0;
   for (int i = 1; i < argc; i++) {
     const char *v;
     int r;
@@ -170,6 +174,8 @@ int ks_cmd_figures(int argc, char **argv) {
       data = v;
     } else if (ks_cli_flag(argv, i, "--quick")) {
       quick = 1;
+    } else if (ks_cli_flag(argv, i, "--quiet")) {
+      quiet = 1;
     } else {
       return ks_cli_unknown("figures", argv[i]);
     }
@@ -181,6 +187,7 @@ int ks_cmd_figures(int argc, char **argv) {
     ks_scene_builtin(figs[k], &sc);
     snprintf(sc.out, sizeof sc.out, "%s/%s", out, figs[k]);
     if (threads >= 0) sc.threads = threads;
+    sc.quiet = quiet;
     if (quick) {
       sc.runs = 200;
       sc.grid = 32;

@@ -22,18 +22,20 @@ static const char help[] =
     "  --grid N        points per axis, even, 8..512 (default 64 in 2D, 32 in 3D)\n"
     "  --L L           half-width of the box, 2..100 (default 2 + 0.7 sqrt(N) in 2D,\n"
     "                  ks_grid_default_L(3, N) in 3D)\n"
-    "  --threads K     threads of the collision operator, 1..64 (default 1)\n"
+    "  --threads K     threads of the collision operator, >= 0 (default 1)\n"
     "  --T0 T          temperature of the Gaussian start, 1e-3..1e8 (default: Sonine T_st)\n"
     "  --pre-s S       CVODE integration before Newton, 0..1000 (default 10)\n"
     "  --tol E         KINSOL residual tolerance, 1e-15..1e-3 (default 1e-11)\n"
     "  --absorb K      edge absorber rate beyond |c| = 0.7 L, 0..1000 (default 1; 0 = off)\n"
     "  --check         also integrate to |zeta| < 1e-10 and compare\n"
     "  --out DIR       output folder (default out)\n"
-    "  --json          summary as JSON on stdout\n";
+    "  --json          summary as JSON on stdout\n"
+    "  --quiet         no progress line for --check on stderr\n";
 
 int ks_cmd_steady(int argc, char **argv) {
   ks_model m = ks_model_default();
-  int grid = 0, threads = 1, json = 0, check = 0, rc = 0;
+  int grid = 0, threads = 1, json = 0, check = 0, quiet = 0, rc = 0;
+  char cmdline[2048], msg[KS_MSG_MAX];
   double absorb = KS_SOLVER_ABSORB, L = 0, T0 = 0, pre_s = 10, tol = 1e-11;
   const char *out = "out";
   for (int i = 1; i < argc; i++) {
@@ -50,13 +52,14 @@ int ks_cmd_steady(int argc, char **argv) {
 #define OPT(name) ((r = ks_cli_match(argc, argv, &i, name, &v)) != 0 && (r > 0 || (rc = 2)))
     if (ks_cli_flag(argv, i, "--json")) json = 1;
     else if (ks_cli_flag(argv, i, "--check")) check = 1;
-    else if (OPT("--grid")) rc = rc ? rc : ks_cli_int("--grid", v, 8, 512, &grid);
-    else if (OPT("--L")) rc = rc ? rc : ks_cli_double("--L", v, 2, 100, 0, &L);
-    else if (OPT("--threads")) rc = rc ? rc : ks_cli_int("--threads", v, 1, 64, &threads);
+    else if (ks_cli_flag(argv, i, "--quiet")) quiet = 1;
+    else if (OPT("--grid")) rc = rc ? rc : ks_cli_int_value("--grid", v, &grid);
+    else if (OPT("--L")) rc = rc ? rc : ks_cli_num("--L", v, &L);
+    else if (OPT("--threads")) rc = rc ? rc : ks_cli_int_value("--threads", v, &threads);
     else if (OPT("--T0")) rc = rc ? rc : ks_cli_double("--T0", v, 1e-3, 1e8, 0, &T0);
     else if (OPT("--pre-s")) rc = rc ? rc : ks_cli_double("--pre-s", v, 0, 1000, 0, &pre_s);
     else if (OPT("--tol")) rc = rc ? rc : ks_cli_double("--tol", v, 1e-15, 1e-3, 0, &tol);
-    else if (OPT("--absorb")) rc = rc ? rc : ks_cli_double("--absorb", v, 0, 1e3, 0, &absorb);
+    else if (OPT("--absorb")) rc = rc ? rc : ks_cli_num("--absorb", v, &absorb);
     else if (OPT("--out")) out = v;
     else return ks_cli_unknown("steady", argv[i]);
 #undef OPT
@@ -69,19 +72,6 @@ int ks_cmd_steady(int argc, char **argv) {
   }
   if (grid == 0) grid = m.dim == 3 ? 32 : 64;
   if (L == 0) L = ks_solver_default_L(m.dim, grid);
-  if (grid % 2) {
-    ks_cli_error("option --grid: value %d must be even; valid range: 8 <= value <= 512", grid);
-    return KS_EXIT_USAGE;
-  }
-  ks_sonine *son = NULL;
-  ks_sonine_steady sst;
-  int have_sst = ks_sonine_create(&m, &son) == KS_OK && ks_sonine_steady_state(son, &sst) == KS_OK;
-  if (T0 == 0) T0 = have_sst ? sst.T_st : 20.0;
-  if (ks_cli_make_outdir(out)) {
-    ks_sonine_free(&son);
-    return KS_EXIT_FAIL;
-  }
-  double w0 = ks_wall_seconds();
   ks_grid g = {m.dim, grid, L};
   ks_solver_options so;
   ks_solver_options_default(&g, &so);
@@ -91,10 +81,20 @@ int ks_cmd_steady(int argc, char **argv) {
   so.threads = threads;
   so.steady_tol = 1e-10;
   so.absorb = absorb;
+  if (ks_solver_options_check(&g, &m, &so, msg, sizeof msg)) return ks_cli_lib_error(msg);
+  ks_sonine *son = NULL;
+  ks_sonine_steady sst;
+  int have_sst = ks_sonine_create(&m, &son) == KS_OK && ks_sonine_steady_state(son, &sst) == KS_OK;
+  if (T0 == 0) T0 = have_sst ? sst.T_st : 20.0;
+  if (ks_cli_make_outdir(out)) {
+    ks_sonine_free(&son);
+    return KS_EXIT_FAIL;
+  }
+  double w0 = ks_wall_seconds();
   ks_solver *S = NULL;
   ks_init init = {.kind = KS_INIT_GAUSS};
   int lr = ks_solver_create(&g, &m, &so, &S);
-  if (!lr) lr = ks_solver_init(S, &init, T0, NULL, 0);
+  if (!lr) lr = ks_solver_init(S, &init, T0);
   if (lr) {
     ks_cli_error("steady: solver set-up failed (%s)", ks_strerror(lr));
     ks_solver_free(&S);
@@ -104,12 +104,26 @@ int ks_cmd_steady(int argc, char **argv) {
   ks_solver_state integ;
   int have_integ = 0;
   if (check) {
-    ks_solver_stop why;
-    lr = ks_solver_advance_s(S, 2000.0, &why);
-    if (!lr && ks_solver_get_state(S, &integ) == KS_OK && why == KS_SOLVER_STEADY) have_integ = 1;
+    /* rows every 10 in s up to s = 2000, the progress line through the observer */
+    ks_solver_run_options ro;
+    ks_solver_run_options_default(&ro);
+    ro.ds = 10.0;
+    ro.s_end = 2000.0;
+    ro.tail_warn = 0;
+    ks_progress pg;
+    ks_progress_init(&pg, "steady --check", !quiet);
+    ro.observer = ks_progress_observe;
+    ro.user = &pg;
+    ks_solver_run_result rr;
+    lr = ks_solver_run(S, &ro, &rr);
+    ks_progress_done(&pg);
+    ks_solver_stop why = rr.stop;
+    integ = rr.fin;
+    ks_solver_run_result_free(&rr);
+    if (!lr && why == KS_SOLVER_STEADY) have_integ = 1;
     else ks_cli_error("steady --check: integration did not reach |zeta| < 1e-10: %s",
                       lr ? ks_solver_error(S) : "s = 2000 reached");
-    ks_solver_init(S, &init, T0, NULL, 0);
+    ks_solver_init(S, &init, T0);
   }
   ks_steady_options ko;
   ks_steady_options_default(&ko);
@@ -124,14 +138,19 @@ int ks_cmd_steady(int argc, char **argv) {
     ks_sonine_free(&son);
     return KS_EXIT_FAIL;
   }
-  char path[1200];
-  int wr = ks_path_join(path, sizeof path, out, "steady.tsv");
-  if (!wr) wr = ks_solver_write_snapshot(S, path);
+  char path[1200], header[2300];
+  ks_cli_command_line(argc, argv, cmdline, sizeof cmdline);
+  snprintf(header, sizeof header, "kinsolve %s; steady state (KINSOL), grid %d^%d, L = %.17g; command: %s",
+           ks_version(), grid, m.dim, L, cmdline);
+  ks_solver_state fs;
+  int wr = ks_solver_get_state(S, &fs);
+  if (!wr) wr = ks_path_join(path, sizeof path, out, "steady.tsv");
+  if (!wr) wr = ks_snapshot_write(path, S, &fs, header);
   if (!wr) wr = ks_path_join(path, sizeof path, out, "steady_radial.tsv");
-  if (!wr) wr = ks_solver_write_radial(S, path, grid / 2);
+  if (!wr) wr = ks_radial_write(path, S, grid / 2, fs.s, header);
   /* the full grid, a valid `kinsolve --init file:PATH` with --T0 T_st */
   if (!wr) wr = ks_path_join(path, sizeof path, out, "steady_snapshot.tsv");
-  if (!wr) wr = ks_solver_write_snapshot(S, path);
+  if (!wr) wr = ks_snapshot_write(path, S, &fs, header);
   if (wr) ks_cli_error("steady: cannot write the outputs in %s", out);
   /* error estimate: half the change from the N/2-resolution-free quantities
      is not available here; report the residual-based estimate |zeta| T/gamma */

@@ -3,6 +3,8 @@
  * DSMC (the README table).  The work is done by ks_steady_table. */
 #include "cli.h"
 
+#include "kinsolve/ks_solver.h"
+
 #include "kinsolve/ks_io.h"
 #include "kinsolve/ks_scene.h"
 
@@ -19,7 +21,7 @@ static void to_stderr(const char *line, void *user) {
 static const char table_help[] =
     "Usage: kinsolve table [--alphas LIST] [--dim D] [--grid N] [--particles N] [--runs R]\n"
     "                      [--batches B] [--seed S] [--t0-factor F] [--window X] [--curves]\n"
-    "                      [--no-dsmc] [--no-solver] [--threads T] [--out DIR] [--json]\n\n"
+    "                      [--no-dsmc] [--no-solver] [--threads T] [--out DIR] [--json] [--quiet]\n\n"
     "Steady state (Delta*_st, T_st, a2_st) and the hydrodynamic decay rate lambda\n"
     "for each alpha from the Sonine theory (Sec. III, (3.21)-(3.22)), the spectral\n"
     "solver and DSMC, both started from a Gaussian at F T_st (default F = 1.3).\n"
@@ -54,7 +56,7 @@ int ks_cmd_table(int argc, char **argv) {
     } else if ((r = ks_cli_match(argc, argv, &i, "--dim", &v)) != 0) {
       if (r < 0 || ks_cli_int("--dim", v, 2, 3, &o.dim)) return KS_EXIT_USAGE;
     } else if ((r = ks_cli_match(argc, argv, &i, "--grid", &v)) != 0) {
-      if (r < 0 || ks_cli_int("--grid", v, 8, 512, &o.grid)) return KS_EXIT_USAGE;
+      if (r < 0 || ks_cli_int_value("--grid", v, &o.grid)) return KS_EXIT_USAGE;
     } else if ((r = ks_cli_match(argc, argv, &i, "--particles", &v)) != 0) {
       if (r < 0 || ks_cli_long("--particles", v, 2, 10000000, &o.particles)) return KS_EXIT_USAGE;
     } else if ((r = ks_cli_match(argc, argv, &i, "--runs", &v)) != 0) {
@@ -79,11 +81,22 @@ int ks_cmd_table(int argc, char **argv) {
       o.modules &= ~KS_SCENE_SOLVER;
     } else if (ks_cli_flag(argv, i, "--json")) {
       json = 1;
+    } else if (ks_cli_flag(argv, i, "--quiet")) {
+      o.quiet = 1;
     } else {
       return ks_cli_unknown("table", argv[i]);
     }
   }
   o.threads = threads;
+  { /* the solver's ranges, checked by the library */
+    char m[KS_MSG_MAX];
+    ks_model mo = ks_model_default();
+    mo.dim = o.dim;
+    ks_grid g = {o.dim, o.grid, o.L > 0 ? o.L : ks_solver_default_L(o.dim, o.grid)};
+    ks_solver_options so;
+    ks_solver_options_default(&g, &so);
+    if (ks_solver_options_check(&g, &mo, &so, m, sizeof m)) return ks_cli_lib_error(m);
+  }
   if (ks_cli_make_outdir(out)) return KS_EXIT_FAIL;
   if (curves) o.curves_dir = out;
   ks_steady_row rows[32];

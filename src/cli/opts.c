@@ -220,3 +220,89 @@ int ks_cli_make_outdir(const char *dir) {
   }
   return KS_EXIT_OK;
 }
+
+int ks_cli_num(const char *opt, const char *s, double *out) {
+  char *end = NULL;
+  errno = 0;
+  double v = s && *s ? strtod(s, &end) : 0;
+  if (!s || !*s || end == s || *end != '\0' || !isfinite(v) || errno == ERANGE) {
+    ks_cli_error("option %s: '%s' is not a finite number", opt, s ? s : "");
+    return KS_EXIT_USAGE;
+  }
+  *out = v;
+  return KS_EXIT_OK;
+}
+
+int ks_cli_integer(const char *opt, const char *s, long *out) {
+  char *end = NULL;
+  errno = 0;
+  long v = s && *s ? strtol(s, &end, 10) : 0;
+  if (!s || !*s || end == s || *end != '\0' || errno == ERANGE) {
+    ks_cli_error("option %s: '%s' is not an integer", opt, s ? s : "");
+    return KS_EXIT_USAGE;
+  }
+  *out = v;
+  return KS_EXIT_OK;
+}
+
+int ks_cli_int_value(const char *opt, const char *s, int *out) {
+  long v;
+  if (ks_cli_integer(opt, s, &v)) return KS_EXIT_USAGE;
+  if (v < -2147483647L || v > 2147483647L) {
+    ks_cli_error("option %s: '%s' is too large", opt, s);
+    return KS_EXIT_USAGE;
+  }
+  *out = (int)v;
+  return KS_EXIT_OK;
+}
+
+/* Library field names (as in the messages of ks_*_check) and their flags. */
+static const struct {
+  const char *field, *flag;
+} field_flags[] = {
+    {"alpha", "--alpha"}, {"dim", "--dim"}, {"ge", "--ge"}, {"grid.n", "--grid"}, {"grid.L", "--L"},
+    {"grid.dim", "--dim"}, {"rtol", "--rtol"}, {"atol", "--atol"}, {"max_steps", "--max-steps"},
+    {"filter_order", "--filter"}, {"init_filter_order", "--init-filter"}, {"s_max", "--smax"},
+    {"max_order", "--max-order"}, {"absorb", "--absorb"}, {"absorb_heat", "--absorb-heat"},
+    {"absorb_r", "--absorb-r"}, {"steady_tol", "--steady-tol"}, {"fp_accel", "--fp-accel"},
+    {"threads", "--threads"}, {"collision.n_dirs", "--dirs"}, {"collision.lr_tol", "--lr-tol"},
+    {"T0", "--T0"}, {"nT0", "--T0"}, {"times", "--times"}, {"ntimes", "--times"}, {"ds", "--ds"},
+    {"snaps", "--snapshots"}, {"nsnaps", "--snapshots"}, {"hcs", "--hcs"}, {"out", "--out"},
+    {"init", "--init"}, {"particles", "--particles"}, {"runs", "--runs"}, {"tmax", "--tmax"},
+    {"nout", "--nout"}, {"seed", "--seed"}, {"hist_bins", "--hist-bins"}, {"T0_factor", "--t0-factor"},
+    {"window_hi", "--window"}, {"batches", "--batches"}, {"fnorm_tol", "--tol"}, {"pre_s", "--pre-s"},
+    {NULL, NULL}};
+
+const char *ks_cli_flag_of(const char *msg) {
+  if (!msg) return NULL;
+  size_t n = strcspn(msg, " =:[");
+  for (int k = 0; field_flags[k].field; k++)
+    if (strlen(field_flags[k].field) == n && !strncmp(msg, field_flags[k].field, n)) return field_flags[k].flag;
+  return NULL;
+}
+
+int ks_cli_lib_error(const char *msg) {
+  const char *flag = ks_cli_flag_of(msg);
+  if (flag) ks_cli_error("option %s: %s", flag, msg);
+  else ks_cli_error("%s", msg);
+  return KS_EXIT_USAGE;
+}
+
+void ks_cli_command_line(int argc, char **argv, char *buf, size_t len) {
+  size_t off = 0;
+  buf[0] = 0;
+  for (int i = 0; i < argc && off + 1 < len; i++) {
+    const char *a = argv[i];
+    if (i == 0) { /* the command name, or the program itself for the default command */
+      const char *b = strrchr(a, '/');
+      b = b ? b + 1 : a;
+      a = strcmp(b, "kinsolve") ? b : "";
+    }
+    int w = snprintf(buf + off, len - off, "%s%s", i ? " " : (a[0] ? "kinsolve " : "kinsolve"), a);
+    if (w < 0) break;
+    off += (size_t)w;
+  }
+  if (off >= len) buf[len - 1] = 0;
+  for (char *p = buf; *p; p++) /* one header line */
+    if (*p == '\n' || *p == '\r') *p = ' ';
+}

@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 const char *ks_strerror(int status) {
   switch (status) {
@@ -28,17 +29,33 @@ ks_model ks_model_default(void) {
 }
 
 int ks_model_check(const ks_model *m, char *msg, size_t msglen) {
-  const char *why = NULL;
-  if (!m) why = "model is NULL";
-  else if (m->dim < KS_DIM_MIN || m->dim > KS_DIM_MAX) why = "dim must be 2 or 3";
-  else if (!(m->alpha > 0.0 && m->alpha <= 1.0)) why = "alpha must satisfy 0 < alpha <= 1";
-  else if (!(m->ge > 0.0) || !isfinite(m->ge)) why = "ge must be finite and > 0";
-  else if (m->kernel != KS_KERNEL_HARD && m->kernel != KS_KERNEL_MAXWELL) why = "unknown kernel";
-  if (why) {
+  char why[160] = "";
+  if (!m) snprintf(why, sizeof why, "model: is NULL");
+  else if (m->dim < KS_DIM_MIN || m->dim > KS_DIM_MAX)
+    snprintf(why, sizeof why, "dim = %d: must be 2 or 3", m->dim);
+  else if (!(m->alpha > 0.0 && m->alpha <= 1.0))
+    snprintf(why, sizeof why, "alpha = %g: must be 0 < alpha <= 1", m->alpha);
+  else if (!(m->ge > 0.0 && m->ge <= KS_GE_MAX))
+    snprintf(why, sizeof why, "ge = %g: must be 0 < ge <= %g", m->ge, KS_GE_MAX);
+  else if (m->kernel != KS_KERNEL_HARD && m->kernel != KS_KERNEL_MAXWELL)
+    snprintf(why, sizeof why, "kernel = %d: must be hard (0) or Maxwell (1)", (int)m->kernel);
+  if (why[0]) {
     if (msg && msglen) snprintf(msg, msglen, "%s", why);
     return KS_EINVAL;
   }
   return KS_OK;
+}
+
+double ks_wall_seconds(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+double ks_cpu_seconds(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
 double ks_zeta_prefactor(int dim) {

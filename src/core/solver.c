@@ -23,8 +23,6 @@
  * the CVODE interpolant, confirmed by an exact evaluation). */
 #include "solver_internal.h"
 
-#include "kinsolve/ks_io.h"
-
 #include <cvode/cvode.h>
 #include <cvode/cvode_ls.h>
 #include <cvode/cvode_proj.h>
@@ -98,6 +96,59 @@ void ks_solver_options_default(const ks_grid *g, ks_solver_options *o) {
   }
   o->collision_fn = NULL;
   o->collision_ctx = NULL;
+}
+
+int ks_solver_options_check(const ks_grid *g, const ks_model *m, const ks_solver_options *o,
+                            char *msg, size_t msglen) {
+  char why[KS_MSG_MAX] = "";
+  if (!g || !m || !o) snprintf(why, sizeof why, "grid, model or options: NULL");
+  else if (ks_model_check(m, why, sizeof why) != KS_OK) {
+  } else if (g->dim != m->dim) snprintf(why, sizeof why, "grid.dim = %d: must equal dim = %d", g->dim, m->dim);
+  else if (g->n < KS_SOLVER_GRID_MIN || g->n > KS_SOLVER_GRID_MAX || g->n % 2)
+    snprintf(why, sizeof why, "grid.n = %d: must be even, %d <= n <= %d", g->n, KS_SOLVER_GRID_MIN,
+             KS_SOLVER_GRID_MAX);
+  else if (!(g->L >= KS_SOLVER_L_MIN && g->L <= KS_SOLVER_L_MAX))
+    snprintf(why, sizeof why, "grid.L = %g: must be %g <= L <= %g", g->L, KS_SOLVER_L_MIN, KS_SOLVER_L_MAX);
+  else if (!(o->rtol >= KS_SOLVER_RTOL_MIN && o->rtol <= KS_SOLVER_RTOL_MAX))
+    snprintf(why, sizeof why, "rtol = %g: must be %g <= rtol <= %g", o->rtol, KS_SOLVER_RTOL_MIN,
+             KS_SOLVER_RTOL_MAX);
+  else if (!(o->atol >= KS_SOLVER_ATOL_MIN && o->atol <= KS_SOLVER_ATOL_MAX))
+    snprintf(why, sizeof why, "atol = %g: must be %g <= atol <= %g", o->atol, KS_SOLVER_ATOL_MIN,
+             KS_SOLVER_ATOL_MAX);
+  else if (o->max_steps < 1) snprintf(why, sizeof why, "max_steps = %ld: must be >= 1", o->max_steps);
+  else if (o->filter_order < 0 || o->filter_order > KS_SOLVER_FILTER_MAX || o->filter_order % 2)
+    snprintf(why, sizeof why, "filter_order = %d: must be even, 0 <= order <= %d", o->filter_order,
+             KS_SOLVER_FILTER_MAX);
+  else if (o->init_filter_order < 0 || o->init_filter_order > KS_SOLVER_FILTER_MAX || o->init_filter_order % 2)
+    snprintf(why, sizeof why, "init_filter_order = %d: must be even, 0 <= order <= %d",
+             o->init_filter_order, KS_SOLVER_FILTER_MAX);
+  else if (!(o->s_max > 0)) snprintf(why, sizeof why, "s_max = %g: must be > 0", o->s_max);
+  else if (o->max_order < 0 || o->max_order > 12)
+    snprintf(why, sizeof why, "max_order = %d: must be 0 <= max_order <= 12", o->max_order);
+  else if (!(o->absorb >= 0 && o->absorb <= 1e3))
+    snprintf(why, sizeof why, "absorb = %g: must be 0 <= absorb <= 1000", o->absorb);
+  else if (!(o->absorb_heat >= 0 && o->absorb_heat <= 1e5))
+    snprintf(why, sizeof why, "absorb_heat = %g: must be 0 <= absorb_heat <= 1e5", o->absorb_heat);
+  else if (!(o->absorb_r >= 0.1 && o->absorb_r < 1.4))
+    snprintf(why, sizeof why, "absorb_r = %g: must be 0.1 <= absorb_r < 1.4", o->absorb_r);
+  else if (!(o->dstar_weight > 0)) snprintf(why, sizeof why, "dstar_weight = %g: must be > 0", o->dstar_weight);
+  else if (!(o->steady_tol >= 0 && o->steady_tol <= 1))
+    snprintf(why, sizeof why, "steady_tol = %g: must be 0 <= steady_tol <= 1", o->steady_tol);
+  else if (o->fp_accel < 0 || o->fp_accel > 20)
+    snprintf(why, sizeof why, "fp_accel = %d: must be 0 <= fp_accel <= 20", o->fp_accel);
+  else if (o->gmres_maxl < 1) snprintf(why, sizeof why, "gmres_maxl = %d: must be >= 1", o->gmres_maxl);
+  else if (o->threads < 0) snprintf(why, sizeof why, "threads = %d: must be >= 0", o->threads);
+  else if (o->collision.n_dirs != 0 &&
+           (o->collision.n_dirs < KS_SOLVER_DIRS_MIN || o->collision.n_dirs > KS_SOLVER_DIRS_MAX))
+    snprintf(why, sizeof why, "collision.n_dirs = %d: must be %d <= n_dirs <= %d", o->collision.n_dirs,
+             KS_SOLVER_DIRS_MIN, KS_SOLVER_DIRS_MAX);
+  else if (!(o->collision.lr_tol >= 0 && o->collision.lr_tol < 1))
+    snprintf(why, sizeof why, "collision.lr_tol = %g: must be 0 <= lr_tol < 1", o->collision.lr_tol);
+  if (why[0]) {
+    if (msg && msglen) snprintf(msg, msglen, "%s", why);
+    return KS_EINVAL;
+  }
+  return KS_OK;
 }
 
 const char *ks_solver_error(const ks_solver *S) { return S->err[0] ? S->err : "no error"; }
@@ -516,12 +567,7 @@ int ks_solver_create(const ks_grid *g, const ks_model *m, const ks_solver_option
                      ks_solver **out) {
   if (!g || !m || !o || !out) return KS_EINVAL;
   *out = NULL;
-  if (ks_grid_check(g) != KS_OK || ks_model_check(m, NULL, 0) != KS_OK) return KS_EINVAL;
-  if (g->dim != m->dim) return KS_EINVAL;
-  if (!(o->rtol > 0) || !(o->atol > 0) || o->max_steps < 1 || o->filter_order < 0 ||
-      (o->filter_order % 2) || o->init_filter_order < 0 || (o->init_filter_order % 2) ||
-      !(o->s_max > 0) || o->max_order < 0 || o->max_order > 12 || !(o->absorb >= 0) || !(o->absorb_heat >= 0) || !(o->dstar_weight > 0) || !(o->absorb_r > 0 && o->absorb_r < 1.4) || o->steady_tol < 0 || o->fp_accel < 0 || o->gmres_maxl < 1)
-    return KS_EINVAL;
+  if (ks_solver_options_check(g, m, o, NULL, 0) != KS_OK) return KS_EINVAL;
   ks_solver *S = calloc(1, sizeof *S);
   if (!S) return KS_ENOMEM;
   S->g = *g;
@@ -801,26 +847,34 @@ static int fix_moments(const ks_solver *S, double *phi, double a2) {
   return rc;
 }
 
-int ks_solver_init(ks_solver *S, const ks_init *init, double T0, char *msg, size_t msglen) {
+int ks_solver_init(ks_solver *S, const ks_init *init, double T0) {
   if (!S || !init) return KS_EINVAL;
-  if (msg && msglen) msg[0] = 0;
+  if (init->kind == KS_INIT_FILE) {
+    set_err(S, "init = file: the data are read by the caller and passed to ks_solver_init_data");
+    return KS_EINVAL;
+  }
   double *phi = malloc(S->np * sizeof(double));
   if (!phi) return KS_ENOMEM;
-  int rc;
-  if (init->kind == KS_INIT_FILE) {
-    rc = ks_solver_load_tsv(&S->g, init->path, phi, msg, msglen);
-  } else {
-    rc = ks_grid_fill_init(&S->g, init, phi);
-    if (rc && msg) snprintf(msg, msglen, "cannot fill the initial state (%s)", ks_strerror(rc));
-  }
-  if (!rc && (init->kind == KS_INIT_SQUARE || init->kind == KS_INIT_FILE) &&
-      S->o.init_filter_order > 0)
-    filter_data(S, phi);
+  int rc = ks_grid_fill_init(&S->g, init, phi);
+  if (rc) set_err(S, "init: cannot fill the initial state (%s)", ks_strerror(rc));
+  if (!rc && init->kind == KS_INIT_SQUARE && S->o.init_filter_order > 0) filter_data(S, phi);
   if (!rc && init->kind == KS_INIT_SQUARE) rc = fix_moments(S, phi, ks_init_a2(init, S->g.dim));
   if (!rc) {
     rc = ks_solver_set_state(S, phi, T0);
-    if (rc && msg) snprintf(msg, msglen, "invalid initial state (%s)", ks_strerror(rc));
+    if (rc) set_err(S, "init: invalid initial state (%s)", ks_strerror(rc));
   }
+  free(phi);
+  return rc;
+}
+
+int ks_solver_init_data(ks_solver *S, const double *data, double T0) {
+  if (!S || !data) return KS_EINVAL;
+  double *phi = malloc(S->np * sizeof(double));
+  if (!phi) return KS_ENOMEM;
+  memcpy(phi, data, S->np * sizeof(double));
+  if (S->o.init_filter_order > 0) filter_data(S, phi);
+  int rc = ks_solver_set_state(S, phi, T0);
+  if (rc) set_err(S, "init: invalid initial state (%s)", ks_strerror(rc));
   free(phi);
   return rc;
 }
@@ -1048,35 +1102,8 @@ int ks_solver_fit_decay(const double *x, const double *y, int n, double ylo, dou
   return KS_OK;
 }
 
-int ks_solver_write_snapshot(const ks_solver *S, const char *path) {
-  const int d = S->g.dim, n = S->g.n;
-  const char *names3[] = {"c_x", "c_y", "c_z", "phi"};
-  const char *names2[] = {"c_x", "c_y", "phi"};
-  char comment[256];
-  const double *Y = N_VGetArrayPointer(S->y);
-  snprintf(comment, sizeof comment,
-           "kinsolve snapshot: dim=%d n=%d L=%.17g s=%.17g t=%.17g Delta_star=%.17g", d, n,
-           S->g.L, S->s_cur, Y[S->np + 1], Y[S->np]);
-  ks_tsv *t = NULL;
-  int rc = ks_tsv_open(&t, path, d + 1, d == 3 ? names3 : names2, comment);
-  if (rc) return rc;
-  double row[4];
-  for (size_t i = 0; i < S->np && !rc; i++) {
-    size_t q = i;
-    for (int b = d - 1; b >= 0; b--) {
-      row[b] = S->c1[q % (size_t)n];
-      q /= (size_t)n;
-    }
-    row[d] = Y[i];
-    rc = ks_tsv_row(t, row);
-  }
-  if (!rc) rc = ks_tsv_finish(t, NULL);
-  ks_tsv_free(&t);
-  return rc;
-}
-
-int ks_solver_write_radial(const ks_solver *S, const char *path, int nbins) {
-  if (nbins < 1) return KS_EINVAL;
+int ks_solver_radial(const ks_solver *S, int nbins, double *r, double *f, long *count) {
+  if (!S || nbins < 1 || !r || !f) return KS_EINVAL;
   double *sum = calloc((size_t)nbins, sizeof(double));
   long *cnt = calloc((size_t)nbins, sizeof(long));
   if (!sum || !cnt) {
@@ -1087,108 +1114,20 @@ int ks_solver_write_radial(const ks_solver *S, const char *path, int nbins) {
   const double *Y = N_VGetArrayPointer(S->y);
   double rmax = S->g.L, dr = rmax / nbins;
   for (size_t i = 0; i < S->np; i++) {
-    double r = sqrt(S->c2[i]);
-    int b = (int)(r / dr);
+    double rr = sqrt(S->c2[i]);
+    int b = (int)(rr / dr);
     if (b < nbins) {
       sum[b] += Y[i];
       cnt[b]++;
     }
   }
-  const char *names[] = {"c", "phi_avg", "npoints"};
-  ks_tsv *t = NULL;
-  char comment[200];
-  snprintf(comment, sizeof comment,
-           "angular average of phi over shells of width %.6g, s=%.17g", dr, S->s_cur);
-  int rc = ks_tsv_open(&t, path, 3, names, comment);
-  for (int b = 0; b < nbins && !rc; b++) {
-    double row[3] = {(b + 0.5) * dr, cnt[b] ? sum[b] / cnt[b] : 0.0, (double)cnt[b]};
-    rc = ks_tsv_row(t, row);
+  for (int b = 0; b < nbins; b++) {
+    r[b] = (b + 0.5) * dr;
+    f[b] = cnt[b] ? sum[b] / cnt[b] : 0.0;
+    if (count) count[b] = cnt[b];
   }
-  if (!rc) rc = ks_tsv_finish(t, NULL);
-  ks_tsv_free(&t);
   free(sum);
   free(cnt);
-  return rc;
-}
-
-int ks_solver_load_tsv(const ks_grid *g, const char *path, double *phi, char *msg,
-                       size_t msglen) {
-  FILE *fp = fopen(path, "r");
-  if (!fp) {
-    if (msg) snprintf(msg, msglen, "cannot open '%s'", path);
-    return KS_EIO;
-  }
-  const int d = g->dim, n = g->n;
-  const size_t np = ks_grid_size(g);
-  char line[1024];
-  int header = 0;
-  size_t k = 0;
-  int rc = KS_OK;
-  double h = 2 * g->L / n;
-  while (fgets(line, sizeof line, fp)) {
-    if (line[0] == '#' || line[0] == '\n') continue;
-    if (!header) {
-      header = 1;
-      continue;
-    }
-    if (k >= np) {
-      rc = KS_EINVAL;
-      if (msg) snprintf(msg, msglen, "'%s': more than %zu data rows", path, np);
-      break;
-    }
-    double v[4] = {0, 0, 0, 0};
-    char *p = line, *end;
-    int j;
-    for (j = 0; j <= d; j++) {
-      v[j] = strtod(p, &end);
-      if (end == p) break;
-      p = end;
-    }
-    if (j <= d || !isfinite(v[d])) {
-      rc = KS_EINVAL;
-      if (msg) snprintf(msg, msglen, "'%s': row %zu: expected %d numbers", path, k + 1, d + 1);
-      break;
-    }
-    size_t q = k;
-    for (int b = d - 1; b >= 0; b--) {
-      double c = ks_grid_coord(g, (int)(q % (size_t)n));
-      q /= (size_t)n;
-      if (fabs(v[b] - c) > 1e-6 * h) {
-        rc = KS_EINVAL;
-        if (msg)
-          snprintf(msg, msglen,
-                   "'%s': row %zu: coordinate %g does not match the grid (%g); use the same "
-                   "--grid and --L",
-                   path, k + 1, v[b], c);
-        break;
-      }
-    }
-    if (rc) break;
-    phi[k++] = v[d];
-  }
-  fclose(fp);
-  if (!rc && k != np) {
-    rc = KS_EINVAL;
-    if (msg) snprintf(msg, msglen, "'%s': %zu data rows, expected %zu", path, k, np);
-  }
-  if (rc) return rc;
-  ks_grid_moments mo;
-  ks_grid_moments_of(g, phi, &mo);
-  if (!(mo.mass > 0)) {
-    if (msg) snprintf(msg, msglen, "'%s': mass %g is not positive", path, mo.mass);
-    return KS_EINVAL;
-  }
-  double m2 = mo.m2 / mo.mass;
-  double mom = sqrt(mo.mom[0] * mo.mom[0] + mo.mom[1] * mo.mom[1] + mo.mom[2] * mo.mom[2]) /
-               mo.mass;
-  if (fabs(m2 - 0.5 * d) > 1e-3 * 0.5 * d || mom > 1e-6) {
-    if (msg)
-      snprintf(msg, msglen,
-               "'%s': <c^2> = %g and |<c>| = %g; scaled data need <c^2> = d/2 (within 0.1%%) "
-               "and zero momentum",
-               path, m2, mom);
-    return KS_EINVAL;
-  }
   return KS_OK;
 }
 

@@ -59,7 +59,8 @@ struct ks_solver {
   double arate;       /* current absorber rate (absorb + absorb_heat max(0,-zeta)) */
   long ncoll;
   long roots;
-  char err[512];
+  double z0;          /* |zeta| at the start of a run (progress estimate) */
+  char err[KS_MSG_MAX];
 };
 
 /* J into out (spectral operator or the test hook); counts evaluations. */

@@ -1,30 +1,17 @@
-/* solver_run.c — one relaxation run of the solver (ks_solver_run): output
- * rows at fixed s spacing or at physical times, snapshots, the steady stop,
- * the fit of the late-time decay zeta(s) ~ exp(-lambda s) (the hydrodynamic
- * mode, compared with (3.22)/(3.24)) and error estimates of the steady
- * values from the remaining relaxation, X(inf) - X ~ -X'/lambda.
- * The run works on an existing solver, so several runs (one solver each,
- * all created from one thread) may proceed in parallel. */
-#include "kinsolve/ks_io.h"
-#include "kinsolve/ks_solver.h"
+/* solver_run.c — the solver's one run driver (ks_solver_run): output rows
+ * at fixed s spacing or at physical times, handed to an observer and kept
+ * for the caller; the steady stop; the tail-mass watch; the decay rate
+ * lambda of zeta(s) ~ exp(-lambda s) (the hydrodynamic mode, compared with
+ * (3.22)/(3.24)) by one procedure (ks_solver_fit_lambda) and error
+ * estimates of the steady values from the remaining relaxation,
+ * X(inf) - X ~ -X'/lambda.  Writes nothing: files are the observer's.
+ * Several runs (one solver each) may proceed in parallel. */
+#include "solver_internal.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
-
-static const char *const cols[KS_SOLVER_RUN_NCOLS] = {
-    "t", "s", "T", "Delta_star", "a2", "a3", "zeta_star", "mass_err",
-    "min_phi", "mom_err", "m2_err", "neg_mass", "tail_mass"};
-
-static void row_of(const ks_solver_state *st, double *row) {
-  double v[KS_SOLVER_RUN_NCOLS] = {st->t,       st->s,       st->T,         st->delta_star,
-                                   st->a2,      st->a3,      st->zeta_star, st->mass_err,
-                                   st->min_phi, st->mom_err, st->m2_err,    st->neg_mass,
-                                   st->tail_mass};
-  memcpy(row, v, sizeof v);
-}
 
 /* Measured on the default scene with data/bench/solver_default/run.sh's
  * reference (max relative T(t) error over both runs); each row is also
@@ -61,154 +48,211 @@ int ks_solver_config_for_tol(int dim, double tol, int *n, int *dirs, double *rto
 void ks_solver_run_options_default(ks_solver_run_options *o) {
   memset(o, 0, sizeof *o);
   o->ds = 2.0;
-  o->fit_lo = 1e-8;
-  o->fit_hi = 1e-3;
   o->tail_warn = KS_SOLVER_TAIL_WARN;
 }
 
-static int snapshot(ks_solver *S, const ks_solver_run_options *o, const char *tag) {
-  char name[256], path[1300];
-  snprintf(name, sizeof name, "snapshot_%d_%s.tsv", o->index, tag);
-  if (ks_path_join(path, sizeof path, o->out_dir, name)) return KS_EINVAL;
-  int rc = ks_solver_write_snapshot(S, path);
-  if (rc) return rc;
-  snprintf(name, sizeof name, "radial_%d_%s.tsv", o->index, tag);
-  if (ks_path_join(path, sizeof path, o->out_dir, name)) return KS_EINVAL;
-  return ks_solver_write_radial(S, path, ks_solver_grid(S)->n / 2);
-}
-
-typedef struct {
-  double *s, *z, *a;
-  int n, cap;
-} history;
-
-static int hist_push(history *h, double s, double z, double a) {
-  if (h->n == h->cap) {
-    int cap = h->cap ? 2 * h->cap : 1024;
-    double *ns = realloc(h->s, cap * sizeof(double));
-    if (ns) h->s = ns;
-    double *nz = realloc(h->z, cap * sizeof(double));
-    if (nz) h->z = nz;
-    double *na = realloc(h->a, cap * sizeof(double));
-    if (na) h->a = na;
-    if (!ns || !nz || !na) return KS_ENOMEM;
-    h->cap = cap;
+int ks_solver_run_options_check(const ks_solver_run_options *o, char *msg, size_t msglen) {
+  char why[200] = "";
+  if (!o) snprintf(why, sizeof why, "run options: NULL");
+  else if (o->ntimes < 0) snprintf(why, sizeof why, "ntimes = %d: must be >= 0", o->ntimes);
+  else if (o->ntimes > 0 && !o->times) snprintf(why, sizeof why, "times: NULL with ntimes = %d", o->ntimes);
+  else if (o->ntimes == 0 && !(o->ds > 0 && isfinite(o->ds)))
+    snprintf(why, sizeof why, "ds = %g: must be > 0", o->ds);
+  else if (o->nsnaps < 0 || (o->nsnaps > 0 && !o->snaps))
+    snprintf(why, sizeof why, "nsnaps = %d: needs snaps", o->nsnaps);
+  else if (!(o->s_end >= 0)) snprintf(why, sizeof why, "s_end = %g: must be >= 0", o->s_end);
+  else if (!(o->tail_warn >= 0)) snprintf(why, sizeof why, "tail_warn = %g: must be >= 0", o->tail_warn);
+  for (int k = 0; !why[0] && o && k < o->ntimes; k++)
+    if (!(o->times[k] > (k ? o->times[k - 1] : 0.0)) || !isfinite(o->times[k]))
+      snprintf(why, sizeof why, "times[%d] = %g: times must be > 0 and increase", k, o->times[k]);
+  for (int k = 1; !why[0] && o && k < o->nsnaps; k++)
+    if (!(o->snaps[k] > o->snaps[k - 1]))
+      snprintf(why, sizeof why, "snaps[%d] = %g: snapshot times must increase", k, o->snaps[k]);
+  if (why[0]) {
+    if (msg && msglen) snprintf(msg, msglen, "%s", why);
+    return KS_EINVAL;
   }
-  h->s[h->n] = s;
-  h->z[h->n] = z;
-  h->a[h->n++] = a;
   return KS_OK;
 }
 
-int ks_solver_run(ks_solver *S, const ks_solver_run_options *o, ks_solver_run_result *r) {
-  if (!S || !o || !r || !o->out_dir || (o->ntimes > 0 && !o->times) ||
-      (o->ntimes <= 0 && !(o->ds > 0)))
-    return KS_EINVAL;
-  double t0 = ks_wall_seconds();
-  memset(r, 0, sizeof *r);
-  r->lambda = r->lambda_err = r->T_err = r->a2_err = NAN;
-  char name[64];
-  snprintf(name, sizeof name, "run_%d.tsv", o->index);
-  if (ks_path_join(r->tsv, sizeof r->tsv, o->out_dir, name)) return KS_EINVAL;
-  ks_tsv *tsv = NULL;
-  int rc = ks_tsv_open(&tsv, r->tsv, KS_SOLVER_RUN_NCOLS, cols, o->comment);
-  if (rc) {
-    snprintf(r->reason, sizeof r->reason, "cannot write %s", r->tsv);
-    return r->status = rc;
+int ks_solver_fit_lambda(const ks_solver_state *rows, int n, double lam0, ks_lambda_fit *f) {
+  if (!rows || !f || !(lam0 > 0)) return KS_EINVAL;
+  f->lambda = f->err = NAN;
+  f->zeta_floor = 0;
+  f->first = f->last = -1;
+  f->used = 0;
+  double floor = 0;
+  for (int i = 0; i < n; i++)
+    if (rows[i].s >= 20.0 / lam0) floor = fmax(floor, fabs(rows[i].zeta));
+  f->zeta_floor = floor;
+  const double zhi = 1e-3 * lam0, zlo = fmax(300.0 * floor, 1e-14);
+  int i0 = 0;
+  while (i0 < n && !(rows[i0].zeta > 0 && rows[i0].zeta <= zhi)) i0++;
+  int i1 = i0;
+  while (i1 + 1 < n && rows[i1 + 1].zeta >= zlo && rows[i1 + 1].zeta <= zhi) i1++;
+  const int k = i1 - i0 + 1;
+  if (i0 >= n || k < 6) return KS_ECONV;
+  double *x = malloc(sizeof(double) * 2 * (size_t)k);
+  if (!x) return KS_ENOMEM;
+  double *y = x + k;
+  for (int i = 0; i < k; i++) {
+    x[i] = rows[i0 + i].s;
+    y[i] = rows[i0 + i].zeta;
   }
-  history h = {0};
+  double lam, se, la, lb, ea, eb;
+  int used = 0;
+  int rc = ks_solver_fit_decay(x, y, k, zlo, zhi, &lam, &se, &used);
+  if (!rc) rc = ks_solver_fit_decay(x, y, k / 2, zlo, zhi, &la, &ea, NULL);
+  if (!rc) rc = ks_solver_fit_decay(x + k / 2, y + k / 2, k - k / 2, zlo, zhi, &lb, &eb, NULL);
+  free(x);
+  if (rc) return KS_ECONV;
+  f->lambda = lam;
+  f->err = fmax(se, fabs(la - lb));
+  f->first = i0;
+  f->last = i1;
+  f->used = used;
+  return KS_OK;
+}
+
+static int state_finite(const ks_solver_state *st) {
+  const double v[] = {st->s, st->t, st->T, st->delta_star, st->zeta, st->zeta_star, st->a2, st->a3,
+                      st->mass_err, st->mom_err, st->m2_err, st->min_phi, st->neg_mass, st->tail_mass};
+  for (size_t i = 0; i < sizeof v / sizeof v[0]; i++)
+    if (!isfinite(v[i])) return 0;
+  return 1;
+}
+
+static int push_row(ks_solver_run_result *r, int *cap, const ks_solver_state *st) {
+  if (r->nrows == *cap) {
+    int nc = *cap ? 2 * *cap : 256;
+    ks_solver_state *nr = realloc(r->rows, (size_t)nc * sizeof *nr);
+    if (!nr) return KS_ENOMEM;
+    r->rows = nr;
+    *cap = nc;
+  }
+  r->rows[r->nrows++] = *st;
+  return KS_OK;
+}
+
+void ks_solver_run_result_free(ks_solver_run_result *r) {
+  if (!r) return;
+  free(r->rows);
+  r->rows = NULL;
+  r->nrows = 0;
+}
+
+/* Fraction of the run done at a row. */
+static double progress_of(const ks_solver *S, const ks_solver_run_options *o, const ks_solver_state *st) {
+  if (o->ntimes > 0) return fmin(1.0, st->t / o->times[o->ntimes - 1]);
+  double end = o->s_end > 0 ? fmin(o->s_end, S->o.s_max) : S->o.s_max;
+  double p = st->s / end;
+  /* steady stop: ln|zeta| falls from its first value towards ln(steady_tol) */
+  if (S->o.steady_tol > 0 && st->s > 0 && fabs(st->zeta) > 0 && S->z0 > 0) {
+    double q = log(S->z0 / fabs(st->zeta)) / log(S->z0 / S->o.steady_tol);
+    if (isfinite(q)) p = fmax(p, q);
+  }
+  return fmin(1.0, fmax(0.0, p));
+}
+
+int ks_solver_run(ks_solver *S, const ks_solver_run_options *o, ks_solver_run_result *r) {
+  if (!r) return KS_EINVAL;
+  memset(r, 0, sizeof *r);
+  r->lambda.lambda = r->lambda.err = NAN;
+  r->T_err = r->a2_err = NAN;
+  if (!S) return r->status = KS_EINVAL;
+  char m[200];
+  if (ks_solver_run_options_check(o, m, sizeof m)) {
+    snprintf(S->err, sizeof S->err, "%s", m);
+    return r->status = KS_EINVAL;
+  }
+  const double t0 = ks_wall_seconds();
   ks_solver_state st;
-  double row[KS_SOLVER_RUN_NCOLS];
-  int isnap = 0, k = 0;
-  const char *fail = NULL;
+  int isnap = 0, k = 0, cap = 0, rc = KS_OK;
   r->stop = KS_SOLVER_REACHED;
+  S->z0 = 0;
   for (;;) {
     rc = ks_solver_get_state(S, &st);
     if (rc) {
-      fail = "state evaluation failed";
+      snprintf(S->err, sizeof S->err, "state evaluation failed at s = %.6g", S->s_cur);
       break;
     }
-    if (h.n > 0 && st.s == h.s[h.n - 1]) break; /* nothing advanced (s_max) */
-    row_of(&st, row);
-    if ((rc = ks_tsv_row(tsv, row)) != KS_OK) {
-      fail = "non-finite values in the state";
+    if (r->nrows > 0 && st.s == r->rows[r->nrows - 1].s) break; /* nothing advanced (s_max) */
+    if (r->nrows == 0) S->z0 = fabs(st.zeta);
+    if (!state_finite(&st)) {
+      snprintf(S->err, sizeof S->err, "non-finite values in the state at s = %.6g", st.s);
+      rc = KS_ENUMERIC;
       break;
     }
-    if ((rc = hist_push(&h, st.s, st.zeta, st.a2)) != KS_OK) {
-      fail = "out of memory";
+    if ((rc = push_row(r, &cap, &st)) != KS_OK) {
+      snprintf(S->err, sizeof S->err, "out of memory for the output rows");
       break;
+    }
+    if (o->observer) {
+      ks_solver_sample smp = {&st, r->nrows - 1, 0, NAN, N_VGetArrayPointer(S->y),
+                              progress_of(S, o, &st), ks_wall_seconds() - t0};
+      int orc = KS_OK;
+      int any = 0;
+      while (isnap < o->nsnaps && o->snaps[isnap] <= st.t * (1 + 1e-12)) {
+        smp.flags = KS_SAMPLE_SNAPSHOT;
+        smp.snap_time = o->snaps[isnap++];
+        any = 1;
+        if ((orc = o->observer(S, &smp, o->user)) != KS_OK) break;
+      }
+      if (!any && orc == KS_OK) orc = o->observer(S, &smp, o->user);
+      if (orc != KS_OK) {
+        rc = orc;
+        if (!S->err[0]) snprintf(S->err, sizeof S->err, "the observer stopped the run (%s)", ks_strerror(rc));
+        break;
+      }
     }
     r->tail_max = fmax(r->tail_max, st.tail_mass);
     if (o->tail_warn > 0 && st.tail_mass > o->tail_warn && !r->tail_flag) {
       r->tail_flag = 1;
       if (o->strict) {
-        snprintf(r->reason, sizeof r->reason,
-                 "mass %.2e near the box edge exceeds %.1e at s = %.4g: the box is too small "
-                 "for the tails (raise --L or --grid)",
-                 st.tail_mass, o->tail_warn, st.s);
-        fail = r->reason;
+        snprintf(S->err, sizeof S->err,
+                 "tail_mass = %.2e at s = %.4g: exceeds tail_warn = %.1e; the box is too small "
+                 "for the tails (raise L or n)",
+                 st.tail_mass, st.s, o->tail_warn);
         rc = KS_EDOMAIN;
         break;
       }
     }
-    while (isnap < o->nsnaps && o->snaps[isnap] <= st.t * (1 + 1e-12)) {
-      char tag[32];
-      snprintf(tag, sizeof tag, "t%g", o->snaps[isnap]);
-      snapshot(S, o, tag);
-      isnap++;
-    }
     if (r->stop != KS_SOLVER_REACHED) break;
     if (o->ntimes > 0 && k >= o->ntimes) break;
+    if (o->ntimes <= 0 && o->s_end > 0 && st.s >= o->s_end) break;
     ks_solver_stop why;
-    int by_t = o->ntimes > 0;
-    double target = by_t ? o->times[k++] : st.s + o->ds;
+    const int by_t = o->ntimes > 0;
+    const double target = by_t ? o->times[k++] : st.s + o->ds;
     rc = by_t ? ks_solver_advance_t(S, target, &why) : ks_solver_advance_s(S, target, &why);
     if (rc) {
-      fail = ks_solver_error(S);
-      /* keep the state at the last successful step */
-      if (ks_solver_get_state(S, &st) == KS_OK && st.s > h.s[h.n - 1]) {
-        row_of(&st, row);
-        ks_tsv_row(tsv, row);
-      }
+      /* the state stays at the last successful step: kept as the final state */
+      char keep[sizeof S->err];
+      memcpy(keep, S->err, sizeof keep);
+      if (ks_solver_get_state(S, &st) != KS_OK) st = r->rows[r->nrows - 1];
+      memcpy(S->err, keep, sizeof keep);
       break;
     }
     r->stop = why;
   }
-  r->fin = st;
+  r->fin = r->nrows ? (rc && st.s > r->rows[r->nrows - 1].s ? st : r->rows[r->nrows - 1]) : st;
   ks_solver_get_stats(S, &r->stats);
-  if (fail) {
-    if (fail != r->reason) snprintf(r->reason, sizeof r->reason, "%s", fail);
-    r->status = rc ? rc : KS_ENUMERIC;
-    ks_tsv_finish(tsv, r->reason);
-  } else {
-    const char *why = r->stop == KS_SOLVER_STEADY ? "stopped: steady state (|zeta| < tol)"
-                      : r->stop == KS_SOLVER_SMAX ? "stopped: s_max"
-                                                  : "stopped: last output time";
-    ks_tsv_comment(tsv, why);
-    if (r->tail_flag) {
-      char w[160];
-      snprintf(w, sizeof w, "warning: mass near the box edge reached %.2e (threshold %.1e)",
-               r->tail_max, o->tail_warn);
-      ks_tsv_comment(tsv, w);
-    }
-    rc = ks_tsv_finish(tsv, NULL);
-    if (rc) snprintf(r->reason, sizeof r->reason, "cannot publish %s", r->tsv);
-    r->status = rc;
+  r->status = rc;
+  if (o->lambda_ref > 0 && r->nrows >= 3)
+    ks_solver_fit_lambda(r->rows, r->nrows, o->lambda_ref, &r->lambda);
+  const double lam = r->lambda.lambda;
+  if (r->nrows >= 2 && isfinite(lam) && lam > 0) {
+    const ks_solver_state *a = &r->rows[r->nrows - 2], *b = &r->rows[r->nrows - 1];
+    r->T_err = fabs(b->zeta) * b->T / lam;
+    double da2 = (b->a2 - a->a2) / (b->s - a->s);
+    if (isfinite(da2)) r->a2_err = fabs(da2) / lam;
   }
-  ks_tsv_free(&tsv);
-  if (!o->no_final_snapshot) snapshot(S, o, "final");
-  if (o->fit_hi > o->fit_lo && h.n >= 3 &&
-      ks_solver_fit_decay(h.s, h.z, h.n, o->fit_lo, o->fit_hi, &r->lambda, &r->lambda_err,
-                          &r->lambda_used) != KS_OK)
-    r->lambda = r->lambda_err = NAN;
-  if (h.n >= 2 && isfinite(r->lambda) && r->lambda > 0) {
-    r->T_err = fabs(st.zeta) * st.T / r->lambda;
-    double da2 = (h.a[h.n - 1] - h.a[h.n - 2]) / (h.s[h.n - 1] - h.s[h.n - 2]);
-    if (isfinite(da2)) r->a2_err = fabs(da2) / r->lambda;
-  }
-  free(h.s);
-  free(h.z);
-  free(h.a);
   r->wall = ks_wall_seconds() - t0;
   return r->status;
+}
+
+void ks_solver_thread_split(int threads, int n, int *outer, int *inner) {
+  if (threads < 1) threads = 1;
+  if (n < 1) n = 1;
+  *outer = n < threads ? n : threads;
+  *inner = threads / *outer;
 }

@@ -25,6 +25,7 @@ void ks_steady_options_default(ks_steady_options *o) {
   o->pre_s = 10.0;
   o->max_iters = 50;
   o->maxl = 60;
+  o->print_level = 0;
 }
 
 typedef struct {
@@ -102,11 +103,21 @@ int ks_steady_solve(ks_solver *S, const ks_steady_options *o, ks_steady_result *
   memset(res, 0, sizeof *res);
   if (S->o.hcs || !(S->m.alpha < 1)) {
     snprintf(S->err, sizeof S->err,
-             "no finite steady state without energy loss and injection (alpha < 1, Delta > 0)");
+             "alpha = %g, hcs = %d: no finite steady state without energy loss and injection "
+             "(needs alpha < 1, hcs = 0)", S->m.alpha, S->o.hcs);
     return KS_EINVAL;
   }
-  if (!(o->fnorm_tol > 0) || o->pre_s < 0 || o->max_iters < 1 || o->maxl < 1)
+  char why[200] = "";
+  if (!(o->fnorm_tol > 0)) snprintf(why, sizeof why, "fnorm_tol = %g: must be > 0", o->fnorm_tol);
+  else if (!(o->pre_s >= 0)) snprintf(why, sizeof why, "pre_s = %g: must be >= 0", o->pre_s);
+  else if (o->max_iters < 1) snprintf(why, sizeof why, "max_iters = %d: must be >= 1", o->max_iters);
+  else if (o->maxl < 1) snprintf(why, sizeof why, "maxl = %d: must be >= 1", o->maxl);
+  else if (o->print_level < 0 || o->print_level > 3)
+    snprintf(why, sizeof why, "print_level = %d: must be 0..3", o->print_level);
+  if (why[0]) {
+    snprintf(S->err, sizeof S->err, "%s", why);
     return KS_EINVAL;
+  }
   int rc = KS_OK;
   if (o->pre_s > 0) {
     ks_solver_stop why;
@@ -142,7 +153,7 @@ int ks_steady_solve(ks_solver *S, const ks_steady_options *o, ks_steady_result *
   if (flag == KIN_SUCCESS) flag = KINSetFuncNormTol(kin, o->fnorm_tol);
   if (flag == KIN_SUCCESS) flag = KINSetScaledStepTol(kin, 1e-15);
   if (flag == KIN_SUCCESS) flag = KINSetNumMaxIters(kin, o->max_iters);
-  if (getenv("KS_KIN_DEBUG")) KINSetPrintLevel(kin, 1);
+  if (flag == KIN_SUCCESS && o->print_level > 0) flag = KINSetPrintLevel(kin, o->print_level);
   if (flag == KIN_SUCCESS) {
     ls = SUNLinSol_SPGMR(u, SUN_PREC_RIGHT, o->maxl, S->ctx);
     if (!ls) {

@@ -35,11 +35,11 @@ struct ks_sonine {
   gsl_spline *table; /* abar2 versus ln Delta* */
 };
 
-/* ---- closed forms ------------------------------------------------------ */
+/* ---- closed forms (no workspace) --------------------------------------- */
 
-void ks_sonine_coeffs(const ks_sonine *s, double D, double *A0, double *A1, double *B0,
+void ks_sonine_coeffs(double alpha, double D, int dim, double *A0, double *A1, double *B0,
                       double *B1) {
-  const double a = s->m.alpha, d = s->m.dim, a2 = a * a, D2 = D * D;
+  const double a = alpha, d = dim, a2 = a * a, D2 = D * D;
   const double sp = sqrt(0.5 * M_PI);
   if (A0) *A0 = (d + 2.0) * (0.5 * (1.0 - a2) - sp * a * D - D2);
   if (A1) *A1 = (d + 2.0) / 16.0 * (1.5 * (1.0 - a2) + D2);
@@ -53,16 +53,49 @@ void ks_sonine_coeffs(const ks_sonine *s, double D, double *A0, double *A1, doub
               16.0;
 }
 
-double ks_sonine_zeta(const ks_sonine *s, double D, double a2) {
-  const double a = s->m.alpha;
-  return s->pref * (0.5 * (1.0 - a * a) * (1.0 + 3.0 * a2 / 16.0) - a * sqrt(0.5 * M_PI) * D -
-                    (1.0 - a2 / 16.0) * D * D);
+double ks_sonine_A0(double alpha, double delta_star, int dim) {
+  double v;
+  ks_sonine_coeffs(alpha, delta_star, dim, &v, NULL, NULL, NULL);
+  return v;
+}
+double ks_sonine_A1(double alpha, double delta_star, int dim) {
+  double v;
+  ks_sonine_coeffs(alpha, delta_star, dim, NULL, &v, NULL, NULL);
+  return v;
+}
+double ks_sonine_B0(double alpha, double delta_star, int dim) {
+  double v;
+  ks_sonine_coeffs(alpha, delta_star, dim, NULL, NULL, &v, NULL);
+  return v;
+}
+double ks_sonine_B1(double alpha, double delta_star, int dim) {
+  double v;
+  ks_sonine_coeffs(alpha, delta_star, dim, NULL, NULL, NULL, &v);
+  return v;
 }
 
-double ks_sonine_da2(const ks_sonine *s, double D, double a2) {
+/* (3.14) with the prefactor given (the workspace caches it). */
+static double zeta_pref(double pref, double a, double D, double a2) {
+  return pref * (0.5 * (1.0 - a * a) * (1.0 + 3.0 * a2 / 16.0) - a * sqrt(0.5 * M_PI) * D -
+                 (1.0 - a2 / 16.0) * D * D);
+}
+
+double ks_sonine_zeta(double alpha, double delta_star, int dim, double a2) {
+  return zeta_pref(ks_zeta_prefactor(dim), alpha, delta_star, a2);
+}
+
+double ks_sonine_da2(double alpha, double D, int dim, double a2) {
   double A0, A1, B0, B1;
-  ks_sonine_coeffs(s, D, &A0, &A1, &B0, &B1);
+  ks_sonine_coeffs(alpha, D, dim, &A0, &A1, &B0, &B1);
   return (4.0 / D + (4.0 * A1 + B1) / (A0 * D)) * a2 + 4.0 / D + B0 / (A0 * D);
+}
+
+/* The same through the workspace's model. */
+static void coeffs(const ks_sonine *s, double D, double *A0, double *A1, double *B0, double *B1) {
+  ks_sonine_coeffs(s->m.alpha, D, s->m.dim, A0, A1, B0, B1);
+}
+static double zeta_of(const ks_sonine *s, double D, double a2) {
+  return zeta_pref(s->pref, s->m.alpha, D, a2);
 }
 
 /* Gaussian steady point: zeta*(D, 0) = 0, written without cancellation. */
@@ -74,7 +107,7 @@ static double gauss_steady(double alpha) {
 /* Nullcline of (3.17): P a2 + Q = 0. */
 static double nullcline(const ks_sonine *s, double D) {
   double A0, A1, B0, B1;
-  ks_sonine_coeffs(s, D, &A0, &A1, &B0, &B1);
+  coeffs(s, D, &A0, &A1, &B0, &B1);
   return -(4.0 * A0 + B0) / (4.0 * A0 + 4.0 * A1 + B1);
 }
 
@@ -84,7 +117,7 @@ static int rhs_u(double u, const double y[], double f[], void *p) {
   const ks_sonine *s = p;
   const double D = exp(u);
   double A0, A1, B0, B1;
-  ks_sonine_coeffs(s, D, &A0, &A1, &B0, &B1);
+  coeffs(s, D, &A0, &A1, &B0, &B1);
   f[0] = (4.0 + (4.0 * A1 + B1) / A0) * y[0] + 4.0 + B0 / A0;
   return isfinite(f[0]) ? GSL_SUCCESS : GSL_EBADFUNC;
 }
@@ -93,7 +126,7 @@ static int jac_u(double u, const double y[], double *dfdy, double dfdt[], void *
   const ks_sonine *s = p;
   const double D = exp(u), h = 1e-7;
   double A0, A1, B0, B1, fp[1], fm[1];
-  ks_sonine_coeffs(s, D, &A0, &A1, &B0, &B1);
+  coeffs(s, D, &A0, &A1, &B0, &B1);
   dfdy[0] = 4.0 + (4.0 * A1 + B1) / A0;
   rhs_u(u + h, y, fp, p);
   rhs_u(u - h, y, fm, p);
@@ -134,8 +167,8 @@ static int integrate_a2(const ks_sonine *s, double d0, double a0, const double *
 static double steady_residual(double D, void *p) {
   const ks_sonine *s = p;
   double B0, B1;
-  ks_sonine_coeffs(s, D, NULL, NULL, &B0, &B1);
-  return ks_sonine_zeta(s, D, -B0 / B1);
+  coeffs(s, D, NULL, NULL, &B0, &B1);
+  return zeta_of(s, D, -B0 / B1);
 }
 
 static int solve_steady(ks_sonine *s) {
@@ -143,11 +176,13 @@ static int solve_steady(ks_sonine *s) {
   memset(st, 0, sizeof *st);
   const double a = s->m.alpha, ge = s->m.ge, sp = sqrt(0.5 * M_PI);
   double A0, A1, B0, B1;
-  ks_sonine_coeffs(s, 0.0, &A0, &A1, &B0, &B1);
+  coeffs(s, 0.0, &A0, &A1, &B0, &B1);
   st->a2_hcs = -(4.0 * A0 + B0) / (4.0 * A0 + 4.0 * A1 + B1);
   st->delta_star_st_gauss = s->dg;
   st->T_st_gauss = s->dg > 0 ? ks_T_from_delta_star(s->dg) : INFINITY;
-  st->gamma_gauss = 2.0 * pow(M_PI, 0.5 * s->m.dim) * ge / (gsl_sf_gamma(0.5 * s->m.dim) * s->m.dim) *
+  gsl_sf_result gh;
+  if (gsl_sf_gamma_e(0.5 * s->m.dim, &gh) != GSL_SUCCESS) return KS_ENUMERIC;
+  st->gamma_gauss = 2.0 * pow(M_PI, 0.5 * s->m.dim) * ge / (gh.val * s->m.dim) *
                     sqrt(a * a + 4.0 * (1.0 - a * a) / M_PI);
   st->lambda_gauss = 0.5 * st->gamma_gauss * s->dg;
   if (a == 1.0) { /* no finite steady state: Delta*_st = 0 */
@@ -177,7 +212,7 @@ static int solve_steady(ks_sonine *s) {
   }
   gsl_root_fsolver_free(rs);
   if (status != GSL_SUCCESS) return KS_ECONV;
-  ks_sonine_coeffs(s, D, NULL, NULL, &B0, &B1);
+  coeffs(s, D, NULL, NULL, &B0, &B1);
   st->delta_star_st = D;
   st->T_st = ks_T_from_delta_star(D);
   st->a2_st = -B0 / B1;
@@ -231,7 +266,7 @@ static int build_table(ks_sonine *s) {
     }
     if (!rc) { /* the singular point, on the nullcline */
       double A1, B0, B1;
-      ks_sonine_coeffs(s, s->dg, NULL, &A1, &B0, &B1);
+      coeffs(s, s->dg, NULL, &A1, &B0, &B1);
       u[k] = log(s->dg);
       a[k++] = -B0 / (4.0 * A1 + B1);
     }
@@ -267,7 +302,7 @@ int ks_sonine_a2bar(const ks_sonine *s, double D, double *a2) {
   if (!s || !a2 || !(D > 0.0) || !isfinite(D)) return KS_EINVAL;
   if (D <= s->d_lo) *a2 = s->a2_lo;
   else if (D >= s->d_hi) *a2 = nullcline(s, D);
-  else *a2 = gsl_spline_eval(s->table, log(D), NULL);
+  else if (gsl_spline_eval_e(s->table, log(D), NULL, a2) != GSL_SUCCESS) return KS_ENUMERIC;
   return KS_OK;
 }
 
@@ -335,11 +370,11 @@ static int rhs_temp(double t, const double y[], double f[], void *p) {
   double a2 = 0.0;
   if (c->closure == KS_SONINE_A2_HYDRO) ks_sonine_a2bar(s, D, &a2);
   else if (c->closure == KS_SONINE_A2_KINETIC) a2 = y[2];
-  f[0] = -ge * ks_sonine_zeta(s, D, a2) * v0;
+  f[0] = -ge * zeta_of(s, D, a2) * v0;
   f[1] = v0;
   if (c->closure == KS_SONINE_A2_KINETIC) {
     double A0, A1, B0, B1;
-    ks_sonine_coeffs(s, D, &A0, &A1, &B0, &B1);
+    coeffs(s, D, &A0, &A1, &B0, &B1);
     f[2] = ge * s->pref / (2.0 * (s->m.dim + 2.0) * D) *
            ((4.0 * A0 + 4.0 * A1 + B1) * y[2] + 4.0 * A0 + B0);
   } else {
@@ -388,7 +423,6 @@ int ks_sonine_create(const ks_model *m, ks_sonine **out) {
   if (!out) return KS_EINVAL;
   *out = NULL;
   if (ks_model_check(m, NULL, 0) != KS_OK || m->kernel != KS_KERNEL_HARD) return KS_EINVAL;
-  gsl_set_error_handler_off();
   ks_sonine *s = calloc(1, sizeof *s);
   if (!s) return KS_ENOMEM;
   s->m = *m;
