@@ -22,3 +22,5 @@ add_test(NAME solver_stress COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/stress.sh ${K
 set_tests_properties(solver_stress PROPERTIES LABELS "stress;long" TIMEOUT 3600)
 # The skew-symmetric drift has no spurious growth on the heating branch.
 ks_add_test(test_solver_drift test_solver_drift.c quick 48 1.27)
+# The run driver, the lambda procedure, option checks, closed forms (issue 13).
+ks_add_test(test_solver_run test_solver_run.c quick)

@@ -69,8 +69,8 @@ typedef struct ks_dsmc ks_dsmc;
 typedef struct ks_dsmc_options {
   ks_model model;   /* dim, alpha, ge; kernel HARD (or MAXWELL for validation) */
   double delta;     /* Delta in velocity units: 1 (the model) or 0 (switched off) */
-  long particles;   /* N, 2 .. 1e7 */
-  long runs;        /* R trajectories, 2 .. 1e9 */
+  long particles;   /* N, KS_DSMC_PARTICLES_MIN .. MAX */
+  long runs;        /* R trajectories, KS_DSMC_RUNS_MIN .. MAX */
   uint64_t seed;
   int threads;      /* OpenMP threads, 0 = OpenMP default */
   double tmax;      /* output times t_k = k tmax / nout, k = 0 .. nout */
@@ -117,13 +117,27 @@ typedef struct ks_dsmc_results {
 /* Called from the calling thread after each block of trajectories. */
 typedef void (*ks_dsmc_progress_fn)(long done, long total, void *user);
 
-/* Validates the options (message in msg) and allocates every workspace. */
+/* Valid ranges (written only here). */
+#define KS_DSMC_PARTICLES_MIN 2
+#define KS_DSMC_PARTICLES_MAX 10000000L
+#define KS_DSMC_RUNS_MIN 2
+#define KS_DSMC_RUNS_MAX 1000000000L
+#define KS_DSMC_NOUT_MAX 100000
+#define KS_DSMC_HIST_BINS_MAX 100000
+/* Checks every field; msg (may be NULL) names the field and the value,
+ * e.g. "particles = 1: must be 2 <= particles <= 10000000". */
+int ks_dsmc_options_check(const ks_dsmc_options *opt, char *msg, size_t msglen);
+
+/* Validates the options (ks_dsmc_options_check, message in msg) and
+ * allocates every workspace. */
 int ks_dsmc_create(const ks_dsmc_options *opt, ks_dsmc **out, char *msg, size_t msglen);
 /* Runs the ensemble; *res points into the handle (valid until the next run
  * or free).  progress may be NULL. */
 int ks_dsmc_run(ks_dsmc *h, const ks_dsmc_results **res, ks_dsmc_progress_fn progress,
                 void *user);
 void ks_dsmc_free(ks_dsmc **h);
+/* The handle's last error (one line), "no error" if none. */
+const char *ks_dsmc_error(const ks_dsmc *h);
 
 /* Building blocks, exposed for the unit tests. */
 /* One collision of the pair (v1, v2) with unit n from 1 to 2 and g.n > 0

@@ -199,10 +199,11 @@ int ks_solver_fit_decay(const double *x, const double *y, int n, double ylo, dou
  * (3.22):
  *   zeta_floor = max |zeta| over the rows with s >= 20/lambda_ref (0 if the
  *                run stopped before: its stop is then above the floor);
- *   window     = the contiguous rows from the first with 0 < zeta <=
- *                1e-3 lambda_ref while max(300 zeta_floor, 1e-14) <= zeta
- *                <= 1e-3 lambda_ref (the linear regime above the floor);
- *   lambda     = least squares of ln zeta = c - lambda s over the window
+ *   window     = the contiguous rows from the first with 0 < |zeta| <=
+ *                1e-3 lambda_ref while max(300 zeta_floor, 1e-14) <= |zeta|
+ *                <= 1e-3 lambda_ref and zeta keeps its sign (the linear
+ *                regime above the floor; zeta < 0 on the heating branch);
+ *   lambda     = least squares of ln|zeta| = c - lambda s over the window
  *                (at least 6 rows), err = max(standard error, |difference
  *                of the fits over the two halves of the window|). */
 typedef struct ks_lambda_fit {

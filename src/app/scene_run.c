@@ -408,8 +408,9 @@ static int run_dsmc(run_ctx *c, const ks_scene_state *st, int k, const char *lab
   dsmc_progress pr = {c, label, ks_wall_seconds(), ks_wall_seconds()};
   rc = ks_dsmc_run(h, &res, on_progress, &pr);
   if (rc) {
+    int r2 = fail(c, rc, "DSMC run for %s failed: %s", label, ks_dsmc_error(h));
     ks_dsmc_free(&h);
-    return fail(c, rc, "DSMC run for %s failed: %s", label, ks_strerror(rc));
+    return r2;
   }
   const int want_a2 = (sc->observables & KS_OBS_A2) != 0, want_a3 = (sc->observables & KS_OBS_A3) != 0;
   const char *cols[12];

@@ -28,7 +28,7 @@ static const char help[] =
     "  --tmax T        end time, 0 < T <= 1e9 (default 4)\n"
     "  --nout K        output intervals (K+1 times k*tmax/K), 1 <= K <= 100000 (default 40)\n"
     "  --seed S        random seed, 0 <= S <= 9223372036854775807 (default 1)\n"
-    "  --threads T     OpenMP threads, 0 = OpenMP default, 0 <= T <= 1024 (default 0);\n"
+    "  --threads T     OpenMP threads, 0 = OpenMP default, T >= 0 (default 0);\n"
     "                  results are bitwise identical for any T\n"
     "  --delta D       Delta in units of Delta: 1 = the model, 0 = switched off\n"
     "                  (validation), 0 <= D <= 1e6 (default 1)\n"
@@ -69,30 +69,30 @@ static int parse(int argc, char **argv, dsmc_args *a) {
     if (ks_cli_model_option(argc, argv, &i, &a->o.model, &rc)) {
       /* rc checked below */
     } else if ((r = ks_cli_match(argc, argv, &i, "--T0", &v)) != 0) {
-      rc = r < 0 ? KS_EXIT_USAGE : ks_cli_double("--T0", v, 0.0, 1e12, KS_CLI_LO_OPEN, &a->o.T0);
+      rc = r < 0 ? KS_EXIT_USAGE : ks_cli_num("--T0", v, &a->o.T0);
     } else if ((r = ks_cli_match(argc, argv, &i, "--init", &v)) != 0) {
       if (r < 0) rc = KS_EXIT_USAGE;
       else a->init = v;
     } else if ((r = ks_cli_match(argc, argv, &i, "--particles", &v)) != 0) {
-      rc = r < 0 ? KS_EXIT_USAGE : ks_cli_long("--particles", v, 2, 10000000L, &a->o.particles);
+      rc = r < 0 ? KS_EXIT_USAGE : ks_cli_integer("--particles", v, &a->o.particles);
     } else if ((r = ks_cli_match(argc, argv, &i, "--runs", &v)) != 0) {
-      rc = r < 0 ? KS_EXIT_USAGE : ks_cli_long("--runs", v, 2, 1000000000L, &a->o.runs);
+      rc = r < 0 ? KS_EXIT_USAGE : ks_cli_integer("--runs", v, &a->o.runs);
     } else if ((r = ks_cli_match(argc, argv, &i, "--tmax", &v)) != 0) {
-      rc = r < 0 ? KS_EXIT_USAGE : ks_cli_double("--tmax", v, 0.0, 1e9, KS_CLI_LO_OPEN, &a->o.tmax);
+      rc = r < 0 ? KS_EXIT_USAGE : ks_cli_num("--tmax", v, &a->o.tmax);
     } else if ((r = ks_cli_match(argc, argv, &i, "--nout", &v)) != 0) {
-      rc = r < 0 ? KS_EXIT_USAGE : ks_cli_int("--nout", v, 1, 100000, &a->o.nout);
+      rc = r < 0 ? KS_EXIT_USAGE : ks_cli_int_value("--nout", v, &a->o.nout);
     } else if ((r = ks_cli_match(argc, argv, &i, "--seed", &v)) != 0) {
       rc = r < 0 ? KS_EXIT_USAGE : ks_cli_long("--seed", v, 0, 9223372036854775807L, &lv);
       if (!rc) a->o.seed = (uint64_t)lv;
     } else if ((r = ks_cli_match(argc, argv, &i, "--threads", &v)) != 0) {
-      rc = r < 0 ? KS_EXIT_USAGE : ks_cli_int("--threads", v, 0, 1024, &a->o.threads);
+      rc = r < 0 ? KS_EXIT_USAGE : ks_cli_int_value("--threads", v, &a->o.threads);
     } else if ((r = ks_cli_match(argc, argv, &i, "--delta", &v)) != 0) {
-      rc = r < 0 ? KS_EXIT_USAGE : ks_cli_double("--delta", v, 0.0, 1e6, KS_CLI_CLOSED, &a->o.delta);
+      rc = r < 0 ? KS_EXIT_USAGE : ks_cli_num("--delta", v, &a->o.delta);
     } else if ((r = ks_cli_match(argc, argv, &i, "--hist-bins", &v)) != 0) {
       rc = r < 0 ? KS_EXIT_USAGE : ks_cli_int("--hist-bins", v, 1, 100000, &a->o.hist_bins);
     } else if ((r = ks_cli_match(argc, argv, &i, "--hist-cmax", &v)) != 0) {
       rc = r < 0 ? KS_EXIT_USAGE
-                 : ks_cli_double("--hist-cmax", v, 0.0, 1000.0, KS_CLI_LO_OPEN, &a->o.hist_cmax);
+                 : ks_cli_num("--hist-cmax", v, &a->o.hist_cmax);
     } else if ((r = ks_cli_match(argc, argv, &i, "--out", &v)) != 0) {
       if (r < 0) rc = KS_EXIT_USAGE;
       else if (!*v) {
@@ -114,7 +114,7 @@ static int parse(int argc, char **argv, dsmc_args *a) {
     }
     if (rc) return rc;
   }
-  char msg[256];
+  char msg[KS_MSG_MAX];
   if (ks_init_parse(a->init, a->o.model.dim, &a->o.init, msg, sizeof msg) != KS_OK) {
     ks_cli_error("option --init: '%s': %s", a->init, msg);
     return KS_EXIT_USAGE;
@@ -124,6 +124,7 @@ static int parse(int argc, char **argv, dsmc_args *a) {
     return KS_EXIT_USAGE;
   }
   if (!a->hist) a->o.hist_bins = 0;
+  if (ks_dsmc_options_check(&a->o, msg, sizeof msg)) return ks_cli_lib_error(msg);
   return KS_EXIT_OK;
 }
 
@@ -265,7 +266,7 @@ int ks_cmd_dsmc(int argc, char **argv) {
   ks_progress_done(&ps.pg);
   const double cpu_s = (double)(clock() - cpu0) / CLOCKS_PER_SEC;
   if (st) {
-    ks_cli_error("dsmc: run failed: %s", ks_strerror(st));
+    ks_cli_error("dsmc: run failed: %s", ks_dsmc_error(h));
     ks_dsmc_free(&h);
     return KS_EXIT_FAIL;
   }

@@ -67,6 +67,7 @@ typedef struct {
 
 struct ks_dsmc {
   ks_dsmc_options o;
+  char err[KS_MSG_MAX];   /* last error of ks_dsmc_run */
   int nt, nthreads, block;
   double *tk;
   workspace *ws;
@@ -218,36 +219,45 @@ ks_dsmc_options ks_dsmc_options_default(void) {
   return o;
 }
 
-static int check_options(const ks_dsmc_options *o, char *msg, size_t len) {
-  char mm[256];
-  const char *why = NULL;
-  if (ks_model_check(&o->model, mm, sizeof mm) != KS_OK) why = mm;
-  else if (!(o->delta >= 0.0 && o->delta <= 1e6)) why = "delta must satisfy 0 <= delta <= 1e6";
-  else if (o->particles < 2 || o->particles > 10000000) why = "particles must be in 2 .. 1e7";
-  else if (o->runs < 2 || o->runs > 1000000000L) why = "runs must be in 2 .. 1e9";
-  else if (o->threads < 0 || o->threads > 1024) why = "threads must be in 0 .. 1024";
-  else if (!(o->tmax > 0.0 && o->tmax <= 1e9)) why = "tmax must satisfy 0 < tmax <= 1e9";
-  else if (o->nout < 1 || o->nout > 100000) why = "nout must be in 1 .. 100000";
-  else if (o->init.kind == KS_INIT_FILE) why = "DSMC initial states: gauss, square, bigauss";
-  else if (o->init.kind != KS_INIT_GAUSS && o->init.kind != KS_INIT_SQUARE &&
-           o->init.kind != KS_INIT_BIGAUSS)
-    why = "unknown initial state";
+int ks_dsmc_options_check(const ks_dsmc_options *o, char *msg, size_t len) {
+  char w[KS_MSG_MAX] = "";
+  if (!o) snprintf(w, sizeof w, "options: NULL");
+  else if (ks_model_check(&o->model, w, sizeof w) != KS_OK) {
+  } else if (!(o->delta >= 0.0 && o->delta <= 1e6))
+    snprintf(w, sizeof w, "delta = %g: must be 0 <= delta <= 1e6", o->delta);
+  else if (o->particles < KS_DSMC_PARTICLES_MIN || o->particles > KS_DSMC_PARTICLES_MAX)
+    snprintf(w, sizeof w, "particles = %ld: must be %d <= particles <= %ld", o->particles,
+             KS_DSMC_PARTICLES_MIN, (long)KS_DSMC_PARTICLES_MAX);
+  else if (o->runs < KS_DSMC_RUNS_MIN || o->runs > KS_DSMC_RUNS_MAX)
+    snprintf(w, sizeof w, "runs = %ld: must be %d <= runs <= %ld", o->runs, KS_DSMC_RUNS_MIN,
+             (long)KS_DSMC_RUNS_MAX);
+  else if (o->threads < 0) snprintf(w, sizeof w, "threads = %d: must be >= 0", o->threads);
+  else if (!(o->tmax > 0.0 && o->tmax <= 1e9)) snprintf(w, sizeof w, "tmax = %g: must be 0 < tmax <= 1e9", o->tmax);
+  else if (o->nout < 1 || o->nout > KS_DSMC_NOUT_MAX)
+    snprintf(w, sizeof w, "nout = %d: must be 1 <= nout <= %d", o->nout, KS_DSMC_NOUT_MAX);
+  else if (o->init.kind == KS_INIT_FILE)
+    snprintf(w, sizeof w, "init = file:%.400s: DSMC initial states are gauss, square, bigauss", o->init.path);
+  else if (o->init.kind != KS_INIT_GAUSS && o->init.kind != KS_INIT_SQUARE && o->init.kind != KS_INIT_BIGAUSS)
+    snprintf(w, sizeof w, "init = %d: unknown initial state", (int)o->init.kind);
   else if (o->init.kind == KS_INIT_BIGAUSS &&
-           !(o->init.temp[0] > 0 && o->init.temp[1] > 0 &&
-             (o->model.dim == 2 || o->init.temp[2] > 0)))
-    why = "bigauss temperatures must be > 0";
-  else if (!(o->T0 > 0.0 && o->T0 <= 1e12)) why = "T0 must satisfy 0 < T0 <= 1e12";
-  else if (o->hist_bins < 0 || o->hist_bins > 100000) why = "hist_bins must be in 0 .. 100000";
+           !(o->init.temp[0] > 0 && o->init.temp[1] > 0 && (o->model.dim == 2 || o->init.temp[2] > 0)))
+    snprintf(w, sizeof w, "init = bigauss:%g,%g,%g: temperatures must be > 0", o->init.temp[0],
+             o->init.temp[1], o->init.temp[2]);
+  else if (!(o->T0 > 0.0 && o->T0 <= 1e12)) snprintf(w, sizeof w, "T0 = %g: must be 0 < T0 <= 1e12", o->T0);
+  else if (o->hist_bins < 0 || o->hist_bins > KS_DSMC_HIST_BINS_MAX)
+    snprintf(w, sizeof w, "hist_bins = %d: must be 0 <= hist_bins <= %d", o->hist_bins, KS_DSMC_HIST_BINS_MAX);
   else if (o->hist_bins > 0 && !(o->hist_cmax > 0.0 && o->hist_cmax <= 1e3))
-    why = "hist_cmax must satisfy 0 < cmax <= 1000";
+    snprintf(w, sizeof w, "hist_cmax = %g: must be 0 < hist_cmax <= 1000", o->hist_cmax);
   else if (!(o->majorant_factor >= 1.0 && o->majorant_factor <= 100.0))
-    why = "majorant_factor must satisfy 1 <= factor <= 100";
-  if (why) {
-    if (msg && len) snprintf(msg, len, "%s", why);
+    snprintf(w, sizeof w, "majorant_factor = %g: must be 1 <= majorant_factor <= 100", o->majorant_factor);
+  if (w[0]) {
+    if (msg && len) snprintf(msg, len, "%s", w);
     return KS_EINVAL;
   }
   return KS_OK;
 }
+
+const char *ks_dsmc_error(const ks_dsmc *h) { return h && h->err[0] ? h->err : "no error"; }
 
 void ks_dsmc_free(ks_dsmc **hp) {
   if (!hp || !*hp) return;
@@ -278,7 +288,7 @@ void ks_dsmc_free(ks_dsmc **hp) {
 int ks_dsmc_create(const ks_dsmc_options *opt, ks_dsmc **out, char *msg, size_t msglen) {
   if (!opt || !out) return KS_EINVAL;
   *out = NULL;
-  int rc = check_options(opt, msg, msglen);
+  int rc = ks_dsmc_options_check(opt, msg, msglen);
   if (rc) return rc;
   ks_dsmc *h = calloc(1, sizeof *h);
   if (!h) return KS_ENOMEM;
@@ -597,7 +607,10 @@ int ks_dsmc_run(ks_dsmc *h, const ks_dsmc_results **res, ks_dsmc_progress_fn pro
     }
     if (progress) progress(b0 + nblk, R, user);
   }
-  if (failed) return KS_ENUMERIC;
+  if (failed) {
+    snprintf(h->err, sizeof h->err, "trajectory: non-finite velocities (runs %ld..%ld); no results", 0L, R - 1);
+    return KS_ENUMERIC;
+  }
 
   double *A = h->out;
   double *t = A, *T = A + nt, *Tse = A + 2 * nt, *ds = A + 3 * nt, *a2 = A + 4 * nt,

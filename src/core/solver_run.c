@@ -87,9 +87,12 @@ int ks_solver_fit_lambda(const ks_solver_state *rows, int n, double lam0, ks_lam
   f->zeta_floor = floor;
   const double zhi = 1e-3 * lam0, zlo = fmax(300.0 * floor, 1e-14);
   int i0 = 0;
-  while (i0 < n && !(rows[i0].zeta > 0 && rows[i0].zeta <= zhi)) i0++;
+  /* |zeta|: the same on the cooling (zeta > 0) and the heating (zeta < 0) branch */
+  while (i0 < n && !(fabs(rows[i0].zeta) > 0 && fabs(rows[i0].zeta) <= zhi)) i0++;
   int i1 = i0;
-  while (i1 + 1 < n && rows[i1 + 1].zeta >= zlo && rows[i1 + 1].zeta <= zhi) i1++;
+  while (i1 + 1 < n && fabs(rows[i1 + 1].zeta) >= zlo && fabs(rows[i1 + 1].zeta) <= zhi &&
+         rows[i1 + 1].zeta * rows[i0].zeta > 0)
+    i1++;
   const int k = i1 - i0 + 1;
   if (i0 >= n || k < 6) return KS_ECONV;
   double *x = malloc(sizeof(double) * 2 * (size_t)k);
