@@ -94,6 +94,10 @@ const char *const *ks_scene_builtin_names(void);
  * "ORIGIN:LINE: ..." and KS_EINVAL is returned. */
 int ks_scene_parse(const char *text, const char *origin, ks_scene *sc, char *msg, size_t msglen);
 int ks_scene_parse_file(const char *path, ks_scene *sc, char *msg, size_t msglen);
+/* Checks the composed scene through the modules' own checks
+ * (ks_solver_options_check, ks_dsmc_options_check); ks_scene_parse calls
+ * it, and so should a caller after ks_scene_set overrides. */
+int ks_scene_check(const ks_scene *sc, char *msg, size_t msglen);
 /* Applies one "KEY=VALUE" override.  The first "state=..." replaces the
  * scene's states (tracked through *states_reset, start it at 0); later
  * ones append.  "dim=..." keeps the states and re-reads them. */

@@ -2,6 +2,8 @@
  * (Figs. 1-4 of the paper and the default scene) and a strict key = value
  * parser that reports FILE:LINE with the valid range. */
 #include "kinsolve/ks_scene.h"
+#include "kinsolve/ks_dsmc.h"
+#include "kinsolve/ks_solver.h"
 
 #include <ctype.h>
 #include <errno.h>
@@ -32,7 +34,7 @@ static const key_def keys[] = {
     {"name", K_STRING, 0, 63, 0, OFF(name), "scene name (letters, digits, _ - .)", NULL},
     {"dim", K_INT, 2, 3, 0, OFF(model.dim), "dimension d", NULL},
     {"alpha", K_DOUBLE, 0, 1, 1, OFF(model.alpha), "coefficient of normal restitution", NULL},
-    {"ge", K_DOUBLE, 0, 1e6, 1, OFF(model.ge), "Enskog factor g_e", NULL},
+    {"ge", K_DOUBLE, 0, KS_GE_MAX, 1, OFF(model.ge), "Enskog factor g_e", NULL},
     {"state", K_STATE, 0, 1e8, 1, OFF(states),
      "initial state 'INIT T0' (repeatable, up to 16): INIT = gauss | square | bigauss:TX,TY; 0 < T0 <= 1e8", NULL},
     {"tmax", K_DOUBLE, 0, 1e6, 1, OFF(tmax), "end time in l/Delta", NULL},
@@ -42,13 +44,13 @@ static const key_def keys[] = {
      "outputs beyond T(t): any of a2, a3, snapshots, hist (or 'none')", obs_words},
     {"sonine.closures", K_BITS, 0, 0, 0, OFF(closures),
      "Sonine T(t) curves: any of hydro (abar2), a2zero, kinetic (a2(t) from 3.17)", closure_words},
-    {"solver.grid", K_INT, 8, 512, 0, OFF(grid), "grid points per axis N", NULL},
+    {"solver.grid", K_INT, KS_SOLVER_GRID_MIN, KS_SOLVER_GRID_MAX, 0, OFF(grid), "grid points per axis N", NULL},
     {"solver.L", K_DOUBLE, 0, 100, 0, OFF(L), "half-width L of the velocity box [-L, L)^d (0 = ks_solver_default_L)", NULL},
-    {"solver.rtol", K_DOUBLE, 1e-14, 1e-2, 0, OFF(rtol), "CVODE relative tolerance", NULL},
-    {"solver.atol", K_DOUBLE, 1e-18, 1e-2, 0, OFF(atol), "CVODE absolute tolerance (phi / max phi0)", NULL},
+    {"solver.rtol", K_DOUBLE, KS_SOLVER_RTOL_MIN, KS_SOLVER_RTOL_MAX, 0, OFF(rtol), "CVODE relative tolerance", NULL},
+    {"solver.atol", K_DOUBLE, KS_SOLVER_ATOL_MIN, KS_SOLVER_ATOL_MAX, 0, OFF(atol), "CVODE absolute tolerance (phi / max phi0)", NULL},
     {"threads", K_INT, 0, 256, 0, OFF(threads), "threads (0 = all cores)", NULL},
-    {"dsmc.particles", K_LONG, 2, 1e7, 0, OFF(particles), "DSMC particles per trajectory N", NULL},
-    {"dsmc.runs", K_LONG, 2, 1e9, 0, OFF(runs), "DSMC trajectories R", NULL},
+    {"dsmc.particles", K_LONG, KS_DSMC_PARTICLES_MIN, KS_DSMC_PARTICLES_MAX, 0, OFF(particles), "DSMC particles per trajectory N", NULL},
+    {"dsmc.runs", K_LONG, KS_DSMC_RUNS_MIN, KS_DSMC_RUNS_MAX, 0, OFF(runs), "DSMC trajectories R", NULL},
     {"dsmc.seed", K_U64, 0, 9007199254740992.0, 0, OFF(seed), "DSMC seed", NULL},
     {"dsmc.hist_bins", K_INT, 0, 10000, 0, OFF(hist_bins), "bins of the |c| histograms (with observables = hist)", NULL},
     {"dsmc.data", K_STRING, 0, KS_SCENE_PATH_MAX - 1, 0, OFF(dsmc_data),
@@ -272,6 +274,37 @@ static int apply_key(ks_scene *r, const char *key, const char *value, const char
   return KS_OK;
 }
 
+int ks_scene_check(const ks_scene *sc, char *msg, size_t msglen) {
+  char m[KS_MSG_MAX];
+  ks_grid g = {sc->model.dim, sc->grid, sc->L > 0 ? sc->L : ks_solver_default_L(sc->model.dim, sc->grid)};
+  ks_solver_options so;
+  ks_solver_options_default(&g, &so);
+  so.rtol = sc->rtol;
+  so.atol = sc->atol;
+  if ((sc->modules & KS_SCENE_SOLVER) && ks_solver_options_check(&g, &sc->model, &so, m, sizeof m)) {
+    snprintf(msg, msglen, "solver: %s", m);
+    return KS_EINVAL;
+  }
+  if ((sc->modules & KS_SCENE_DSMC) && !sc->dsmc_data[0]) {
+    ks_dsmc_options o = ks_dsmc_options_default();
+    o.model = sc->model;
+    o.particles = sc->particles;
+    o.runs = sc->runs;
+    o.tmax = sc->tmax;
+    o.nout = sc->nout - 1;
+    o.hist_bins = (sc->observables & KS_OBS_HIST) ? sc->hist_bins : 0;
+    for (int k = 0; k < sc->n_states; k++) {
+      o.init = sc->states[k].init;
+      o.T0 = sc->states[k].T0;
+      if (ks_dsmc_options_check(&o, m, sizeof m)) {
+        snprintf(msg, msglen, "dsmc: %s", m);
+        return KS_EINVAL;
+      }
+    }
+  }
+  return KS_OK;
+}
+
 int ks_scene_parse(const char *text, const char *origin, ks_scene *sc, char *msg, size_t msglen) {
   if (!text || !sc) return KS_EINVAL;
   if (!origin) origin = "scene";
@@ -316,6 +349,11 @@ int ks_scene_parse(const char *text, const char *origin, ks_scene *sc, char *msg
   }
   if (r.n_states == 0) {
     snprintf(msg, msglen, "%s: no 'state' line: a scene needs at least one initial state", origin);
+    return KS_EINVAL;
+  }
+  char m[KS_MSG_MAX];
+  if (ks_scene_check(&r, m, sizeof m)) {
+    snprintf(msg, msglen, "%s: %s", origin, m);
     return KS_EINVAL;
   }
   *sc = r;

@@ -129,6 +129,10 @@ int ks_cmd_scene(int argc, char **argv) {
       ks_cli_error("%s", msg);
       return KS_EXIT_USAGE;
     }
+  if (nsets && ks_scene_check(&sc, msg, sizeof msg)) {
+    ks_cli_error("option --set: %s", msg);
+    return KS_EXIT_USAGE;
+  }
   if (out) snprintf(sc.out, sizeof sc.out, "%s", out);
   if (threads >= 0) sc.threads = threads;
   sc.quiet = quiet;
