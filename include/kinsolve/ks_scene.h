@@ -172,6 +172,7 @@ typedef struct ks_steady_table_options {
                            batches for the jackknife error (default 10) */
   const char *curves_dir; /* non-NULL: write relax_{solver,dsmc}_<alpha>.tsv there */
   int quiet;            /* no progress line on stderr */
+  const char *command;  /* command line for the curve files' headers (may be NULL) */
 } ks_steady_table_options;
 void ks_steady_table_options_default(ks_steady_table_options *o);
 

@@ -268,12 +268,13 @@ static int solver_row(const ks_model *m, const ks_steady_table_options *o, doubl
     }
   }
   if (!rc && o->curves_dir) {
-    char path[4096], meta[256];
+    char path[4096], meta[2600];
     curve_path(path, sizeof path, o->curves_dir, "solver", m->alpha);
     snprintf(meta, sizeof meta,
              "kinsolve table: solver relaxation, d = %d, alpha = %g, N = %d, L = %g, T0 = %g; "
-             "lam_zeta = -dln(zeta)/ds, lam_T = -dln|T - T_st|/ds (centred), x = T/T_st - 1",
-             m->dim, m->alpha, g.n, g.L, T0);
+             "lam_zeta = -dln(zeta)/ds, lam_T = -dln|T - T_st|/ds (centred), x = T/T_st - 1\n"
+             "kinsolve %s; seed none (deterministic); command: %s",
+             m->dim, m->alpha, g.n, g.L, T0, ks_version(), o->command ? o->command : "(library call)");
     const char *cols[] = {"s", "T", "zeta", "a2", "x", "lam_zeta", "lam_T"};
     ks_tsv *f = NULL;
     int wrc = ks_tsv_open(&f, path, 7, cols, meta);
@@ -299,6 +300,18 @@ static int solver_row(const ks_model *m, const ks_steady_table_options *o, doubl
   ks_solver_run_result_free(&rr);
   ks_solver_free(&S);
   return rc;
+}
+
+typedef struct {
+  double t0;
+  ks_progress p;
+} dsmc_progress;
+
+static void dsmc_progress_fn(long done, long total, void *user) {
+  dsmc_progress *d = user;
+  char what[64];
+  snprintf(what, sizeof what, "%ld/%ld trajectories", done, total);
+  ks_progress_update(&d->p, ks_wall_seconds() - d->t0, total > 0 ? (double)done / total : NAN, what);
 }
 
 /* DSMC: Gaussian start at T0, run to s ~ 20/lambda_Sonine in independent
@@ -340,7 +353,12 @@ static int dsmc_row(const ks_model *m, const ks_steady_table_options *o, double 
     ks_dsmc *h = NULL;
     rc = ks_dsmc_create(&d, &h, msg, msglen);
     const ks_dsmc_results *res = NULL;
-    if (!rc) rc = ks_dsmc_run(h, &res, NULL, NULL);
+    char label[64];
+    snprintf(label, sizeof label, "  alpha = %g DSMC batch %d/%d", m->alpha, b + 1, B);
+    dsmc_progress pg = {ks_wall_seconds(), {{0}, 0, 0, 0}};
+    ks_progress_init(&pg.p, label, !o->quiet);
+    if (!rc) rc = ks_dsmc_run(h, &res, dsmc_progress_fn, &pg);
+    ks_progress_done(&pg.p);
     if (!rc && res->nt != nt) rc = KS_EINVAL;
     for (int i = 0; !rc && i < nt; i++) {
       bT[(size_t)b * nt + i] = res->T[i];
@@ -435,12 +453,14 @@ static int dsmc_row(const ks_model *m, const ks_steady_table_options *o, double 
     r->mc_lambda_se = isfinite(r->mc_lambda_jk_se) ? fmax(r->mc_lambda_jk_se, r->mc_lambda_fit_se) : r->mc_lambda_fit_se;
   }
   if (o->curves_dir) {
-    char path[4096], meta[320];
+    char path[4096], meta[2600];
     curve_path(path, sizeof path, o->curves_dir, "dsmc", m->alpha);
     snprintf(meta, sizeof meta,
              "kinsolve table: DSMC relaxation, d = %d, alpha = %g, N = %ld x R = %ld in %d batches, seed %llu, "
-             "T0 = %g; x = T/T_st - 1 (plateau T_st); fit = T_st + A exp(-lambda s) (-999 outside the window)",
-             m->dim, m->alpha, o->particles, o->runs, B, (unsigned long long)o->seed, T0);
+             "T0 = %g; x = T/T_st - 1 (plateau T_st); fit = T_st + A exp(-lambda s) (-999 outside the window)\n"
+             "kinsolve %s; grid: none (particles); command: %s",
+             m->dim, m->alpha, o->particles, o->runs, B, (unsigned long long)o->seed, T0, ks_version(),
+             o->command ? o->command : "(library call)");
     const char *cols[] = {"s", "T", "T_se", "a2", "a2_se", "x", "fit"};
     ks_tsv *tf = NULL;
     int wrc = ks_tsv_open(&tf, path, 7, cols, meta);

@@ -88,6 +88,9 @@ int ks_cmd_table(int argc, char **argv) {
     }
   }
   o.threads = threads;
+  char cmdline[2048];
+  ks_cli_command_line(argc, argv, cmdline, sizeof cmdline);
+  o.command = cmdline;
   { /* the solver's ranges, checked by the library */
     char m[KS_MSG_MAX];
     ks_model mo = ks_model_default();
@@ -111,13 +114,13 @@ int ks_cmd_table(int argc, char **argv) {
                         "mc_lambda", "mc_lambda_se", "sol_lambda_tfit", "sol_zeta_floor", "mc_lambda_jk_se",
                         "mc_lambda_fit_se", "mc_chi2_dof", "mc_T_fit"};
   enum { NC = 26 };
-  char path[4096], meta[512];
+  char path[4096], meta[3000];
   snprintf(meta, sizeof meta,
            "kinsolve table: d = %d, solver grid %d, DSMC N = %ld x R = %ld in %d batches, seed %llu, "
            "T0 = %g T_st, DSMC window %g; kinsolve %s\n"
-           "son = Sonine theory, sol = spectral solver, mc = DSMC; -999 = not run",
+           "son = Sonine theory, sol = spectral solver, mc = DSMC; -999 = not run\ncommand: %s",
            o.dim, o.grid, o.particles, o.runs, o.batches, (unsigned long long)o.seed, o.T0_factor, o.window_hi,
-           ks_version());
+           ks_version(), cmdline);
   ks_path_join(path, sizeof path, out, "steady_table.tsv");
   ks_tsv *f = NULL;
   int rc = ks_tsv_open(&f, path, NC, cols, meta);
