@@ -38,8 +38,10 @@ double ks_sonine_da2(double alpha, double delta_star, int dim, double a2);
 
 typedef struct ks_sonine ks_sonine;
 
-/* Creates a Sonine workspace for the model (kernel must be HARD; the
- * message of a refused model comes from ks_model_check). */
+/* ks_model_check plus kernel = HARD; msg names the field and value. */
+int ks_sonine_model_check(const ks_model *m, char *msg, size_t msglen);
+/* Creates a Sonine workspace for the model (refused as by
+ * ks_sonine_model_check, which gives the message). */
 int ks_sonine_create(const ks_model *m, ks_sonine **out);
 void ks_sonine_free(ks_sonine **s);
 

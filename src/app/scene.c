@@ -251,7 +251,7 @@ static int apply_key(ks_scene *r, const char *key, const char *value, const char
                      size_t msglen) {
   int ki = find_key(key);
   if (ki < 0) {
-    snprintf(msg, msglen, "%sunknown key '%s' (see 'kinsolve scene --keys')", prefix, key);
+    snprintf(msg, msglen, "%sunknown key '%s' (see the key list, ks_scene_keys_help)", prefix, key);
     return KS_EINVAL;
   }
   const key_def *k = &keys[ki];
@@ -367,7 +367,7 @@ int ks_scene_set(ks_scene *sc, const char *assignment, int *states_reset, char *
   strcpy(buf, assignment);
   char *eq = strchr(buf, '=');
   if (!eq) {
-    snprintf(msg, msglen, "--set '%s': expected KEY=VALUE", assignment);
+    snprintf(msg, msglen, "override '%s': expected KEY=VALUE", assignment);
     return KS_EINVAL;
   }
   *eq = '\0';
@@ -378,12 +378,12 @@ int ks_scene_set(ks_scene *sc, const char *assignment, int *states_reset, char *
     *states_reset = 1;
   }
   if (!strcmp(key, "dim")) r.n_states = 0; /* re-added below for the new dimension */
-  int rc = apply_key(&r, key, val, "--set: ", msg, msglen);
+  int rc = apply_key(&r, key, val, "override: ", msg, msglen);
   if (!rc && !strcmp(key, "dim")) { /* states re-parsed for the new dimension */
     for (int i = 0; i < sc->n_states && !rc; i++) {
       char st[128];
       snprintf(st, sizeof st, "%s %.17g", sc->states[i].init_spec, sc->states[i].T0);
-      rc = apply_key(&r, "state", st, "--set: ", msg, msglen);
+      rc = apply_key(&r, "state", st, "override: ", msg, msglen);
     }
   }
   if (!rc) *sc = r;

@@ -126,7 +126,8 @@ int ks_cmd_scene(int argc, char **argv) {
   char msg[1024];
   for (int k = 0; k < nsets; k++)
     if (ks_scene_set(&sc, sets[k], &reset, msg, sizeof msg)) {
-      ks_cli_error("%s", msg);
+      ks_cli_error("option --set: %s%s", msg,
+                   strstr(msg, "unknown key") ? " ('kinsolve scene --keys' lists them)" : "");
       return KS_EXIT_USAGE;
     }
   if (nsets && ks_scene_check(&sc, msg, sizeof msg)) {

@@ -15,6 +15,7 @@
 #include <gsl/gsl_spline.h>
 #include <gsl/gsl_sf_gamma.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -419,10 +420,19 @@ int ks_sonine_temperature(const ks_sonine *s, double T0, ks_sonine_closure closu
 
 /* ---- lifetime ---------------------------------------------------------- */
 
+int ks_sonine_model_check(const ks_model *m, char *msg, size_t msglen) {
+  if (ks_model_check(m, msg, msglen) != KS_OK) return KS_EINVAL;
+  if (m->kernel != KS_KERNEL_HARD) {
+    if (msg && msglen) snprintf(msg, msglen, "kernel = %d: the Sonine theory is for hard disks/spheres (0)", (int)m->kernel);
+    return KS_EINVAL;
+  }
+  return KS_OK;
+}
+
 int ks_sonine_create(const ks_model *m, ks_sonine **out) {
   if (!out) return KS_EINVAL;
   *out = NULL;
-  if (ks_model_check(m, NULL, 0) != KS_OK || m->kernel != KS_KERNEL_HARD) return KS_EINVAL;
+  if (ks_sonine_model_check(m, NULL, 0) != KS_OK) return KS_EINVAL;
   ks_sonine *s = calloc(1, sizeof *s);
   if (!s) return KS_ENOMEM;
   s->m = *m;
