@@ -170,9 +170,11 @@ int ks_solver_run(ks_solver *S, const ks_solver_run_options *o, ks_solver_run_re
   }
   const double t0 = ks_wall_seconds();
   ks_solver_state st;
+  memset(&st, 0, sizeof st);
   int isnap = 0, k = 0, cap = 0, rc = KS_OK;
   r->stop = KS_SOLVER_REACHED;
   S->z0 = 0;
+  S->err[0] = 0;
   for (;;) {
     rc = ks_solver_get_state(S, &st);
     if (rc) {
