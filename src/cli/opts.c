@@ -158,19 +158,21 @@ int ks_cli_choice(const char *opt, const char *s, const char *const *choices, in
 int ks_cli_model_option(int argc, char **argv, int *i, ks_model *m, int *rc) {
   const char *v;
   int r;
-  if ((r = ks_cli_match(argc, argv, i, "--alpha", &v)) != 0) {
-    *rc = r < 0 ? KS_EXIT_USAGE : ks_cli_double("--alpha", v, 0.0, 1.0, KS_CLI_LO_OPEN, &m->alpha);
-    return 1;
+  ks_model t = *m;
+  if ((r = ks_cli_match(argc, argv, i, "--alpha", &v)) != 0)
+    *rc = r < 0 ? KS_EXIT_USAGE : ks_cli_num("--alpha", v, &t.alpha);
+  else if ((r = ks_cli_match(argc, argv, i, "--dim", &v)) != 0)
+    *rc = r < 0 ? KS_EXIT_USAGE : ks_cli_int_value("--dim", v, &t.dim);
+  else if ((r = ks_cli_match(argc, argv, i, "--ge", &v)) != 0)
+    *rc = r < 0 ? KS_EXIT_USAGE : ks_cli_num("--ge", v, &t.ge);
+  else
+    return 0;
+  if (!*rc) { /* the ranges are the library's (ks_model_check) */
+    char msg[KS_MSG_MAX];
+    if (ks_model_check(&t, msg, sizeof msg)) *rc = ks_cli_lib_error(msg);
+    else *m = t;
   }
-  if ((r = ks_cli_match(argc, argv, i, "--dim", &v)) != 0) {
-    *rc = r < 0 ? KS_EXIT_USAGE : ks_cli_int("--dim", v, 2, 3, &m->dim);
-    return 1;
-  }
-  if ((r = ks_cli_match(argc, argv, i, "--ge", &v)) != 0) {
-    *rc = r < 0 ? KS_EXIT_USAGE : ks_cli_double("--ge", v, 0.0, 1e6, KS_CLI_LO_OPEN, &m->ge);
-    return 1;
-  }
-  return 0;
+  return 1;
 }
 
 int ks_cli_out_threads_option(int argc, char **argv, int *i, const char **out, int *threads, int *rc) {
