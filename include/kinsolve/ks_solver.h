@@ -7,7 +7,8 @@
  * so that T = 1/(2 Delta*^2) obeys dT/ds = -zeta T (3.18).  CVODE (Adams +
  * fixed point, or BDF + matrix-free GMRES) on a fixed grid in c; the steady
  * state J[phi; Delta*] = 0 also by KINSOL Newton-Krylov (ks_steady_*).
- * Method notes: src/solver.c. */
+ * Method notes: src/core/solver.c; the run driver and lambda: src/core/solver_run.c;
+ * files of the solver (snapshots, run TSV, progress): ks_io.h (src/output). */
 #ifndef KS_SOLVER_H
 #define KS_SOLVER_H
 
