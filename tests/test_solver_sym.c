@@ -31,10 +31,9 @@ static int run(const ks_grid *g, const ks_model *m, const ks_init *init, double 
   o.collision.fftw_flags = FFTW_ESTIMATE;
   ks_solver *S = NULL;
   int rc = ks_solver_create(g, m, &o, &S);
-  char msg[256] = "";
-  if (!rc) rc = ks_solver_init(S, init, T0, msg, sizeof msg);
+  if (!rc) rc = ks_solver_init(S, init, T0);
   if (rc) {
-    KS_CHECK(0, "create/init: %s %s", ks_strerror(rc), msg);
+    KS_CHECK(0, "create/init: %s %s", ks_strerror(rc), S ? ks_solver_error(S) : "");
     ks_solver_free(&S);
     return rc;
   }
@@ -115,7 +114,8 @@ int main(int argc, char **argv) {
     o.collision.fftw_flags = FFTW_ESTIMATE;
     ks_solver *S = NULL;
     int rc = ks_solver_create(&g, &m, &o, &S);
-    if (!rc) rc = ks_solver_init(S, &init, 5.0, msg, sizeof msg);
+    if (!rc) rc = ks_solver_init(S, &init, 5.0);
+    if (S) snprintf(msg, sizeof msg, "%s", ks_solver_error(S));
     printf("bigauss with symmetry full: %s (%s)\n", ks_strerror(rc), msg);
     KS_CHECK(rc == KS_EINVAL && strstr(msg, "asymmetry"), "refusal");
     ks_solver_free(&S);

@@ -280,9 +280,9 @@ int ks_coldstart_run(const ks_coldstart_options *o, ks_coldstart_result *r) {
   }
   if (dstar0 <= o->handoff_dstar) { /* resolved from t = 0: the solver alone */
     ks_init gi = {.kind = KS_INIT_GAUSS};
-    rc = ks_solver_init(sv, &gi, o->T0, msg, sizeof msg);
+    rc = ks_solver_init(sv, &gi, o->T0);
     if (rc) {
-      snprintf(r->reason, sizeof r->reason, "initial state: %s", msg);
+      snprintf(r->reason, sizeof r->reason, "initial state: %s", ks_solver_error(sv));
       goto done;
     }
     snprintf(r->log, sizeof r->log,

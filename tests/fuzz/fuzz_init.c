@@ -1,7 +1,7 @@
 /* fuzz_init.c — libFuzzer harness for the initial-state readers: the --init
  * spec parser ks_init_parse (src/core/model.c: gauss, square,
  * bigauss:TX,TY[,TZ], file:PATH) and the snapshot TSV loader behind
- * file:PATH, ks_solver_load_tsv (called through the public header
+ * file:PATH, ks_snapshot_load (called through the public header
  * kinsolve/ks_solver.h, wherever it lives).
  *
  * Input: byte 0 picks the mode, the rest is the text.
@@ -74,7 +74,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   char msg[1024];
   msg[0] = '\0';
   const char *path = fz_tmpfile(data + 1, size - 1);
-  int rc = ks_solver_load_tsv(&g, path, phi, msg, sizeof msg);
+  int rc = ks_snapshot_load(&g, path, phi, msg, sizeof msg);
   FZ_MSG_OK(msg);
   if (rc == KS_OK) {
     ks_grid_moments mo;
