@@ -236,6 +236,8 @@ typedef struct ks_solve_run {
   ks_solver_run_result rr; /* rows, final state, lambda, stats */
   int status;
   int have_sonine;         /* sonine_<i>.tsv written */
+  int group, group_order;  /* collision symmetry in use (ks_symmetry) and its order */
+  int fund_dirs;           /* directions the operator evaluates */
   char error[KS_MSG_MAX];
   char tsv[1200];
 } ks_solve_run;

@@ -42,6 +42,12 @@ static const char help[] =
     "                   the operator's 72 in 3D)\n"
     "  --lr-tol E       singular-value cut of the operator's low-rank expansion, 0 < E < 1\n"
     "                   (default 1e-6 in 2D, the operator's 1e-4 in 3D)\n"
+    "  --symmetry S     auto | none | reflect | full (default auto: the largest group of the\n"
+    "                   grid that the initial state has, measured to 1e-12; the collision\n"
+    "                   operator then evaluates one direction per orbit); a group the state\n"
+    "                   lacks is refused with its measured asymmetry\n"
+    "  --dir-set S      product | offset | lebedev (3D) direction set (default: product in 2D,\n"
+    "                   offset in 3D)\n"
     "  --patient        FFTW_PATIENT planning (slower start, faster transforms)\n"
     "Integrator:\n"
     "  --method M       bdf (BDF + GMRES, default) | adams (Adams + fixed point)\n"
@@ -123,6 +129,8 @@ static void json_out(const ks_solve_config *c, const ks_solve_result *res) {
     json_object *j = json_object_new_object();
 #define JD(k, x) json_object_object_add(j, k, ks_cli_json_num(x))
     JD("T0", r->T0);
+    json_object_object_add(j, "symmetry", json_object_new_string(ks_symmetry_name(r->group)));
+    json_object_object_add(j, "group_order", json_object_new_int(r->group_order));
     JD("T_st", r->rr.fin.T);
     JD("T_st_err", r->rr.T_err);
     JD("Delta_star_st", r->rr.fin.delta_star);
@@ -170,7 +178,8 @@ int ks_cmd_solve(int argc, char **argv) {
   int grid = 0, have_T0 = 0, hcs = 0, method = 1, nout = 200, have_smax = 0, have_nout = 0;
   int filter = 0, init_filter = 8, threads = 0, have_tmax = 0;
   long max_steps = 2000000;
-  int max_order = 0, fp_accel = 0, dirs = 0, patient = 0, have_rtol = 0;
+  int max_order = 0, fp_accel = 0, dirs = 0, patient = 0, have_rtol = 0, sym = KS_SYM_AUTO,
+      dir_set = KS_DIRS_AUTO;
   double lr_tol = 0, tol = 0, ds = 2.0;
   double absorb = KS_SOLVER_ABSORB, absorb_r = KS_SOLVER_ABSORB_R, absorb_heat = KS_SOLVER_ABSORB_HEAT;
   double L = 0, rtol = 1e-8, atol = 1e-12, tmax = 0, smax = 2000, steady_tol = 1e-7;
@@ -219,6 +228,17 @@ int ks_cmd_solve(int argc, char **argv) {
     else if (OPT("--max-order")) rc = rc ? rc : ks_cli_int_value("--max-order", v, &max_order);
     else if (OPT("--fp-accel")) rc = rc ? rc : ks_cli_int_value("--fp-accel", v, &fp_accel);
     else if (OPT("--dirs")) rc = rc ? rc : ks_cli_int_value("--dirs", v, &dirs);
+    else if (OPT("--symmetry")) {
+      if (!rc && ks_symmetry_parse(v, &sym) != KS_OK) {
+        ks_cli_error("option --symmetry: '%s' is not valid; valid values: auto, none, reflect, full", v);
+        rc = KS_EXIT_USAGE;
+      }
+    } else if (OPT("--dir-set")) {
+      if (!rc && (ks_dir_set_parse(v, &dir_set) != KS_OK || dir_set == KS_DIRS_AUTO)) {
+        ks_cli_error("option --dir-set: '%s' is not valid; valid values: product, offset, lebedev", v);
+        rc = KS_EXIT_USAGE;
+      }
+    }
     else if (OPT("--lr-tol")) rc = rc ? rc : ks_cli_double("--lr-tol", v, 0, 1, KS_CLI_HI_OPEN | KS_CLI_LO_OPEN, &lr_tol);
     else if (OPT("--max-steps")) rc = rc ? rc : ks_cli_integer("--max-steps", v, &max_steps);
     else if (OPT("--tmax")) {
@@ -303,6 +323,8 @@ int ks_cmd_solve(int argc, char **argv) {
   c.so.max_steps = max_steps;
   c.so.max_order = max_order;
   c.so.fp_accel = fp_accel;
+  c.so.collision.symmetry = sym;
+  if (dir_set != KS_DIRS_AUTO) c.so.collision.dir_set = dir_set;
   if (dirs) c.so.collision.n_dirs = dirs;
   if (lr_tol > 0) c.so.collision.lr_tol = lr_tol;
   if (patient) c.so.collision.fftw_flags = FFTW_PATIENT;
