@@ -72,6 +72,7 @@ typedef struct ks_scene {
   char dsmc_data[KS_SCENE_PATH_MAX]; /* "": run DSMC; else read DIR/dsmc_<label>.tsv */
   /* figure */
   ks_scene_figure figure;
+  int symmetry;            /* solver.symmetry: ks_symmetry (KS_SYM_AUTO = 0) */
   int logy;
   double xrange[2], yrange[2]; /* lo == hi: automatic */
   int translate_sonine;        /* Fig. 4: Sonine curve shifted onto the DSMC steady point */

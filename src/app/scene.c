@@ -13,7 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-typedef enum { K_INT, K_LONG, K_U64, K_DOUBLE, K_STRING, K_BITS, K_FIGURE, K_STATE, K_RANGE, K_BOOL } kind;
+typedef enum { K_INT, K_LONG, K_U64, K_DOUBLE, K_STRING, K_BITS, K_FIGURE, K_STATE, K_RANGE, K_BOOL, K_SYM } kind;
 
 typedef struct {
   const char *name;
@@ -47,6 +47,8 @@ static const key_def keys[] = {
     {"solver.grid", K_INT, KS_SOLVER_GRID_MIN, KS_SOLVER_GRID_MAX, 0, OFF(grid), "grid points per axis N", NULL},
     {"solver.L", K_DOUBLE, 0, 100, 0, OFF(L), "half-width L of the velocity box [-L, L)^d (0 = ks_solver_default_L)", NULL},
     {"solver.rtol", K_DOUBLE, KS_SOLVER_RTOL_MIN, KS_SOLVER_RTOL_MAX, 0, OFF(rtol), "CVODE relative tolerance", NULL},
+    {"solver.symmetry", K_SYM, 0, 0, 0, OFF(symmetry),
+     "collision symmetry: auto (the initial state's group), none, reflect, full", NULL},
     {"solver.atol", K_DOUBLE, KS_SOLVER_ATOL_MIN, KS_SOLVER_ATOL_MAX, 0, OFF(atol), "CVODE absolute tolerance (phi / max phi0)", NULL},
     {"threads", K_INT, 0, 256, 0, OFF(threads), "threads (0 = all cores)", NULL},
     {"dsmc.particles", K_LONG, KS_DSMC_PARTICLES_MIN, KS_DSMC_PARTICLES_MAX, 0, OFF(particles), "DSMC particles per trajectory N", NULL},
@@ -118,6 +120,7 @@ static void range_msg(const key_def *k, char *buf, size_t len) {
     break;
   }
   case K_FIGURE: snprintf(buf, len, "none, temperature, a2_delta"); break;
+  case K_SYM: snprintf(buf, len, "auto, none, reflect, full"); break;
   case K_STRING: snprintf(buf, len, "1 to %g characters", k->hi); break;
   case K_STATE:
     snprintf(buf, len, "'INIT T0' with INIT one of gauss, square, bigauss:TX,TY and 0 < T0 <= 1e8");
@@ -174,6 +177,8 @@ static int set_value(ks_scene *sc, const key_def *k, char *val, char *why, size_
     memcpy(base + k->off, val, n + 1);
     return 1;
   }
+  case K_SYM:
+    return ks_symmetry_parse(val, &sc->symmetry) == KS_OK;
   case K_FIGURE:
     if (!strcmp(val, "none")) sc->figure = KS_FIG_NONE;
     else if (!strcmp(val, "temperature")) sc->figure = KS_FIG_TEMPERATURE;
@@ -464,13 +469,14 @@ int ks_scene_format(const ks_scene *sc, char *buf, size_t len) {
                     sc->states[i].init_spec, sc->states[i].T0);
   off += snprintf(len > (size_t)off ? buf + off : NULL, len > (size_t)off ? len - off : 0,
                   "tmax = %.17g\nnout = %d\nmodules = %s\nobservables = %s\nsonine.closures = %s\n"
-                  "solver.grid = %d\nsolver.L = %.17g\nsolver.rtol = %.17g\nsolver.atol = %.17g\n"
+                  "solver.grid = %d\nsolver.L = %.17g\nsolver.rtol = %.17g\nsolver.symmetry = %s\n"
+                  "solver.atol = %.17g\n"
                   "threads = %d\ndsmc.particles = %ld\ndsmc.runs = %ld\ndsmc.seed = %llu\n"
                   "dsmc.hist_bins = %d\n%s%s%sfigure = %s\nfigure.logy = %d\n"
                   "figure.xrange = %.17g:%.17g\nfigure.yrange = %.17g:%.17g\n"
                   "figure.translate_sonine = %d\ncompare.sigma = %.17g\n"
                   "compare.finite_n_T = %.17g\ncompare.finite_n_a2 = %.17g\nout = %s\n",
-                  sc->tmax, sc->nout, mods, obs, clo, sc->grid, sc->L, sc->rtol, sc->atol,
+                  sc->tmax, sc->nout, mods, obs, clo, sc->grid, sc->L, sc->rtol, ks_symmetry_name(sc->symmetry), sc->atol,
                   sc->threads, sc->particles, sc->runs, (unsigned long long)sc->seed,
                   sc->hist_bins, sc->dsmc_data[0] ? "dsmc.data = " : "", sc->dsmc_data,
                   sc->dsmc_data[0] ? "\n" : "", fig[sc->figure], sc->logy, sc->xrange[0], sc->xrange[1],
@@ -497,6 +503,7 @@ const char *ks_scene_keys_help(void) {
       "  solver.L                box half-width L of [-L, L)^d, 0..100; 0 = the\n"
       "                          solver's rule 2 + 0.7 sqrt(N) (2D), 1.28 sqrt(N) (3D)   default: 0\n"
       "  solver.rtol             1e-14..1e-2                                    default: 1e-8\n"
+      "  solver.symmetry         auto | none | reflect | full                  default: auto\n"
       "  solver.atol             1e-18..1e-2                                    default: 1e-12\n"
       "  threads                 0 (all cores) .. 256                           default: 0\n"
       "  dsmc.particles          2..1e7                                         default: 1000\n"

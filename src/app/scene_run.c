@@ -203,6 +203,7 @@ static int run_solver(run_ctx *c, const ks_scene_state *st, int n, const char *p
   ks_solver_options_default(&g, &o);
   o.rtol = sc->rtol;
   o.atol = sc->atol;
+  o.collision.symmetry = sc->symmetry;
   o.threads = threads_of(sc);
   o.steady_tol = 0.0; /* every output time is wanted, also after steady state */
   o.s_max = 1e12;

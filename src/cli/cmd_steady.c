@@ -27,6 +27,7 @@ static const char help[] =
     "  --pre-s S       CVODE integration before Newton, 0..1000 (default 10)\n"
     "  --tol E         KINSOL residual tolerance, 1e-15..1e-3 (default 1e-11)\n"
     "  --absorb K      edge absorber rate beyond |c| = 0.7 L, 0..1000 (default 1; 0 = off)\n"
+    "  --symmetry S    auto | none | reflect | full collision symmetry (default auto)\n"
     "  --check         also integrate to |zeta| < 1e-10 and compare\n"
     "  --out DIR       output folder (default out)\n"
     "  --json          summary as JSON on stdout\n"
@@ -34,7 +35,7 @@ static const char help[] =
 
 int ks_cmd_steady(int argc, char **argv) {
   ks_model m = ks_model_default();
-  int grid = 0, threads = 1, json = 0, check = 0, quiet = 0, rc = 0;
+  int grid = 0, threads = 1, json = 0, check = 0, quiet = 0, rc = 0, sym = KS_SYM_AUTO;
   char cmdline[2048], msg[KS_MSG_MAX];
   double absorb = KS_SOLVER_ABSORB, L = 0, T0 = 0, pre_s = 10, tol = 1e-11;
   const char *out = "out";
@@ -54,6 +55,12 @@ int ks_cmd_steady(int argc, char **argv) {
     else if (ks_cli_flag(argv, i, "--check")) check = 1;
     else if (ks_cli_flag(argv, i, "--quiet")) quiet = 1;
     else if (OPT("--grid")) rc = rc ? rc : ks_cli_int_value("--grid", v, &grid);
+    else if (OPT("--symmetry")) {
+      if (!rc && ks_symmetry_parse(v, &sym) != KS_OK) {
+        ks_cli_error("option --symmetry: '%s' is not valid; valid values: auto, none, reflect, full", v);
+        rc = KS_EXIT_USAGE;
+      }
+    }
     else if (OPT("--L")) rc = rc ? rc : ks_cli_num("--L", v, &L);
     else if (OPT("--threads")) rc = rc ? rc : ks_cli_int_value("--threads", v, &threads);
     else if (OPT("--T0")) rc = rc ? rc : ks_cli_double("--T0", v, 1e-3, 1e8, 0, &T0);
@@ -81,6 +88,7 @@ int ks_cmd_steady(int argc, char **argv) {
   so.threads = threads;
   so.steady_tol = 1e-10;
   so.absorb = absorb;
+  so.collision.symmetry = sym;
   if (ks_solver_options_check(&g, &m, &so, msg, sizeof msg)) return ks_cli_lib_error(msg);
   ks_sonine *son = NULL;
   ks_sonine_steady sst;
