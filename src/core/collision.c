@@ -47,7 +47,6 @@
  * Optional (lr_weight = 1): the SVD is weighted with e^{-r^2/8} e^{-y^2/8},
  * the square roots of the pair density and spectrum of a unit-temperature
  * state, which lowers the rank by about a third for near-Maxwellian phi. */
-#include "kinsolve/ks_io.h"
 #include "kinsolve/ks_collision.h"
 
 #include <complex.h>
