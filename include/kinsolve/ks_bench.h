@@ -11,7 +11,7 @@
  * (gnuplot, if installed) into the output folder, and appends markdown
  * tables to bench_tables.md.  Every timed point is the median of `repeat`
  * runs (minimum and maximum reported as well); nothing is allocated inside a
- * timed loop.  File list and columns: data/bench/BENCH_README.md. */
+ * timed loop.  File list and columns: docs/bench.md. */
 #ifndef KS_BENCH_H
 #define KS_BENCH_H
 

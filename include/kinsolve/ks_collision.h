@@ -38,7 +38,7 @@ double ks_grid_cell(const ks_grid *g);
 int ks_grid_check(const ks_grid *g);
 /* Half-width L that balances truncation and resolution errors for a
  * unit-temperature state (<c^2> = d/2): 1.15 sqrt(n) (d = 2), 1.28 sqrt(n)
- * (d = 3); chosen by the Gaussian benchmark (data/bench/operator_README.md). */
+ * (d = 3); chosen by the Gaussian benchmark (docs/operator.md). */
 double ks_grid_default_L(int dim, int n);
 /* Grid coordinate c_j = -L + j h. */
 double ks_grid_coord(const ks_grid *g, int j);

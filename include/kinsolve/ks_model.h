@@ -133,7 +133,7 @@ double ks_init_square_halfwidth(void);
 
 /* Library and dependency versions, e.g. for --version and file headers. */
 const char *ks_version(void);
-/* Writes "kinsolve X; SUNDIALS a; FFTW b; GSL c; json-c d" into buf. */
+/* Writes "kinsolve X; SUNDIALS a; FFTW b; GSL c" into buf. */
 int ks_version_full(char *buf, size_t len);
 
 #ifdef __cplusplus

@@ -3,6 +3,7 @@
 #include "cli.h"
 
 #include <gsl/gsl_errno.h>
+#include <json-c/json_c_version.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -45,7 +46,7 @@ int main(int argc, char **argv) {
   if (argc >= 2 && strcmp(argv[1], "--version") == 0) {
     char buf[512];
     ks_version_full(buf, sizeof buf);
-    printf("%s\n", buf);
+    printf("%s; json-c %s\n", buf, json_c_version());
     return KS_EXIT_OK;
   }
   if (argc >= 2 && (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0)) {
