@@ -35,6 +35,10 @@ typedef int (*ks_solver_collision_fn)(void *ctx, const double *phi, double delta
 /* Directions of the collision quadrature the solver uses in 2D. */
 #define KS_SOLVER_DIRS_2D 16
 #define KS_SOLVER_LR_TOL_2D 1e-6
+/* ... and in 3D (offset direction set; docs/solver3d.md). */
+#define KS_SOLVER_DIRS_3D 32
+#define KS_SOLVER_LR_TOL_3D 1e-6
+#define KS_SOLVER_GRID_3D 48
 
 /* Default edge absorber: rate 1 + 400 max(0, -zeta) beyond |c| = 0.7 L
  * (src/solver.c). */

@@ -4,6 +4,7 @@
  * each run's rows written by the run driver's observer (run_<i>.tsv,
  * snapshots), the Sonine T(t) of (2.11)/(3.14) at the same times
  * (sonine_<i>.tsv) and temperature.png.  Rows come back to the caller. */
+#include "app_log.h"
 #include "kinsolve/ks_io.h"
 #include "kinsolve/ks_scene.h"
 #include "kinsolve/ks_solver.h"
@@ -16,8 +17,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-static void say(ks_scene_log_fn log, void *user, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
-static void say(ks_scene_log_fn log, void *user, const char *fmt, ...) {
+void app_say(ks_scene_log_fn log, void *user, const char *fmt, ...) {
   if (!log) return;
   char line[512];
   va_list ap;
@@ -258,7 +258,7 @@ int ks_solve(const ks_solve_config *c, ks_solve_result *res, ks_scene_log_fn log
     ro[i].observer = ks_observers_call;
     ro[i].user = &ob[i];
     if (c->verbose)
-      say(log, user, "run %d: T0 = %g on %d^%d, L = %g ...", i, r->T0, c->grid.n, c->grid.dim, c->grid.L);
+      app_say(log, user, "run %d: T0 = %g on %d^%d, L = %g ...", i, r->T0, c->grid.n, c->grid.dim, c->grid.L);
   }
   const double wall0 = ks_wall_seconds();
 #pragma omp parallel for schedule(dynamic, 1) num_threads(outer)
@@ -283,7 +283,7 @@ int ks_solve(const ks_solve_config *c, ks_solve_result *res, ks_scene_log_fn log
   }
   if (c->plot) {
     int prc = plot(c, res);
-    if (prc) say(log, user, "warning: temperature.png not drawn (%s)", ks_strerror(prc));
+    if (prc) app_say(log, user, "warning: temperature.png not drawn (%s)", ks_strerror(prc));
   }
   ks_sonine_free(&son);
   free(sv), free(ro), free(wr), free(pg), free(ob);

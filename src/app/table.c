@@ -4,6 +4,7 @@
  * (relaxation to the steady state, fit of zeta(s) ~ exp(-lambda s) in the
  * linear regime) and DSMC (plateau average; joint fit of
  * T(s) = T_st + A exp(-lambda s) in the linear regime, jackknife errors). */
+#include "app_log.h"
 #include "kinsolve/ks_collision.h"
 #include "kinsolve/ks_dsmc.h"
 #include "kinsolve/ks_io.h"
@@ -36,16 +37,6 @@ void ks_steady_table_options_default(ks_steady_table_options *o) {
   o->curves_dir = NULL;
 }
 
-static void say(ks_scene_log_fn log, void *user, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
-static void say(ks_scene_log_fn log, void *user, const char *fmt, ...) {
-  if (!log) return;
-  char line[512];
-  va_list ap;
-  va_start(ap, fmt);
-  vsnprintf(line, sizeof line, fmt, ap);
-  va_end(ap);
-  log(line, user);
-}
 
 /* ---- fits ---------------------------------------------------------------
  *
@@ -518,7 +509,7 @@ int ks_steady_table(const double *alphas, int n, const ks_steady_table_options *
     if (o->modules & KS_SCENE_SOLVER) {
       rc = solver_row(&m, o, T0, st.lambda, r, msg, msglen);
       if (rc) return rc;
-      say(log, user,
+      app_say(log, user,
           "alpha = %g solver: T_st = %.8g, a2_st = %.6g, lambda = %.6g +- %.2g (%d points, zeta floor %.2g; "
           "T-window fit %.6g; (3.22) %.6g) (%.1f s)",
           alphas[k], r->sol_T, r->sol_a2, r->sol_lambda, r->sol_lambda_err, r->sol_fit_points, r->sol_zeta_floor,
@@ -527,7 +518,7 @@ int ks_steady_table(const double *alphas, int n, const ks_steady_table_options *
     if (o->modules & KS_SCENE_DSMC) {
       rc = dsmc_row(&m, o, T0, st.T_st, st.lambda, r, msg, msglen);
       if (rc) return rc;
-      say(log, user,
+      app_say(log, user,
           "alpha = %g DSMC: T_st = %.6g +- %.2g (fit %.6g), a2_st = %.5g +- %.2g, lambda = %.5g +- %.2g "
           "(jackknife %.2g, chi2 %.2g, chi2/dof %.2f, %d points) (%.1f s)",
           alphas[k], r->mc_T, r->mc_T_se, r->mc_T_fit, r->mc_a2, r->mc_a2_se, r->mc_lambda, r->mc_lambda_se,

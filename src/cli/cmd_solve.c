@@ -33,15 +33,15 @@ static const char help[] =
     "  --hcs            no energy injection (Delta = 0): homogeneous cooling state,\n"
     "                   T in units of T(0) (one run, T0 = 1); needs alpha < 1\n"
     "Grid and operator:\n"
-    "  --grid N         points per axis, even, 8..512 (default 64 in 2D, 32 in 3D)\n"
+    "  --grid N         points per axis, even, 8..512 (default 64 in 2D, 48 in 3D)\n"
     "  --L L            half-width of the box [-L,L)^d, 2..100 (default 2 + 0.7 sqrt(N) in 2D,\n"
     "                   the operator's rule ks_grid_default_L = 1.28 sqrt(N) in 3D)\n"
     "  --threads K      threads, >= 0 (default 0 = all cores): the runs (one per T0)\n"
     "                   go in parallel, spare threads go to each collision operator\n"
     "  --dirs M         directions of the collision quadrature, 4..4096 (default 16 in 2D,\n"
-    "                   the operator's 72 in 3D)\n"
+    "                   32 (offset set) in 3D)\n"
     "  --lr-tol E       singular-value cut of the operator's low-rank expansion, 0 < E < 1\n"
-    "                   (default 1e-6 in 2D, the operator's 1e-4 in 3D)\n"
+    "                   (default 1e-6 in 2D and 3D)\n"
     "  --symmetry S     auto | none | reflect | full (default auto: the largest group of the\n"
     "                   grid that the initial state has, measured to 1e-12; the collision\n"
     "                   operator then evaluates one direction per orbit); a group the state\n"
@@ -308,7 +308,7 @@ int ks_cmd_solve(int argc, char **argv) {
   ks_solve_config c;
   ks_solve_config_default(&c);
   c.model = m;
-  if (grid == 0) grid = m.dim == 3 ? 32 : 64;
+  if (grid == 0) grid = m.dim == 3 ? KS_SOLVER_GRID_3D : 64;
   c.grid.dim = m.dim;
   c.grid.n = grid;
   c.grid.L = L == 0 && grid >= 2 ? ks_solver_default_L(m.dim, grid) : L;

@@ -93,6 +93,10 @@ void ks_solver_options_default(const ks_grid *g, ks_solver_options *o) {
   if (g->dim == 2) {
     o->collision.n_dirs = KS_SOLVER_DIRS_2D;
     o->collision.lr_tol = KS_SOLVER_LR_TOL_2D;
+  } else { /* offset set: 2 directions per orbit of the reflection group (docs/solver3d.md) */
+    o->collision.n_dirs = KS_SOLVER_DIRS_3D;
+    o->collision.dir_set = KS_DIRS_OFFSET;
+    o->collision.lr_tol = KS_SOLVER_LR_TOL_3D;
   }
   o->collision_fn = NULL;
   o->collision_ctx = NULL;
