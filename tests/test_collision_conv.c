@@ -4,6 +4,7 @@
  * geometrically: least-squares fit ln err = c - rate N, rate asserted.
  * Args: dim min_rate. */
 #include "kinsolve/ks_collision.h"
+#include "kinsolve/ks_sonine.h"
 #include "ks_test.h"
 
 #include <fftw3.h>
@@ -11,10 +12,8 @@
 #include <math.h>
 #include <stdlib.h>
 
-static double B0_of(int d, double al, double D) { /* paper eq. (A3) */
-  double D2 = D * D;
-  return sqrt(2 * M_PI) * (1 + 2 * d + 3 * al * al + 4 * D2) * al * D - 3 + 4 * D2 * D2 +
-         al * al + 2 * pow(al, 4) - 2 * d * (1 - al * al - 2 * D2) + 2 * D2 * (1 + 6 * al * al);
+static double B0_of(int d, double al, double D) { /* paper eq. (A3), the Sonine module's closed form */
+  return ks_sonine_B0(al, D, d);
 }
 
 int main(int argc, char **argv) {

@@ -7,6 +7,7 @@
  * Args: dim N tol [L dirs weighted] — relative tolerance (absolute where
  * exact = 0); weighted = 1 selects the weighted low-rank SVD (lr_weight). */
 #include "kinsolve/ks_collision.h"
+#include "kinsolve/ks_sonine.h"
 #include "ks_test.h"
 
 #include <fftw3.h>
@@ -18,10 +19,8 @@ static double pref_of(int d) { /* 2^{3/2} pi^{(d-1)/2} / (Gamma(d/2) d) */
   return pow(2, 1.5) * pow(M_PI, 0.5 * (d - 1)) / (tgamma(0.5 * d) * d);
 }
 
-static double B0_of(int d, double al, double D) { /* paper eq. (A3) */
-  double D2 = D * D;
-  return sqrt(2 * M_PI) * (1 + 2 * d + 3 * al * al + 4 * D2) * al * D - 3 + 4 * D2 * D2 +
-         al * al + 2 * pow(al, 4) - 2 * d * (1 - al * al - 2 * D2) + 2 * D2 * (1 + 6 * al * al);
+static double B0_of(int d, double al, double D) { /* paper eq. (A3), the Sonine module's closed form */
+  return ks_sonine_B0(al, D, d);
 }
 
 int main(int argc, char **argv) {

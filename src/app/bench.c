@@ -238,12 +238,8 @@ static void fit_slope(const double *x, const double *y, int n, double *p, double
 
 /* Exact Gaussian moments of n*J_B: M2 = -(d/2) zeta* (3.14), M4 = pref d B0/8 (A3). */
 static void gauss_moments(int d, double al, double D, double *M2, double *M4) {
-  double pref = ks_zeta_prefactor(d), D2 = D * D, a2 = al * al;
-  double zeta = pref * (0.5 * (1 - a2) - al * sqrt(M_PI / 2) * D - D2);
-  double B0 = sqrt(2 * M_PI) * (1 + 2 * d + 3 * a2 + 4 * D2) * al * D - 3 + 4 * D2 * D2 + a2 +
-              2 * a2 * a2 - 2 * d * (1 - a2 - 2 * D2) + 2 * D2 * (1 + 6 * a2);
-  *M2 = -0.5 * d * zeta;
-  *M4 = pref * d * B0 / 8;
+  *M2 = -0.5 * d * ks_sonine_zeta(al, D, d, 0.0);
+  *M4 = ks_zeta_prefactor(d) * d * ks_sonine_B0(al, D, d) / 8;
 }
 
 static double rel_or_abs(double got, double want) {

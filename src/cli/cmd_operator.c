@@ -6,6 +6,7 @@
 #include "cli.h"
 
 #include "kinsolve/ks_collision.h"
+#include "kinsolve/ks_sonine.h"
 #include "kinsolve/ks_io.h"
 
 #include <fftw3.h>
@@ -92,12 +93,8 @@ static double median(double *v, int n) {
 
 /* Exact Gaussian moments of n*J_B: (3.14) and (A3). */
 static void gauss_exact(int d, double al, double D, double *M2, double *M4) {
-  double pref = ks_zeta_prefactor(d), D2 = D * D;
-  double zeta = pref * (0.5 * (1 - al * al) - al * sqrt(M_PI / 2) * D - D2);
-  double B0 = sqrt(2 * M_PI) * (1 + 2 * d + 3 * al * al + 4 * D2) * al * D - 3 + 4 * D2 * D2 +
-              al * al + 2 * pow(al, 4) - 2 * d * (1 - al * al - 2 * D2) + 2 * D2 * (1 + 6 * al * al);
-  *M2 = -0.5 * d * zeta;
-  *M4 = pref * d * B0 / 8;
+  *M2 = -0.5 * d * ks_sonine_zeta(al, D, d, 0.0);
+  *M4 = ks_zeta_prefactor(d) * d * ks_sonine_B0(al, D, d) / 8;
 }
 
 static double rel_err(double got, double want) {
