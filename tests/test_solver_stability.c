@@ -22,6 +22,9 @@ static ks_solver_state one(int n, double send, double alpha, double T0, ks_init_
   ks_solver_options o;
   ks_solver_options_default(&g, &o);
   o.steady_tol = 0;
+  /* the full operator: these long runs pin its stability; the reduced one
+     leaves more mass at the edge on s = 1000 heating runs (docs/solver.md) */
+  o.collision.symmetry = KS_SYM_NONE;
   ks_solver *S = NULL;
   ks_solver_state st0, st;
   memset(&st, 0, sizeof st);
