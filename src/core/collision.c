@@ -981,9 +981,10 @@ static inline void factor_products(double ar, double ai, double wr, double wi,
   s4[1] = wr * mi - wi * mr;
 }
 
-/* e^{i D l.n} f_l into g (complex as 2 doubles); ph: 3n scratch. */
+/* e^{i D l.n} f_l into g and, when gb is given, the conjugate phase into gb
+ * (complex as 2 doubles); ph: 3n scratch. */
 static void phase_shift(const ks_collision *op, const double *nv, double D, const double *restrict f2,
-                        double complex *ph, double *restrict g) {
+                        double complex *ph, double *restrict g, double *restrict gb) {
   const int d = op->d, n = op->n, nl = op->nl;
   for (int ax = 0; ax < d; ax++)
     for (int j = 0; j < n; j++) ph[ax * n + j] = cexp(I * D * op->ku * kidx(j, n) * nv[ax]);
@@ -1001,6 +1002,10 @@ static void phase_shift(const ks_collision *op, const double *nv, double D, cons
       double fr = f2[k0 + 2 * jl], fi = f2[k0 + 2 * jl + 1];
       g[k0 + 2 * jl] = fr * tr - fi * ti;
       g[k0 + 2 * jl + 1] = fr * ti + fi * tr;
+      if (gb) { /* the conjugate phase, for -n */
+        gb[k0 + 2 * jl] = fr * tr + fi * ti;
+        gb[k0 + 2 * jl + 1] = fi * tr - fr * ti;
+      }
     }
   }
 }
@@ -1058,7 +1063,7 @@ static int apply_reduced(ks_collision *op, const double *phi, double D, double *
     for (int it = 0; it < nitem; it++) {
       const int i = it / P, p = it % P;
       if (i != last && D != 0.0) {
-        phase_shift(op, op->dir + 3 * i, D, (const double *)F, (double complex *)op->ph[t], ga);
+        phase_shift(op, op->dir + 3 * i, D, (const double *)F, (double complex *)op->ph[t], ga, NULL);
         gp = ga;
       }
       last = i;
@@ -1085,7 +1090,7 @@ int ks_collision_apply(ks_collision *op, const double *phi, double D, double *J)
   if (!op || !phi || !J || !(D >= 0.0) || !isfinite(D)) return KS_EINVAL;
   if (op->sym > KS_SYM_NONE) return apply_reduced(op, phi, D, J);
   const size_t nh = op->nh, ntot = op->ntot;
-  const int d = op->d, n = op->n, nl = op->nl, P = op->rank, T = op->nthr;
+  const int nl = op->nl, P = op->rank, T = op->nthr;
   const double scale = 1.0 / (double)ntot;
   memcpy(op->rin, phi, sizeof(double) * ntot);
   fftw_execute_dft_r2c(op->p_r2c, op->rin, op->F);
@@ -1114,28 +1119,8 @@ int ks_collision_apply(ks_collision *op, const double *phi, double D, double *J)
       const double *nv = op->dir + 3 * i;
       const double *gp = (const double *)F, *gm = (const double *)F;
       if (D != 0.0) {
-        for (int ax = 0; ax < d; ax++)
-          for (int j = 0; j < n; j++) ph[ax * n + j] = cexp(I * D * op->ku * kidx(j, n) * nv[ax]);
-        const double *restrict f2 = (const double *)F;
         double *restrict ga = (double *)op->G[2 * t], *restrict gb = (double *)op->G[2 * t + 1];
-        const double *pl = (const double *)ph + 2 * (size_t)(d - 1) * n;
-        const int rows = (int)(nh / (size_t)nl);
-        for (int row = 0; row < rows; row++) {
-          int j0 = d == 2 ? row : row / n, j1 = row % n;
-          double complex pr = ph[j0];
-          if (d == 3) pr *= ph[n + j1];
-          const double prr = creal(pr), pri = cimag(pr);
-          const size_t k0 = 2 * (size_t)row * nl;
-          for (int jl = 0; jl < nl; jl++) {
-            double tr = prr * pl[2 * jl] - pri * pl[2 * jl + 1];
-            double ti = prr * pl[2 * jl + 1] + pri * pl[2 * jl];
-            double fr = f2[k0 + 2 * jl], fi = f2[k0 + 2 * jl + 1];
-            ga[k0 + 2 * jl] = fr * tr - fi * ti;
-            ga[k0 + 2 * jl + 1] = fr * ti + fi * tr;
-            gb[k0 + 2 * jl] = fr * tr + fi * ti;
-            gb[k0 + 2 * jl + 1] = fi * tr - fr * ti;
-          }
-        }
+        phase_shift(op, nv, D, (const double *)F, ph, ga, gb);
         gp = ga;
         gm = gb;
       }
