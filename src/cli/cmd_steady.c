@@ -110,6 +110,7 @@ int ks_cmd_steady(int argc, char **argv) {
     return KS_EXIT_FAIL;
   }
   ks_solver_state integ;
+  memset(&integ, 0, sizeof integ);
   int have_integ = 0;
   if (check) {
     /* rows every 10 in s up to s = 2000, the progress line through the observer */
