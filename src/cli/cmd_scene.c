@@ -157,18 +157,20 @@ int ks_cmd_scene(int argc, char **argv) {
 }
 
 static const char figures_help[] =
-    "Usage: kinsolve figures [--out DIR] [--quick] [--dsmc-data DIR] [--threads T] [--quiet]\n\n"
+    "Usage: kinsolve figures [--out DIR] [--dim 2|3] [--quick] [--dsmc-data DIR] [--threads T] [--quiet]\n\n"
     "Regenerates the paper's Figs. 1-4 from the built-in scenes fig1..fig4 into\n"
     "DIR/figN/ (default DIR = out/figures): PNG figures with the TSV data behind them.\n"
     "--dsmc-data DIR  use the stored DSMC results DIR/fig2 (Figs. 2, 3) and DIR/fig4\n"
     "                 (e.g. data/dsmc) instead of running DSMC at the paper's sizes\n"
+    "--dim 3          hard spheres: Fig. 2 only, as DIR/fig2_3d (solver N = 48; stored DSMC\n"
+    "                 in DIR/fig2_3d with --dsmc-data)\n"
     "--quick          small DSMC ensembles (R = 200) and a 32-point grid: a fast look\n"
     "                 only, the 32-point solver is not converged\n"
     "--quiet          no progress line on stderr (shown on a terminal for runs over 2 s)\n";
 
 int ks_cmd_figures(int argc, char **argv) {
   const char *out = "out/figures", *data = NULL;
-  int quick = 0, threads = -1, orc = 0, quiet = 0;
+  int quick = 0, threads = -1, orc = 0, quiet = 0, dim = 2;
   for (int i = 1; i < argc; i++) {
     const char *v;
     int r;
@@ -180,6 +182,13 @@ int ks_cmd_figures(int argc, char **argv) {
     } else if ((r = ks_cli_match(argc, argv, &i, "--dsmc-data", &v)) != 0) {
       if (r < 0) return KS_EXIT_USAGE;
       data = v;
+    } else if ((r = ks_cli_match(argc, argv, &i, "--dim", &v)) != 0) {
+      if (r < 0) return KS_EXIT_USAGE;
+      if (strcmp(v, "2") && strcmp(v, "3")) {
+        ks_cli_error("option --dim: '%s' is not valid; valid values: 2, 3", v);
+        return KS_EXIT_USAGE;
+      }
+      dim = v[0] - '0';
     } else if (ks_cli_flag(argv, i, "--quick")) {
       quick = 1;
     } else if (ks_cli_flag(argv, i, "--quiet")) {
@@ -188,20 +197,29 @@ int ks_cmd_figures(int argc, char **argv) {
       return ks_cli_unknown("figures", argv[i]);
     }
   }
+  /* d = 3: Fig. 2 only, as fig2_3d (solver grid KS_SOLVER_GRID_3D; docs/solver3d.md) */
   const char *figs[] = {"fig1", "fig2", "fig3", "fig4"};
+  const int k0 = dim == 3 ? 1 : 0, k1 = dim == 3 ? 2 : 4;
   int worst = KS_EXIT_OK;
-  for (int k = 0; k < 4; k++) {
+  for (int k = k0; k < k1; k++) {
     ks_scene sc;
     ks_scene_builtin(figs[k], &sc);
-    snprintf(sc.out, sizeof sc.out, "%s/%s", out, figs[k]);
+    char name[16];
+    snprintf(name, sizeof name, "%s%s", figs[k], dim == 3 ? "_3d" : "");
+    if (dim == 3) {
+      sc.model.dim = 3;
+      sc.grid = KS_SOLVER_GRID_3D;
+      snprintf(sc.name, sizeof sc.name, "%s", name);
+    }
+    snprintf(sc.out, sizeof sc.out, "%s/%s", out, name);
     if (threads >= 0) sc.threads = threads;
     sc.quiet = quiet;
     if (quick) {
       sc.runs = 200;
-      sc.grid = 32;
+      sc.grid = dim == 3 ? 24 : 32;
     }
     if (data && (sc.modules & KS_SCENE_DSMC))
-      snprintf(sc.dsmc_data, sizeof sc.dsmc_data, "%s/%s", data, k == 3 ? "fig4" : "fig2");
+      snprintf(sc.dsmc_data, sizeof sc.dsmc_data, "%s/%s", data, k == 3 ? "fig4" : name);
     char msg[1024];
     ks_scene_result res;
     fprintf(stderr, "kinsolve figures: %s -> %s\n", figs[k], sc.out);
