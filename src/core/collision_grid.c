@@ -27,10 +27,19 @@ double ks_grid_default_L(int dim, int n) { return (dim == 3 ? 1.28 : 1.15) * sqr
 
 double ks_grid_coord(const ks_grid *g, int j) { return -g->L + j * (2.0 * g->L / g->n); }
 
+/* Coordinates of grid point idx (row-major, last index fastest); c[2] = 0 in 2D. */
+static void point_of(const ks_grid *g, size_t idx, double *c) {
+  c[0] = c[1] = c[2] = 0.0;
+  for (int i = g->dim - 1; i >= 0; i--) {
+    c[i] = ks_grid_coord(g, (int)(idx % (size_t)g->n));
+    idx /= (size_t)g->n;
+  }
+}
+
 int ks_grid_fill_init(const ks_grid *g, const ks_init *init, double *phi) {
   if (ks_grid_check(g) != KS_OK || !init || !phi) return KS_EINVAL;
   if (init->kind == KS_INIT_FILE) return KS_EUNSUPPORTED;
-  const int n = g->n, d = g->dim;
+  const int d = g->dim;
   const size_t tot = ks_grid_size(g);
   const double asq = ks_init_square_halfwidth();
   double t[3] = {1, 1, 1};
@@ -41,12 +50,8 @@ int ks_grid_fill_init(const ks_grid *g, const ks_init *init, double *phi) {
     }
   double sum = 0.0;
   for (size_t idx = 0; idx < tot; idx++) {
-    size_t r = idx;
-    double c[3] = {0, 0, 0};
-    for (int i = d - 1; i >= 0; i--) {
-      c[i] = ks_grid_coord(g, (int)(r % (size_t)n));
-      r /= (size_t)n;
-    }
+    double c[3];
+    point_of(g, idx, c);
     double v;
     if (init->kind == KS_INIT_SQUARE) {
       v = 1.0;
@@ -67,16 +72,11 @@ int ks_grid_fill_init(const ks_grid *g, const ks_init *init, double *phi) {
 }
 
 void ks_grid_moments_of(const ks_grid *g, const double *f, ks_grid_moments *out) {
-  const int n = g->n, d = g->dim;
   const size_t tot = ks_grid_size(g);
   double s0 = 0, s1[3] = {0, 0, 0}, s2 = 0, s4 = 0, s6 = 0, sxx = 0;
   for (size_t idx = 0; idx < tot; idx++) {
-    size_t r = idx;
-    double c[3] = {0, 0, 0};
-    for (int i = d - 1; i >= 0; i--) {
-      c[i] = ks_grid_coord(g, (int)(r % (size_t)n));
-      r /= (size_t)n;
-    }
+    double c[3];
+    point_of(g, idx, c);
     double v = f[idx], c2 = c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
     s0 += v;
     for (int i = 0; i < 3; i++) s1[i] += c[i] * v;
