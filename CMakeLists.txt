@@ -12,11 +12,13 @@ option(BUILD_SHARED_LIBS "Build the kinsolve libraries as shared libraries" ON)
 option(KS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(KS_WERROR "Treat warnings as errors" OFF)
 option(KS_CORE_ONLY "Build only the core library (no output, app, CLI; no json-c, no gnuplot)" OFF)
-# Reserved: a distributed-memory build (MPI vectors, fftw3-mpi) is planned;
-# it will add its sources as KS_MPI_SOURCES and link MPI::MPI_C privately.
-option(KS_MPI "Build the MPI variant (not implemented yet)" OFF)
-if(KS_MPI)
-  message(FATAL_ERROR "kinsolve: KS_MPI=ON is reserved for the planned MPI build and not implemented yet")
+# -DKS_MPI=ON: an MPI-enabled kinsolve (docs/mpi.md): `mpirun -np K kinsolve
+# dsmc|table|scene` splits independent runs over the ranks.  The rank logic
+# lives in src/app/par.c (compiled without MPI as a one-rank stub otherwise);
+# the core never sees MPI.  MPI::MPI_C is linked privately.
+option(KS_MPI "Build the MPI variant (Open MPI; docs/mpi.md)" OFF)
+if(KS_MPI AND KS_CORE_ONLY)
+  message(FATAL_ERROR "kinsolve: KS_MPI=ON needs the app layer; it cannot be combined with KS_CORE_ONLY=ON")
 endif()
 
 include(GNUInstallDirs)
@@ -34,6 +36,7 @@ set(KS_CORE_SOURCES
   src/core/sonine.c src/core/dsmc.c src/core/version.c src/core/symmetry.c src/core/lebedev.c)
 set(KS_OUTPUT_SOURCES src/output/io.c src/output/solver_out.c)
 set(KS_APP_SOURCES src/app/scene.c src/app/scene_run.c src/app/solve.c src/app/table.c src/app/bench.c src/app/coldstart.c)
+list(APPEND KS_APP_SOURCES src/app/par.c)
 set(KS_CLI_SOURCES
   src/cli/main.c src/cli/opts.c src/cli/cmd_solve.c src/cli/cmd_steady.c
   src/cli/cmd_operator.c src/cli/cmd_sonine.c src/cli/cmd_dsmc.c src/cli/cmd_scene.c
@@ -108,6 +111,10 @@ else()
   ks_core_usage(kinsolve)
   # In the build tree kinsolve_core names the library holding the core, as
   # kinsolve::kinsolve_core does in an installed package.
+  if(KS_MPI)
+    target_link_libraries(kinsolve PRIVATE MPI::MPI_C)
+    target_compile_definitions(kinsolve PRIVATE KS_HAVE_MPI=1)
+  endif()
   add_library(kinsolve_core INTERFACE)
   target_link_libraries(kinsolve_core INTERFACE kinsolve)
   add_library(kinsolve::kinsolve ALIAS kinsolve)

@@ -5,6 +5,7 @@
 #   tools/setup.sh                      Release build in build/
 #   BUILD_DIR=build-asan CMAKE_ARGS="-DKS_SANITIZE=ON -DCMAKE_BUILD_TYPE=Debug" tools/setup.sh
 #   BUILD_DIR=build-core CMAKE_ARGS="-DKS_CORE_ONLY=ON" tools/setup.sh   core library alone
+#   BUILD_DIR=build-mpi CMAKE_ARGS="-DKS_MPI=ON" tools/setup.sh          MPI build (docs/mpi.md)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -14,6 +15,10 @@ packages=(build-essential cmake pkg-config libsundials-dev libfftw3-dev libgsl-d
 case " ${CMAKE_ARGS:-} " in
   *" -DKS_CORE_ONLY=ON "*) ;;
   *) packages+=(libjson-c-dev gnuplot-nox) ;;
+esac
+# Open MPI and FFTW's MPI interface for the MPI build (docs/mpi.md).
+case " ${CMAKE_ARGS:-} " in
+  *" -DKS_MPI=ON "*) packages+=(libopenmpi-dev openmpi-bin libfftw3-mpi-dev) ;;
 esac
 missing=()
 for p in "${packages[@]}"; do

@@ -139,6 +139,27 @@ void ks_dsmc_free(ks_dsmc **h);
 /* The handle's last error (one line), "no error" if none. */
 const char *ks_dsmc_error(const ks_dsmc *h);
 
+/* Sharing one ensemble between processes (ranks 0..size-1 of an MPI job;
+ * the message layer is the caller's: src/app/par.c).  Each rank creates the
+ * same handle (same options), sets the partition and calls ks_dsmc_run; in
+ * each block of n trajectories rank p runs those of
+ * ks_dsmc_partition_range(n, p, size), then allgather(buf, n, len, user)
+ * must leave on every rank the whole buf (n records of len doubles, record i
+ * filled by the rank owning i); allsum(v, n, user) sums n counts over the
+ * ranks in place.  Every rank then accumulates all records in trajectory
+ * order, so the results are bitwise those of one process, on every rank.
+ * Both functions return 0 on success.  size 1 (the default): alone. */
+typedef struct ks_dsmc_partition {
+  int rank, size;
+  int (*allgather)(double *buf, long n, size_t len, void *user);
+  int (*allsum)(uint64_t *v, size_t n, void *user);
+  void *user;
+} ks_dsmc_partition;
+/* The items [*lo, *hi) of n that rank `rank` of `size` owns (contiguous,
+ * sizes differ by at most one). */
+void ks_dsmc_partition_range(long n, int rank, int size, long *lo, long *hi);
+int ks_dsmc_set_partition(ks_dsmc *h, const ks_dsmc_partition *p);
+
 /* Building blocks, exposed for the unit tests. */
 /* One collision of the pair (v1, v2) with unit n from 1 to 2 and g.n > 0
  * (the paper's sigma-hat is -n): v1' = v1 - ((1+alpha)/2 (g.n) + delta) n,

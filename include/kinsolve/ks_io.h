@@ -49,6 +49,12 @@ void ks_table_free(ks_table **t);
 
 /* Writes len bytes atomically to path. */
 int ks_write_file_atomic(const char *path, const void *data, size_t len);
+/* Whether this process publishes files (default 1).  In an MPI job the
+ * ranks other than 0 set 0 (ks_par_init): then ks_tsv_* write to /dev/null,
+ * and ks_write_file_atomic, ks_mkdir_p and ks_plot_png do nothing and
+ * succeed, so that only rank 0 writes. */
+void ks_io_set_writer(int on);
+int ks_io_writer(void);
 /* mkdir -p. */
 int ks_mkdir_p(const char *path);
 /* Joins dir and name into buf; KS_EINVAL if it does not fit. */

@@ -5,6 +5,7 @@
 
 #include "kinsolve/ks_dsmc.h"
 #include "kinsolve/ks_io.h"
+#include "kinsolve/ks_par.h"
 
 #include <gsl/gsl_sf_gamma.h>
 #include <math.h>
@@ -243,6 +244,8 @@ int ks_cmd_dsmc(int argc, char **argv) {
   char msg[256];
   ks_dsmc *h = NULL;
   int st = ks_dsmc_create(&a.o, &h, msg, sizeof msg);
+  if (!st) st = ks_par_dsmc_attach(h); /* MPI: the ranks share the runs */
+  st = ks_par_agree(st, msg, sizeof msg, NULL);
   if (st == KS_EINVAL) {
     ks_cli_error("dsmc: %s", msg);
     return KS_EXIT_USAGE;
@@ -252,19 +255,22 @@ int ks_cmd_dsmc(int argc, char **argv) {
     return KS_EXIT_FAIL;
   }
   /* All input is valid: create the output folder. */
-  if ((rc = ks_cli_make_outdir(a.out))) {
+  rc = ks_cli_make_outdir(a.out); /* rank 0 only (ks_io_set_writer) */
+  if ((rc = ks_par_agree(rc, NULL, 0, NULL))) {
     ks_dsmc_free(&h);
     return rc;
   }
 
   progress_state ps;
   ps.start = ks_wall_seconds();
-  ks_progress_init(&ps.pg, "dsmc", !a.quiet);
+  ks_progress_init(&ps.pg, "dsmc", !a.quiet && ks_par_rank() == 0);
   const ks_dsmc_results *r = NULL;
   const clock_t cpu0 = clock(); /* process CPU time, all threads */
   st = ks_dsmc_run(h, &r, progress, &ps);
   ks_progress_done(&ps.pg);
-  const double cpu_s = (double)(clock() - cpu0) / CLOCKS_PER_SEC;
+  double cpu_s = (double)(clock() - cpu0) / CLOCKS_PER_SEC;
+  st = ks_par_agree(st, NULL, 0, NULL);
+  cpu_s = ks_par_sum(cpu_s); /* all ranks */
   if (st) {
     ks_cli_error("dsmc: run failed: %s", ks_dsmc_error(h));
     ks_dsmc_free(&h);
@@ -284,19 +290,20 @@ int ks_cmd_dsmc(int argc, char **argv) {
            "seed %llu; dim %d; alpha %.17g; ge %.17g; delta %.17g; T0 %.17g; init %s; rescale %d\n"
            "particles %ld; runs %ld; tmax %.17g; nout %d; threads %d (output independent of threads)\n"
            "units: m = Delta = 1, T in m Delta^2, t in l/Delta; Delta_star = 1/sqrt(2T); s = int sqrt(2T) dt\n"
-           "collisions %.0f; candidates %.0f; restarts %.0f; wall %.3f s",
+           "collisions %.0f; candidates %.0f; restarts %.0f; wall %.3f s; MPI ranks %d",
            cmd, ks_version(), (unsigned long long)a.o.seed, a.o.model.dim, a.o.model.alpha,
            a.o.model.ge, a.o.delta, a.o.T0, a.init, a.o.rescale_T0, a.o.particles, a.o.runs,
            a.o.tmax, a.o.nout, r->threads, r->collisions, r->candidates, r->restarts,
-           r->wall_seconds);
+           r->wall_seconds, ks_par_size());
   st = write_main(path_main, meta, r);
   if (!st && a.hist) st = write_hist(path_hist, meta, a.o.model.dim, r);
+  st = ks_par_agree(st, NULL, 0, NULL); /* rank 0 wrote */
   if (st) {
     ks_cli_error("dsmc: cannot write output in '%s': %s", a.out, ks_strerror(st));
     ks_dsmc_free(&h);
     return KS_EXIT_FAIL;
   }
-  if (a.plot) {
+  if (a.plot && ks_par_rank() == 0) {
     const int p = plot_all(a.out, path_main, a.hist ? path_hist : NULL, &a.o, r);
     if (p == KS_EUNSUPPORTED)
       fprintf(stderr, "kinsolve: warning: gnuplot not installed, figures not drawn\n");
@@ -304,7 +311,7 @@ int ks_cmd_dsmc(int argc, char **argv) {
       fprintf(stderr, "kinsolve: warning: figures not drawn: %s\n", ks_strerror(p));
   }
 
-  if (a.json) {
+  if (a.json && ks_par_rank() == 0) {
     json_object *o = json_object_new_object();
     const int e = r->nt - 1;
     json_object_object_add(o, "command", json_object_new_string("dsmc"));
@@ -321,6 +328,11 @@ int ks_cmd_dsmc(int argc, char **argv) {
     json_object_object_add(o, "tmax", num(a.o.tmax));
     json_object_object_add(o, "nout", json_object_new_int(a.o.nout));
     json_object_object_add(o, "threads", json_object_new_int(r->threads));
+    json_object_object_add(o, "ranks", json_object_new_int(ks_par_size()));
+    if (ks_par_enabled()) {
+      json_object_object_add(o, "mpi_comm_seconds", num(ks_par_comm_seconds()));
+      json_object_object_add(o, "mpi_wait_seconds", num(ks_par_wait_seconds()));
+    }
     json_object_object_add(o, "collisions", num(r->collisions));
     json_object_object_add(o, "candidates", num(r->candidates));
     json_object_object_add(o, "restarts", num(r->restarts));

@@ -2,6 +2,8 @@
  * calls the library; it alone chooses exit statuses. */
 #include "cli.h"
 
+#include "kinsolve/ks_par.h"
+
 #include <gsl/gsl_errno.h>
 #include <json-c/json_c_version.h>
 #include <stdio.h>
@@ -41,7 +43,7 @@ static void usage(FILE *fp) {
         fp);
 }
 
-int main(int argc, char **argv) {
+static int run(int argc, char **argv) {
   gsl_set_error_handler_off();
   if (argc >= 2 && strcmp(argv[1], "--version") == 0) {
     char buf[512];
@@ -64,4 +66,13 @@ int main(int argc, char **argv) {
     if (strcmp(argv[i], "--scene") == 0 || strncmp(argv[i], "--scene=", 8) == 0)
       return ks_cmd_scene(argc, argv);
   return ks_cmd_solve(argc, argv);
+}
+
+/* In an MPI build every rank runs the command (ks_par.h); one rank otherwise. */
+int main(int argc, char **argv) {
+  if (ks_par_init(&argc, &argv) != 0) {
+    ks_cli_error("MPI could not be initialised");
+    return KS_EXIT_FAIL;
+  }
+  return ks_par_finish(run(argc, argv));
 }

@@ -71,9 +71,10 @@ struct ks_dsmc {
   int nt, nthreads, block;
   double *tk;
   workspace *ws;
-  double *rec;            /* block x nt x NQ */
-  uint64_t *rcoll, *rcand, *rrest;
-  int *rbad;
+  double *rec;            /* block x rs: per trajectory nt x NQ, then coll, cand, restarts, bad */
+  size_t rs;              /* doubles per trajectory record */
+  uint64_t *hcnt;         /* nt x bins histogram counts, all threads (and ranks) */
+  ks_dsmc_partition part; /* ranks sharing the ensemble (size 1: alone) */
   /* Welford accumulators per output time */
   double *mean;           /* nt x NQ */
   double *com;            /* nt x NQ x NQ */
@@ -272,10 +273,7 @@ void ks_dsmc_free(ks_dsmc **hp) {
   }
   free(h->tk);
   free(h->rec);
-  free(h->rcoll);
-  free(h->rcand);
-  free(h->rrest);
-  free(h->rbad);
+  free(h->hcnt);
   free(h->mean);
   free(h->com);
   free(h->out);
@@ -283,6 +281,50 @@ void ks_dsmc_free(ks_dsmc **hp) {
   free(h->hist_se);
   free(h);
   *hp = NULL;
+}
+
+/* Trajectories per block (all ranks together): bounded record memory,
+ * progress reported about every 4e5 particle-trajectories per rank, at least
+ * 8 per thread (load balance).  The block size changes no result: the
+ * ensemble sums run over the trajectories in order whatever it is. */
+static int block_size(const ks_dsmc *h, int ranks) {
+  const ks_dsmc_options *opt = &h->o;
+  long b = 400000L / opt->particles;
+  if (b > 256) b = 256;
+  if (b < 8L * h->nthreads) b = 8L * h->nthreads;
+  b *= ranks;
+  const long bmem = 4000000L / (long)h->rs;
+  if (b > bmem) b = bmem;
+  if (b < (long)h->nthreads * ranks) b = (long)h->nthreads * ranks;
+  if (b > opt->runs) b = opt->runs;
+  return (int)b;
+}
+
+void ks_dsmc_partition_range(long n, int rank, int size, long *lo, long *hi) {
+  if (size < 1) size = 1;
+  *lo = (long)((long long)n * rank / size);
+  *hi = (long)((long long)n * (rank + 1) / size);
+}
+
+int ks_dsmc_set_partition(ks_dsmc *h, const ks_dsmc_partition *p) {
+  if (!h || !p || p->size < 1 || p->rank < 0 || p->rank >= p->size ||
+      (p->size > 1 && (!p->allgather || !p->allsum))) {
+    if (h) snprintf(h->err, sizeof h->err, "partition: rank %d of %d or missing exchange functions",
+                    p ? p->rank : -1, p ? p->size : 0);
+    return KS_EINVAL;
+  }
+  const int b = block_size(h, p->size);
+  if (b != h->block) {
+    double *r = realloc(h->rec, (size_t)b * h->rs * sizeof *r);
+    if (!r) {
+      snprintf(h->err, sizeof h->err, "partition: out of memory for %d trajectory records", b);
+      return KS_ENOMEM;
+    }
+    h->rec = r;
+    h->block = b;
+  }
+  h->part = *p;
+  return KS_OK;
 }
 
 int ks_dsmc_create(const ks_dsmc_options *opt, ks_dsmc **out, char *msg, size_t msglen) {
@@ -296,34 +338,25 @@ int ks_dsmc_create(const ks_dsmc_options *opt, ks_dsmc **out, char *msg, size_t 
   h->nt = opt->nout + 1;
   h->nthreads = opt->threads > 0 ? opt->threads : omp_get_max_threads();
   if (h->nthreads < 1) h->nthreads = 1;
-  /* trajectories per block: bounded record memory, progress reported about
-   * every 4e5 particle-trajectories, at least 8 per thread (load balance) */
-  long b = 400000L / opt->particles;
-  if (b > 256) b = 256;
-  if (b < 8L * h->nthreads) b = 8L * h->nthreads;
-  const long bmem = 4000000L / ((long)h->nt * NQ);
-  if (b > bmem) b = bmem;
-  if (b < h->nthreads) b = h->nthreads;
-  if (b > opt->runs) b = opt->runs;
-  h->block = (int)b;
+  h->part.rank = 0;
+  h->part.size = 1;
+  h->rs = (size_t)h->nt * NQ + 4;
+  h->block = block_size(h, 1);
   const size_t nt = (size_t)h->nt, nb = (size_t)opt->hist_bins;
   const size_t nv = (size_t)opt->particles * (size_t)opt->model.dim;
   h->tk = malloc(nt * sizeof *h->tk);
   h->ws = calloc((size_t)h->nthreads, sizeof *h->ws);
-  h->rec = malloc((size_t)h->block * nt * NQ * sizeof *h->rec);
-  h->rcoll = malloc((size_t)h->block * sizeof *h->rcoll);
-  h->rcand = malloc((size_t)h->block * sizeof *h->rcand);
-  h->rrest = malloc((size_t)h->block * sizeof *h->rrest);
-  h->rbad = malloc((size_t)h->block * sizeof *h->rbad);
+  h->rec = malloc((size_t)h->block * h->rs * sizeof *h->rec);
   h->mean = malloc(nt * NQ * sizeof *h->mean);
   h->com = malloc(nt * NQ * NQ * sizeof *h->com);
   h->out = malloc(12 * nt * sizeof *h->out);
   if (nb) {
     h->hist = malloc(nt * nb * sizeof *h->hist);
     h->hist_se = malloc(nt * nb * sizeof *h->hist_se);
+    h->hcnt = malloc(nt * nb * sizeof *h->hcnt);
   }
-  int bad = !h->tk || !h->ws || !h->rec || !h->rcoll || !h->rcand || !h->rrest || !h->rbad || !h->mean ||
-            !h->com || !h->out || (nb && (!h->hist || !h->hist_se));
+  int bad = !h->tk || !h->ws || !h->rec || !h->mean ||
+            !h->com || !h->out || (nb && (!h->hist || !h->hist_se || !h->hcnt));
   for (int i = 0; !bad && i < h->nthreads; i++) {
     h->ws[i].v = malloc(nv * sizeof(double));
     h->ws[i].aux = gsl_rng_alloc(&aux_type);
@@ -587,23 +620,38 @@ int ks_dsmc_run(ks_dsmc *h, const ks_dsmc_results **res, ks_dsmc_progress_fn pro
   double ncoll = 0.0, ncand = 0.0, nrest = 0.0;
   int failed = 0;
 
+  const size_t rs = h->rs, nq = (size_t)nt * NQ;
+  const ks_dsmc_partition *P = &h->part;
   for (long b0 = 0; b0 < R && !failed; b0 += h->block) {
     const long nblk = (R - b0 < h->block) ? R - b0 : h->block;
+    long lo, hi; /* this rank's share of the block */
+    ks_dsmc_partition_range(nblk, P->rank, P->size, &lo, &hi);
 #pragma omp parallel for schedule(dynamic, 1) num_threads(h->nthreads)
-    for (long r = 0; r < nblk; r++) {
+    for (long r = lo; r < hi; r++) {
       workspace *w = &h->ws[omp_get_thread_num()];
-      h->rbad[r] = run_trajectory(h, w, b0 + r, h->rec + (size_t)r * nt * NQ, &h->rcoll[r],
-                                  &h->rcand[r], &h->rrest[r]);
+      double *rec = h->rec + (size_t)r * rs;
+      uint64_t c = 0, ca = 0, re = 0;
+      const int bad = run_trajectory(h, w, b0 + r, rec, &c, &ca, &re);
+      rec[nq] = (double)c;
+      rec[nq + 1] = (double)ca;
+      rec[nq + 2] = (double)re;
+      rec[nq + 3] = bad;
+    }
+    /* every rank gets the whole block, then sums it in trajectory order */
+    if (P->size > 1 && P->allgather(h->rec, nblk, rs, P->user)) {
+      snprintf(h->err, sizeof h->err, "partition: exchange of trajectories %ld..%ld failed", b0,
+               b0 + nblk - 1);
+      return KS_EIO;
     }
     for (long r = 0; r < nblk; r++) {
-      if (h->rbad[r]) failed = 1;
+      const double *rec = h->rec + (size_t)r * rs;
+      if (rec[nq + 3] != 0.0) failed = 1;
       const double n = (double)(b0 + r + 1);
       for (int k = 0; k < nt; k++)
-        welford_add(h->mean + k * NQ, h->com + (size_t)k * NQ * NQ, n,
-                    h->rec + ((size_t)r * nt + k) * NQ);
-      ncoll += (double)h->rcoll[r];
-      ncand += (double)h->rcand[r];
-      nrest += (double)h->rrest[r];
+        welford_add(h->mean + k * NQ, h->com + (size_t)k * NQ * NQ, n, rec + (size_t)k * NQ);
+      ncoll += rec[nq];
+      ncand += rec[nq + 1];
+      nrest += rec[nq + 2];
     }
     if (progress) progress(b0 + nblk, R, user);
   }
@@ -640,11 +688,20 @@ int ks_dsmc_run(ks_dsmc *h, const ks_dsmc_results **res, ks_dsmc_progress_fn pro
   }
   if (nb) {
     const double width = o->hist_cmax / nb, norm = 1.0 / ((double)o->particles * Rd * width);
-    for (size_t q = 0; q < (size_t)nt * nb; q++) {
+    const size_t nh = (size_t)nt * nb;
+    for (size_t q = 0; q < nh; q++) {
       uint64_t cnt = 0;
       for (int i = 0; i < h->nthreads; i++) cnt += h->ws[i].hist[q];
-      h->hist[q] = (double)cnt * norm;
-      h->hist_se[q] = sqrt((double)cnt) * norm;
+      h->hcnt[q] = cnt;
+    }
+    /* integer counts: the sum over ranks is exact in any order */
+    if (P->size > 1 && P->allsum(h->hcnt, nh, P->user)) {
+      snprintf(h->err, sizeof h->err, "partition: exchange of the histogram counts failed");
+      return KS_EIO;
+    }
+    for (size_t q = 0; q < nh; q++) {
+      h->hist[q] = (double)h->hcnt[q] * norm;
+      h->hist_se[q] = sqrt((double)h->hcnt[q]) * norm;
     }
   }
   ks_dsmc_results *o_res = &h->res;

@@ -25,7 +25,20 @@ struct ks_tsv {
   char *tmp;
 };
 
+/* 0 in the ranks of an MPI job other than rank 0: they publish no file
+ * (ks_io_set_writer). */
+static int io_writer = 1;
+void ks_io_set_writer(int on) { io_writer = on != 0; }
+int ks_io_writer(void) { return io_writer; }
+
 static int open_temp(const char *path, char **tmp_out, FILE **fp_out) {
+  if (!io_writer) { /* a non-writing rank: the rows go nowhere */
+    FILE *fp = fopen("/dev/null", "w");
+    if (!fp) return KS_EIO;
+    *tmp_out = NULL;
+    *fp_out = fp;
+    return KS_OK;
+  }
   size_t n = strlen(path) + 16;
   char *tmp = malloc(n);
   if (!tmp) return KS_ENOMEM;
@@ -49,6 +62,7 @@ static int open_temp(const char *path, char **tmp_out, FILE **fp_out) {
 
 /* Flushes, syncs and renames the temp file into place; closes fp. */
 static int publish(FILE *fp, const char *tmp, const char *path) {
+  if (!tmp) return fclose(fp) != 0 ? KS_EIO : KS_OK; /* non-writing rank */
   int bad = fflush(fp) != 0;
   if (!bad) bad = fsync(fileno(fp)) != 0;
   bad |= fclose(fp) != 0;
@@ -129,7 +143,7 @@ void ks_tsv_free(ks_tsv **tp) {
   ks_tsv *t = *tp;
   if (t->fp) {
     fclose(t->fp);
-    unlink(t->tmp);
+    if (t->tmp) unlink(t->tmp);
   }
   free(t->tmp);
   free(t->path);
@@ -139,6 +153,7 @@ void ks_tsv_free(ks_tsv **tp) {
 
 int ks_write_file_atomic(const char *path, const void *data, size_t len) {
   if (!path || (!data && len)) return KS_EINVAL;
+  if (!io_writer) return KS_OK;
   char *tmp;
   FILE *fp;
   int rc = open_temp(path, &tmp, &fp);
@@ -156,6 +171,7 @@ int ks_write_file_atomic(const char *path, const void *data, size_t len) {
 
 int ks_mkdir_p(const char *path) {
   if (!path || !*path) return KS_EINVAL;
+  if (!io_writer) return KS_OK;
   char buf[4096];
   if (strlen(path) >= sizeof buf) return KS_EINVAL;
   strcpy(buf, path);
@@ -239,6 +255,7 @@ int ks_plot_png(const char *png_path, int width, int height, const char *script,
                 const char *const *files) {
   if (!png_path || !script || width <= 0 || height <= 0 || nfiles < 0 || (nfiles && !files))
     return KS_EINVAL;
+  if (!io_writer) return KS_OK;
   size_t n = strlen(png_path) + 32;
   char *dir = malloc(n), *out = malloc(n);
   if (!dir || !out) {

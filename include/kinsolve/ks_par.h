@@ -1,0 +1,60 @@
+/* ks_par.h — the ranks of an MPI job (kinsolve built with -DKS_MPI=ON,
+ * docs/mpi.md).  Without MPI every function behaves as for a job of one rank,
+ * so callers need no #ifdef.  App layer (src/app/par.c): the core never
+ * calls it.
+ *
+ * Rules the commands follow so that a job never hangs: every rank makes the
+ * same sequence of collective calls; a failure that may differ between ranks
+ * (a file rank 0 writes, memory) is passed through ks_par_agree before the
+ * next collective; ks_par_finish aborts the job (MPI_Abort) for a failure
+ * that was not agreed, as the last resort. */
+#ifndef KS_PAR_H
+#define KS_PAR_H
+
+#include <stddef.h>
+
+#include "kinsolve/ks_dsmc.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* MPI_Init (once, from main).  Ranks other than 0 then publish no file
+ * (ks_io_set_writer(0)).  Returns 0 on success. */
+int ks_par_init(int *argc, char ***argv);
+/* The process's exit status: MPI_Finalize after a success or an agreed
+ * failure; MPI_Abort(rc) after a failure the other ranks do not know of. */
+int ks_par_finish(int rc);
+int ks_par_rank(void);  /* 0 without MPI */
+int ks_par_size(void);  /* 1 without MPI */
+int ks_par_enabled(void); /* 1 if built with MPI */
+
+/* Collective.  Every rank passes its status rc and message; returns, on
+ * every rank, the status of the lowest failing rank (0 if none) and copies
+ * that rank's message into msg (msglen bytes).  *who (may be NULL) gets that
+ * rank. */
+int ks_par_agree(int rc, char *msg, size_t msglen, int *who);
+
+/* Collective: the sum of x over the ranks (for timings, not results). */
+double ks_par_sum(double x);
+
+/* Independent tasks 0..n-1 split in contiguous blocks: the owner of task k. */
+int ks_par_owner(long k, long n);
+/* Collective: items[0..n-1] of `size` bytes each, item k filled by its
+ * owner, become complete on every rank. */
+int ks_par_allgather_items(void *items, long n, size_t size);
+
+/* Shares the ensemble of h between the ranks (ks_dsmc_set_partition with the
+ * MPI exchange); a no-op for one rank.  Every rank must then run h. */
+int ks_par_dsmc_attach(ks_dsmc *h);
+
+/* Seconds this process spent in the data exchanges (ks_par_allgather_items,
+ * the DSMC exchange; MPI_Wtime around them), and waiting at the barrier
+ * before each (load imbalance).  ks_par_agree is not counted. */
+double ks_par_comm_seconds(void);
+double ks_par_wait_seconds(void);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,188 @@
+/* par.c — the ranks of an MPI job (ks_par.h, docs/mpi.md): start and end,
+ * agreement on a status, independent tasks split in blocks, and the exchange
+ * that lets the ranks share one DSMC ensemble (ks_dsmc_set_partition).  Only
+ * MPI collectives of MPI_COMM_WORLD; no message layer of our own.  Built
+ * without KS_HAVE_MPI it is the one-rank stub. */
+#include "kinsolve/ks_par.h"
+
+#include "kinsolve/ks_io.h"
+
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+
+#ifdef KS_HAVE_MPI
+#include <mpi.h>
+
+static int par_rank = 0, par_size = 1, par_on = 0;
+static int par_agreed = 0; /* the last failure went through ks_par_agree */
+static double par_comm = 0.0, par_wait = 0.0;
+static long par_ncoll = 0; /* collective calls made by this process */
+
+int ks_par_enabled(void) { return 1; }
+
+int ks_par_init(int *argc, char ***argv) {
+  int inited = 0;
+  MPI_Initialized(&inited);
+  if (!inited && MPI_Init(argc, argv) != MPI_SUCCESS) return KS_EIO;
+  /* errors of MPI calls abort the job (MPI's default): never a hang */
+  MPI_Comm_rank(MPI_COMM_WORLD, &par_rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &par_size);
+  par_on = 1;
+  if (par_rank != 0) ks_io_set_writer(0);
+  return KS_OK;
+}
+
+int ks_par_finish(int rc) {
+  if (!par_on) return rc;
+  /* Bad input (status 2) before any collective comes from parsing the same
+   * command line on every rank: each rank ends by itself.  (Under mpirun a
+   * rank that did not fail would be stopped by the non-zero exit anyway.) */
+  const int usage_before_any = rc == 2 && par_ncoll == 0;
+  if (rc != 0 && !par_agreed && par_size > 1 && !usage_before_any) {
+    /* a failure the others may not know of: they may wait in a collective */
+    fflush(stdout);
+    fflush(stderr);
+    MPI_Abort(MPI_COMM_WORLD, rc);
+  }
+  MPI_Finalize();
+  par_on = 0;
+  return rc;
+}
+
+int ks_par_rank(void) { return par_rank; }
+int ks_par_size(void) { return par_size; }
+
+int ks_par_agree(int rc, char *msg, size_t msglen, int *who) {
+  if (who) *who = 0;
+  if (!par_on || par_size == 1) {
+    par_agreed = rc != 0;
+    return rc;
+  }
+  par_ncoll++;
+  int mine = rc ? par_rank : par_size, first = par_size;
+  MPI_Allreduce(&mine, &first, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
+  if (first == par_size) {
+    par_agreed = 0;
+    return 0;
+  }
+  int st = rc;
+  MPI_Bcast(&st, 1, MPI_INT, first, MPI_COMM_WORLD);
+  char buf[1024] = "";
+  if (par_rank == first && msg) snprintf(buf, sizeof buf, "%s", msg);
+  MPI_Bcast(buf, (int)sizeof buf, MPI_CHAR, first, MPI_COMM_WORLD);
+  if (msg && msglen) snprintf(msg, msglen, "%s", buf);
+  if (who) *who = first;
+  par_agreed = 1;
+  return st ? st : KS_EIO;
+}
+
+double ks_par_sum(double x) {
+  double y = x;
+  if (par_on && par_size > 1) {
+    par_ncoll++;
+    MPI_Allreduce(&x, &y, 1, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
+  }
+  return y;
+}
+
+int ks_par_owner(long k, long n) {
+  /* the inverse of ks_dsmc_partition_range: the p with lo_p <= k < hi_p */
+  for (int p = 0; p < par_size; p++) {
+    long lo, hi;
+    ks_dsmc_partition_range(n, p, par_size, &lo, &hi);
+    if (k >= lo && k < hi) return p;
+  }
+  return 0;
+}
+
+/* Allgatherv of the blocks [lo_p, hi_p) of n items of `size` bytes. */
+static int allgather_bytes(void *items, long n, size_t size) {
+  if (par_size == 1) return 0;
+  int counts[par_size], displs[par_size];
+  for (int p = 0; p < par_size; p++) {
+    long lo, hi;
+    ks_dsmc_partition_range(n, p, par_size, &lo, &hi);
+    const size_t c = (size_t)(hi - lo) * size, d = (size_t)lo * size;
+    if (c > INT32_MAX || d > INT32_MAX) return KS_EINVAL;
+    counts[p] = (int)c;
+    displs[p] = (int)d;
+  }
+  par_ncoll++;
+  const double t0 = MPI_Wtime();
+  /* the barrier separates waiting for the slowest rank from the transfer */
+  MPI_Barrier(MPI_COMM_WORLD);
+  const double t1 = MPI_Wtime();
+  const int e = MPI_Allgatherv(MPI_IN_PLACE, 0, MPI_DATATYPE_NULL, items, counts, displs, MPI_BYTE,
+                               MPI_COMM_WORLD);
+  const double t2 = MPI_Wtime();
+  par_wait += t1 - t0;
+  par_comm += t2 - t1;
+  return e == MPI_SUCCESS ? 0 : KS_EIO;
+}
+
+int ks_par_allgather_items(void *items, long n, size_t size) {
+  return allgather_bytes(items, n, size);
+}
+
+static int dsmc_allgather(double *buf, long n, size_t len, void *user) {
+  (void)user;
+  return allgather_bytes(buf, n, len * sizeof(double));
+}
+
+static int dsmc_allsum(uint64_t *v, size_t n, void *user) {
+  (void)user;
+  if (n > INT32_MAX) return KS_EINVAL;
+  par_ncoll++;
+  const double t0 = MPI_Wtime();
+  const int e = MPI_Allreduce(MPI_IN_PLACE, v, (int)n, MPI_UINT64_T, MPI_SUM, MPI_COMM_WORLD);
+  par_comm += MPI_Wtime() - t0;
+  return e == MPI_SUCCESS ? 0 : KS_EIO;
+}
+
+int ks_par_dsmc_attach(ks_dsmc *h) {
+  if (!h || par_size == 1) return KS_OK;
+  ks_dsmc_partition p = {par_rank, par_size, dsmc_allgather, dsmc_allsum, NULL};
+  return ks_dsmc_set_partition(h, &p);
+}
+
+double ks_par_comm_seconds(void) { return par_comm; }
+double ks_par_wait_seconds(void) { return par_wait; }
+
+#else /* one rank */
+
+int ks_par_enabled(void) { return 0; }
+int ks_par_init(int *argc, char ***argv) {
+  (void)argc;
+  (void)argv;
+  return KS_OK;
+}
+int ks_par_finish(int rc) { return rc; }
+int ks_par_rank(void) { return 0; }
+int ks_par_size(void) { return 1; }
+int ks_par_agree(int rc, char *msg, size_t msglen, int *who) {
+  (void)msg;
+  (void)msglen;
+  if (who) *who = 0;
+  return rc;
+}
+double ks_par_sum(double x) { return x; }
+int ks_par_owner(long k, long n) {
+  (void)k;
+  (void)n;
+  return 0;
+}
+int ks_par_allgather_items(void *items, long n, size_t size) {
+  (void)items;
+  (void)n;
+  (void)size;
+  return 0;
+}
+int ks_par_dsmc_attach(ks_dsmc *h) {
+  (void)h;
+  return KS_OK;
+}
+double ks_par_comm_seconds(void) { return 0.0; }
+double ks_par_wait_seconds(void) { return 0.0; }
+
+#endif

@@ -1,0 +1,21 @@
+# MPI tests (only with -DKS_MPI=ON; docs/mpi.md), label "mpi" plus quick/long.
+# Run as root here, hence --allow-run-as-root; --oversubscribe: 3 ranks on 2 cores.
+if(NOT KS_MPI)
+  return()
+endif()
+set(KS_MPIRUN ${MPIEXEC_EXECUTABLE})
+# dsmc across 1, 2, 3 ranks: byte-identical files and --json; rank-0 failures.
+add_test(NAME mpi_dsmc COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi_dsmc.sh ${KS_MPIRUN} ${KS_CLI}
+         ${CMAKE_CURRENT_BINARY_DIR}/mpi_dsmc_out)
+set_tests_properties(mpi_dsmc PROPERTIES LABELS "quick;mpi" TIMEOUT 120)
+# A failure on rank 1 alone: agreed (its message reaches rank 0) and not
+# agreed (the job is aborted); TIMEOUT catches a hang.
+add_executable(test_par_fail test_par_fail.c)
+ks_target_flags(test_par_fail)
+target_link_libraries(test_par_fail PRIVATE kinsolve)
+foreach(mode agreed unagreed)
+  add_test(NAME mpi_fail_${mode}
+    COMMAND sh -c "out=$(\"$0\" --allow-run-as-root --oversubscribe -np 2 \"$1\" $2 2>&1); rc=$?; echo \"$out\"; test $rc -ne 0 || exit 1; test $2 = unagreed || echo \"$out\" | grep -q 'error: rank 1: injected failure (reported by rank 0)'"
+            ${KS_MPIRUN} $<TARGET_FILE:test_par_fail> ${mode})
+  set_tests_properties(mpi_fail_${mode} PROPERTIES LABELS "quick;mpi" TIMEOUT 60)
+endforeach()
