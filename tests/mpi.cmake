@@ -19,3 +19,11 @@ foreach(mode agreed unagreed)
             ${KS_MPIRUN} $<TARGET_FILE:test_par_fail> ${mode})
   set_tests_properties(mpi_fail_${mode} PROPERTIES LABELS "quick;mpi" TIMEOUT 60)
 endforeach()
+# kinsolve table: alpha rows split over 2 and 3 ranks, byte-identical files.
+add_test(NAME mpi_table COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi_table.sh ${KS_MPIRUN} ${KS_CLI}
+         ${CMAKE_CURRENT_BINARY_DIR}/mpi_table_out)
+set_tests_properties(mpi_table PROPERTIES LABELS "quick;mpi" TIMEOUT 120)
+# kinsolve scene: DSMC ensembles shared by 2 ranks, byte-identical files.
+add_test(NAME mpi_scene COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi_scene.sh ${KS_MPIRUN} ${KS_CLI}
+         ${CMAKE_CURRENT_BINARY_DIR}/mpi_scene_out)
+set_tests_properties(mpi_scene PROPERTIES LABELS "quick;mpi" TIMEOUT 120)

@@ -11,6 +11,8 @@
 
 #include <math.h>
 #include <omp.h>
+
+#include "kinsolve/ks_par.h"
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -404,7 +406,11 @@ static int run_dsmc(run_ctx *c, const ks_scene_state *st, int k, const char *lab
   ks_dsmc *h = NULL;
   char m[256];
   int rc = ks_dsmc_create(&o, &h, m, sizeof m);
-  if (rc) return fail(c, rc, "DSMC set-up for %s: %s", label, m);
+  if (!rc && (rc = ks_par_dsmc_attach(h))) snprintf(m, sizeof m, "%s", ks_dsmc_error(h)); /* MPI: ranks share the runs */
+  if (rc) {
+    ks_dsmc_free(&h);
+    return fail(c, rc, "DSMC set-up for %s: %s", label, m);
+  }
   const ks_dsmc_results *res = NULL;
   dsmc_progress pr = {c, label, ks_wall_seconds(), ks_wall_seconds()};
   rc = ks_dsmc_run(h, &res, on_progress, &pr);

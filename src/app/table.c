@@ -8,6 +8,7 @@
 #include "kinsolve/ks_collision.h"
 #include "kinsolve/ks_dsmc.h"
 #include "kinsolve/ks_io.h"
+#include "kinsolve/ks_par.h"
 #include "kinsolve/ks_scene.h"
 #include "kinsolve/ks_solver.h"
 #include "kinsolve/ks_sonine.h"
@@ -472,8 +473,10 @@ static int dsmc_row(const ks_model *m, const ks_steady_table_options *o, double 
   return KS_OK;
 }
 
-int ks_steady_table(const double *alphas, int n, const ks_steady_table_options *o, ks_steady_row *rows,
-                    ks_scene_log_fn log, void *user, char *msg, size_t msglen) {
+/* This process's rows (all of them with one rank). */
+static int steady_table_local(const double *alphas, int n, const ks_steady_table_options *o,
+                              ks_steady_row *rows, ks_scene_log_fn log, void *user, char *msg,
+                              size_t msglen) {
   if (!alphas || n < 1 || !o || !rows) return KS_EINVAL;
   for (int k = 0; k < n; k++) {
     ks_steady_row *r = &rows[k];
@@ -506,6 +509,7 @@ int ks_steady_table(const double *alphas, int n, const ks_steady_table_options *
     r->mc_T_se = r->mc_a2_se = r->mc_lambda_se = NAN;
     r->sol_lambda_tfit = r->sol_zeta_floor = r->mc_lambda_jk_se = r->mc_lambda_fit_se = NAN;
     r->mc_chi2_dof = r->mc_T_fit = NAN;
+    if (ks_par_owner(k, n) != ks_par_rank()) continue; /* MPI: another rank's row */
     if (o->modules & KS_SCENE_SOLVER) {
       rc = solver_row(&m, o, T0, st.lambda, r, msg, msglen);
       if (rc) return rc;
@@ -526,4 +530,16 @@ int ks_steady_table(const double *alphas, int n, const ks_steady_table_options *
     }
   }
   return KS_OK;
+}
+
+/* MPI (ks_par.h): the alpha rows are split in contiguous blocks over the
+ * ranks; the lowest failing rank's message (that of the first failing row)
+ * reaches every rank; then every rank gets every row. */
+int ks_steady_table(const double *alphas, int n, const ks_steady_table_options *o, ks_steady_row *rows,
+                    ks_scene_log_fn log, void *user, char *msg, size_t msglen) {
+  int rc = steady_table_local(alphas, n, o, rows, log, user, msg, msglen);
+  if (rc == KS_EINVAL && (!alphas || n < 1 || !o || !rows)) return rc; /* same on every rank */
+  rc = ks_par_agree(rc, msg, msglen, NULL);
+  if (!rc) rc = ks_par_allgather_items(rows, n, sizeof *rows);
+  return rc;
 }

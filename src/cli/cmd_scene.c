@@ -3,6 +3,8 @@
  * solver-against-DSMC comparison.  The work is done by ks_scene_run. */
 #include "cli.h"
 
+#include "kinsolve/ks_par.h"
+
 #include "kinsolve/ks_io.h"
 #include "kinsolve/ks_scene.h"
 
@@ -25,7 +27,7 @@ static const char scene_help[] =
 
 static void to_stderr(const char *line, void *user) {
   (void)user;
-  fprintf(stderr, "%s\n", line);
+  if (ks_par_rank() == 0) fprintf(stderr, "%s\n", line); /* MPI: one log */
 }
 
 static json_object *result_json(const ks_scene *sc, const ks_scene_result *r) {
@@ -33,6 +35,7 @@ static json_object *result_json(const ks_scene *sc, const ks_scene_result *r) {
   json_object_object_add(o, "scene", json_object_new_string(sc->name));
   json_object_object_add(o, "out", json_object_new_string(sc->out));
   json_object_object_add(o, "wall_s", ks_cli_json_num(r->wall_total));
+  json_object_object_add(o, "ranks", json_object_new_int(ks_par_size()));
   json_object *arr = json_object_new_array();
   for (int k = 0; k < r->n_states; k++) {
     const ks_scene_state_result *s = &r->st[k];
@@ -139,17 +142,23 @@ int ks_cmd_scene(int argc, char **argv) {
   }
   if (out) snprintf(sc.out, sizeof sc.out, "%s", out);
   if (threads >= 0) sc.threads = threads;
-  sc.quiet = quiet;
+  sc.quiet = quiet || ks_par_rank() != 0;
   int off = snprintf(sc.command, sizeof sc.command, "kinsolve scene");
   for (int i = 1; i < argc && off < (int)sizeof sc.command; i++)
     off += snprintf(sc.command + off, sizeof sc.command - off, " %s", argv[i]);
   ks_scene_result res;
-  fprintf(stderr, "kinsolve: scene %s -> %s\n", sc.name, sc.out);
+  if (ks_par_rank() == 0) fprintf(stderr, "kinsolve: scene %s -> %s\n", sc.name, sc.out);
+  /* MPI: every rank runs the scene, the DSMC ensembles are shared, rank 0
+   * writes.  A failure (e.g. a file of rank 0) is not agreed: ks_par_finish
+   * then aborts the job, as the other ranks may wait in an exchange. */
   rc = ks_scene_run(&sc, &res, to_stderr, NULL, msg, sizeof msg);
   if (rc) {
     ks_cli_error("scene %s: %s", sc.name, msg);
     return KS_EXIT_FAIL;
   }
+  const int ex = (res.compared && !res.pass) ? KS_EXIT_FAIL : KS_EXIT_OK;
+  ks_par_agree(ex, NULL, 0, NULL); /* the same on every rank */
+  if (ks_par_rank() != 0) return ex;
   fprintf(stderr, "scene %s done in %.1f s%s\n", sc.name, res.wall_total,
           res.compared ? (res.pass ? "; solver and DSMC agree" : "; solver and DSMC DISAGREE") : "");
   if (json) ks_cli_print_json(result_json(&sc, &res));

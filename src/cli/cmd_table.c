@@ -6,6 +6,7 @@
 #include "kinsolve/ks_solver.h"
 
 #include "kinsolve/ks_io.h"
+#include "kinsolve/ks_par.h"
 #include "kinsolve/ks_scene.h"
 
 #include <math.h>
@@ -100,7 +101,11 @@ int ks_cmd_table(int argc, char **argv) {
     ks_solver_options_default(&g, &so);
     if (ks_solver_options_check(&g, &mo, &so, m, sizeof m)) return ks_cli_lib_error(m);
   }
-  if (ks_cli_make_outdir(out)) return KS_EXIT_FAIL;
+  if (curves && ks_par_size() > 1) { /* the rows of other ranks write no file */
+    ks_cli_error("option --curves: not available with %d MPI ranks; run it with one rank", ks_par_size());
+    return KS_EXIT_USAGE;
+  }
+  if (ks_par_agree(ks_cli_make_outdir(out), NULL, 0, NULL)) return KS_EXIT_FAIL; /* rank 0 creates it */
   if (curves) o.curves_dir = out;
   ks_steady_row rows[32];
   char msg[1024];
@@ -118,9 +123,9 @@ int ks_cmd_table(int argc, char **argv) {
   snprintf(meta, sizeof meta,
            "kinsolve table: d = %d, solver grid %d, DSMC N = %ld x R = %ld in %d batches, seed %llu, "
            "T0 = %g T_st, DSMC window %g; kinsolve %s\n"
-           "son = Sonine theory, sol = spectral solver, mc = DSMC; -999 = not run\ncommand: %s",
+           "son = Sonine theory, sol = spectral solver, mc = DSMC; -999 = not run\ncommand: %s\nMPI ranks %d",
            o.dim, o.grid, o.particles, o.runs, o.batches, (unsigned long long)o.seed, o.T0_factor, o.window_hi,
-           ks_version(), cmdline);
+           ks_version(), cmdline, ks_par_size());
   ks_path_join(path, sizeof path, out, "steady_table.tsv");
   ks_tsv *f = NULL;
   int rc = ks_tsv_open(&f, path, NC, cols, meta);
@@ -155,13 +160,14 @@ int ks_cmd_table(int argc, char **argv) {
     ks_path_join(path, sizeof path, out, "steady_table.md");
     rc = ks_write_file_atomic(path, md, (size_t)off);
   }
-  if (md) fputs(md, stderr);
+  if (md && ks_par_rank() == 0) fputs(md, stderr);
   free(md);
+  rc = ks_par_agree(rc, NULL, 0, NULL); /* rank 0 wrote */
   if (rc) {
     ks_cli_error("table: writing into %s failed", out);
     return KS_EXIT_FAIL;
   }
-  if (json) {
+  if (json && ks_par_rank() == 0) {
     json_object *a = json_object_new_array();
     for (int k = 0; k < na; k++) {
       const ks_steady_row *r = &rows[k];
@@ -180,6 +186,7 @@ int ks_cmd_table(int argc, char **argv) {
       json_object_object_add(j, "dsmc_lambda", ks_cli_json_num(r->mc_lambda));
       json_object_object_add(j, "dsmc_lambda_se", ks_cli_json_num(r->mc_lambda_se));
       json_object_object_add(j, "dsmc_lambda_jk_se", ks_cli_json_num(r->mc_lambda_jk_se));
+      json_object_object_add(j, "ranks", json_object_new_int(ks_par_size()));
       json_object_array_add(a, j);
     }
     ks_cli_print_json(a);
