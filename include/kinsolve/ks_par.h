@@ -34,6 +34,9 @@ int ks_par_enabled(void); /* 1 if built with MPI */
  * that rank's message into msg (msglen bytes).  *who (may be NULL) gets that
  * rank. */
 int ks_par_agree(int rc, char *msg, size_t msglen, int *who);
+/* The same, choosing among the failing ranks the one with the lowest key
+ * (e.g. the index of its first failing task) instead of the lowest rank. */
+int ks_par_agree_key(int rc, long key, char *msg, size_t msglen, int *who);
 
 /* Collective: the sum of x over the ranks (for timings, not results). */
 double ks_par_sum(double x);
@@ -43,6 +46,10 @@ int ks_par_owner(long k, long n);
 /* Collective: items[0..n-1] of `size` bytes each, item k filled by its
  * owner, become complete on every rank. */
 int ks_par_allgather_items(void *items, long n, size_t size);
+/* Tasks of unequal cost dealt round-robin: the owner of task k is k mod
+ * size; the gather that goes with it. */
+int ks_par_owner_cyclic(long k);
+int ks_par_allgather_cyclic(void *items, long n, size_t size);
 
 /* Shares the ensemble of h between the ranks (ks_dsmc_set_partition with the
  * MPI exchange); a no-op for one rank.  Every rank must then run h. */

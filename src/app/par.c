@@ -7,7 +7,9 @@
 
 #include "kinsolve/ks_io.h"
 
+#include <limits.h>
 #include <stdint.h>
+#include <stdlib.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -18,6 +20,7 @@ static int par_rank = 0, par_size = 1, par_on = 0;
 static int par_agreed = 0; /* the last failure went through ks_par_agree */
 static double par_comm = 0.0, par_wait = 0.0;
 static long par_ncoll = 0; /* collective calls made by this process */
+static double par_t0 = 0.0; /* MPI_Wtime at ks_par_init */
 
 int ks_par_enabled(void) { return 1; }
 
@@ -29,6 +32,7 @@ int ks_par_init(int *argc, char ***argv) {
   MPI_Comm_rank(MPI_COMM_WORLD, &par_rank);
   MPI_Comm_size(MPI_COMM_WORLD, &par_size);
   par_on = 1;
+  par_t0 = MPI_Wtime();
   if (par_rank != 0) ks_io_set_writer(0);
   return KS_OK;
 }
@@ -45,6 +49,12 @@ int ks_par_finish(int rc) {
     fflush(stderr);
     MPI_Abort(MPI_COMM_WORLD, rc);
   }
+  if (par_size > 1) { /* where rank 0's time went, for strong-scaling studies (docs/mpi.md) */
+    const double wall = MPI_Wtime() - par_t0;
+    if (par_rank == 0)
+      fprintf(stderr, "kinsolve: MPI %d ranks: rank 0 wall %.3f s, exchanges %.4f s, waiting for other ranks %.3f s\n",
+              par_size, wall, par_comm, par_wait);
+  }
   MPI_Finalize();
   par_on = 0;
   return rc;
@@ -54,15 +64,24 @@ int ks_par_rank(void) { return par_rank; }
 int ks_par_size(void) { return par_size; }
 
 int ks_par_agree(int rc, char *msg, size_t msglen, int *who) {
+  return ks_par_agree_key(rc, par_rank, msg, msglen, who);
+}
+
+int ks_par_agree_key(int rc, long key, char *msg, size_t msglen, int *who) {
   if (who) *who = 0;
   if (!par_on || par_size == 1) {
     par_agreed = rc != 0;
     return rc;
   }
   par_ncoll++;
-  int mine = rc ? par_rank : par_size, first = par_size;
-  MPI_Allreduce(&mine, &first, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
-  if (first == par_size) {
+  /* the lowest (key, rank) among the failing ranks */
+  struct {
+    long key;
+    int rank;
+  } mine = {rc ? key : LONG_MAX, rc ? par_rank : par_size}, best;
+  MPI_Allreduce(&mine, &best, 1, MPI_LONG_INT, MPI_MINLOC, MPI_COMM_WORLD);
+  const int first = best.rank;
+  if (best.key == LONG_MAX && first >= par_size) {
     par_agreed = 0;
     return 0;
   }
@@ -125,6 +144,43 @@ int ks_par_allgather_items(void *items, long n, size_t size) {
   return allgather_bytes(items, n, size);
 }
 
+int ks_par_owner_cyclic(long k) { return (int)(k % par_size); }
+
+int ks_par_allgather_cyclic(void *items, long n, size_t size) {
+  if (par_size == 1 || n < 1) return 0;
+  /* rank p's items p, p + P, ... are packed into its contiguous block of a
+   * buffer ordered by rank: block p holds the count(p) items of rank p */
+  char *buf = malloc((size_t)n * size), *it = items;
+  int counts[par_size], displs[par_size];
+  if (!buf) return KS_ENOMEM;
+  long off = 0;
+  for (int p = 0; p < par_size; p++) {
+    const long c = p < n ? (n - 1 - p) / par_size + 1 : 0;
+    if ((size_t)c * size > INT32_MAX || (size_t)off * size > INT32_MAX) {
+      free(buf);
+      return KS_EINVAL;
+    }
+    counts[p] = (int)((size_t)c * size);
+    displs[p] = (int)((size_t)off * size);
+    for (long j = 0; p == par_rank && j < c; j++)
+      memcpy(buf + (size_t)(off + j) * size, it + (size_t)(p + j * par_size) * size, size);
+    off += c;
+  }
+  par_ncoll++;
+  const double t0 = MPI_Wtime();
+  MPI_Barrier(MPI_COMM_WORLD);
+  const double t1 = MPI_Wtime();
+  const int e = MPI_Allgatherv(MPI_IN_PLACE, 0, MPI_DATATYPE_NULL, buf, counts, displs, MPI_BYTE,
+                               MPI_COMM_WORLD);
+  par_wait += t1 - t0;
+  par_comm += MPI_Wtime() - t1;
+  for (int p = 0; e == MPI_SUCCESS && p < par_size; p++)
+    for (long j = 0; j < counts[p] / (long)size; j++)
+      memcpy(it + (size_t)(p + j * par_size) * size, buf + (size_t)displs[p] + (size_t)j * size, size);
+  free(buf);
+  return e == MPI_SUCCESS ? 0 : KS_EIO;
+}
+
 static int dsmc_allgather(double *buf, long n, size_t len, void *user) {
   (void)user;
   return allgather_bytes(buf, n, len * sizeof(double));
@@ -165,6 +221,20 @@ int ks_par_agree(int rc, char *msg, size_t msglen, int *who) {
   (void)msglen;
   if (who) *who = 0;
   return rc;
+}
+int ks_par_agree_key(int rc, long key, char *msg, size_t msglen, int *who) {
+  (void)key;
+  return ks_par_agree(rc, msg, msglen, who);
+}
+int ks_par_owner_cyclic(long k) {
+  (void)k;
+  return 0;
+}
+int ks_par_allgather_cyclic(void *items, long n, size_t size) {
+  (void)items;
+  (void)n;
+  (void)size;
+  return 0;
 }
 double ks_par_sum(double x) { return x; }
 int ks_par_owner(long k, long n) {

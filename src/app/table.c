@@ -476,10 +476,11 @@ static int dsmc_row(const ks_model *m, const ks_steady_table_options *o, double 
 /* This process's rows (all of them with one rank). */
 static int steady_table_local(const double *alphas, int n, const ks_steady_table_options *o,
                               ks_steady_row *rows, ks_scene_log_fn log, void *user, char *msg,
-                              size_t msglen) {
+                              size_t msglen, int *at) {
   if (!alphas || n < 1 || !o || !rows) return KS_EINVAL;
   for (int k = 0; k < n; k++) {
     ks_steady_row *r = &rows[k];
+    *at = k; /* the row that fails, if one does */
     memset(r, 0, sizeof *r);
     r->alpha = alphas[k];
     ks_model m = {o->dim, alphas[k], 1.0, KS_KERNEL_HARD};
@@ -509,7 +510,7 @@ static int steady_table_local(const double *alphas, int n, const ks_steady_table
     r->mc_T_se = r->mc_a2_se = r->mc_lambda_se = NAN;
     r->sol_lambda_tfit = r->sol_zeta_floor = r->mc_lambda_jk_se = r->mc_lambda_fit_se = NAN;
     r->mc_chi2_dof = r->mc_T_fit = NAN;
-    if (ks_par_owner(k, n) != ks_par_rank()) continue; /* MPI: another rank's row */
+    if (ks_par_owner_cyclic(k) != ks_par_rank()) continue; /* MPI: another rank's row */
     if (o->modules & KS_SCENE_SOLVER) {
       rc = solver_row(&m, o, T0, st.lambda, r, msg, msglen);
       if (rc) return rc;
@@ -532,14 +533,15 @@ static int steady_table_local(const double *alphas, int n, const ks_steady_table
   return KS_OK;
 }
 
-/* MPI (ks_par.h): the alpha rows are split in contiguous blocks over the
- * ranks; the lowest failing rank's message (that of the first failing row)
- * reaches every rank; then every rank gets every row. */
+/* MPI (ks_par.h): the alpha rows are dealt round-robin to the ranks (their
+ * costs grow with alpha); the message of the first failing row reaches every
+ * rank, as in a serial run; then every rank gets every row. */
 int ks_steady_table(const double *alphas, int n, const ks_steady_table_options *o, ks_steady_row *rows,
                     ks_scene_log_fn log, void *user, char *msg, size_t msglen) {
-  int rc = steady_table_local(alphas, n, o, rows, log, user, msg, msglen);
+  int at = 0;
+  int rc = steady_table_local(alphas, n, o, rows, log, user, msg, msglen, &at);
   if (rc == KS_EINVAL && (!alphas || n < 1 || !o || !rows)) return rc; /* same on every rank */
-  rc = ks_par_agree(rc, msg, msglen, NULL);
-  if (!rc) rc = ks_par_allgather_items(rows, n, sizeof *rows);
+  rc = ks_par_agree_key(rc, at, msg, msglen, NULL);
+  if (!rc) rc = ks_par_allgather_cyclic(rows, n, sizeof *rows);
   return rc;
 }
