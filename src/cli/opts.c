@@ -208,6 +208,10 @@ json_object *ks_cli_json_num(double x) {
 }
 
 void ks_cli_print_json(json_object *obj) {
+  if (!ks_io_writer()) { /* MPI: only rank 0 prints the summary (ks_par.h) */
+    json_object_put(obj);
+    return;
+  }
   fputs(json_object_to_json_string_ext(obj, JSON_C_TO_STRING_PRETTY | JSON_C_TO_STRING_NOSLASHESCAPE),
         stdout);
   fputc('\n', stdout);
