@@ -5,14 +5,13 @@
  * where the three answers meet. */
 #include "kinsolve/ks_dsmc.h"
 #include "kinsolve/ks_io.h"
+#include "kinsolve/ks_par.h"
 #include "kinsolve/ks_scene.h"
 #include "kinsolve/ks_solver.h"
 #include "kinsolve/ks_sonine.h"
 
 #include <math.h>
 #include <omp.h>
-
-#include "kinsolve/ks_par.h"
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
