@@ -96,9 +96,9 @@ sum="$here/scaling$sfx.tsv"
 } > "$sum"
 cat "$sum" >&2
 gnuplot <<GP
-set terminal pngcairo size 900,560 font 'Sans,11'
+set terminal pngcairo noenhanced size 900,560 font 'Sans,11'
 set output '$here/scaling$sfx.png'
-set title 'kinsolve MPI strong scaling, shared 2-core machine, load ~15 (medians); ranks ${SS:-in one session}'
+set title 'kinsolve MPI strong scaling, shared 2-core machine, load average 11-18 (medians); ranks ${SS:-in one session}'
 set xlabel 'MPI ranks (1 OpenMP thread each)'
 set ylabel 'speed-up  wall(1 rank) / wall(K ranks)'
 set xrange [0.5:2.5]
