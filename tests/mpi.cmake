@@ -19,11 +19,13 @@ foreach(mode agreed unagreed)
             ${KS_MPIRUN} $<TARGET_FILE:test_par_fail> ${mode})
   set_tests_properties(mpi_fail_${mode} PROPERTIES LABELS "quick;mpi" TIMEOUT 60)
 endforeach()
-# kinsolve table: alpha rows split over 2 and 3 ranks, byte-identical files.
+# kinsolve table: alpha rows split over 2 and 3 ranks, byte-identical files
+# (the table and the --curves files of every row).
 add_test(NAME mpi_table COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi_table.sh ${KS_MPIRUN} ${KS_CLI}
          ${CMAKE_CURRENT_BINARY_DIR}/mpi_table_out)
 set_tests_properties(mpi_table PROPERTIES LABELS "quick;mpi" TIMEOUT 120)
-# kinsolve scene: DSMC ensembles shared by 2 ranks, byte-identical files.
+# kinsolve scene: 2 states dealt to 2 ranks, or shared DSMC ensembles on 3
+# ranks; byte-identical files.  Long: it runs the solver (about 10 s idle).
 add_test(NAME mpi_scene COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi_scene.sh ${KS_MPIRUN} ${KS_CLI}
          ${CMAKE_CURRENT_BINARY_DIR}/mpi_scene_out)
-set_tests_properties(mpi_scene PROPERTIES LABELS "quick;mpi" TIMEOUT 120)
+set_tests_properties(mpi_scene PROPERTIES LABELS "long;mpi" TIMEOUT 300)

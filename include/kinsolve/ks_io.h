@@ -55,6 +55,18 @@ int ks_write_file_atomic(const char *path, const void *data, size_t len);
  * succeed, so that only rank 0 writes. */
 void ks_io_set_writer(int on);
 int ks_io_writer(void);
+/* Capture (a non-writing rank only): with it on, TSVs and atomic writes are
+ * kept in memory instead, for rank 0 to write (ks_par_flush_files);
+ * ks_mkdir_p and figures still do nothing.  ks_io_captured lists them in
+ * order; ks_io_captured_clear frees them. */
+typedef struct ks_io_file {
+  char *path;
+  char *data;
+  size_t len;
+} ks_io_file;
+void ks_io_set_capture(int on);
+size_t ks_io_captured(const ks_io_file **files);
+void ks_io_captured_clear(void);
 /* mkdir -p. */
 int ks_mkdir_p(const char *path);
 /* Joins dir and name into buf; KS_EINVAL if it does not fit. */

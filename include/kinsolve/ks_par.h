@@ -51,6 +51,12 @@ int ks_par_allgather_items(void *items, long n, size_t size);
 int ks_par_owner_cyclic(long k);
 int ks_par_allgather_cyclic(void *items, long n, size_t size);
 
+/* Collective: the files the other ranks captured (ks_io_set_capture) are
+ * sent to rank 0, which writes each atomically, in rank order; the captures
+ * are then cleared.  Returns rank 0's write status on rank 0, 0 elsewhere
+ * (pass it through ks_par_agree). */
+int ks_par_flush_files(void);
+
 /* Shares the ensemble of h between the ranks (ks_dsmc_set_partition with the
  * MPI exchange); a no-op for one rank.  Every rank must then run h. */
 int ks_par_dsmc_attach(ks_dsmc *h);

@@ -196,6 +196,65 @@ static int dsmc_allsum(uint64_t *v, size_t n, void *user) {
   return e == MPI_SUCCESS ? 0 : KS_EIO;
 }
 
+int ks_par_flush_files(void) {
+  if (par_size == 1) return 0;
+  /* each rank packs its files: [path length, data length] as two uint64, path, data */
+  const ks_io_file *f = NULL;
+  const size_t nf = par_rank ? ks_io_captured(&f) : 0;
+  size_t bytes = 0;
+  for (size_t i = 0; i < nf; i++) bytes += 16 + strlen(f[i].path) + f[i].len;
+  char *pack = malloc(bytes ? bytes : 1);
+  int bad = !pack || bytes > INT32_MAX;
+  size_t off = 0;
+  for (size_t i = 0; !bad && i < nf; i++) {
+    const uint64_t lp = strlen(f[i].path), ld = f[i].len;
+    memcpy(pack + off, &lp, 8);
+    memcpy(pack + off + 8, &ld, 8);
+    memcpy(pack + off + 16, f[i].path, lp);
+    memcpy(pack + off + 16 + lp, f[i].data, ld);
+    off += 16 + lp + ld;
+  }
+  int mine = bad ? -1 : (int)bytes, sizes[par_size], displs[par_size];
+  par_ncoll++;
+  const double t0 = MPI_Wtime();
+  MPI_Gather(&mine, 1, MPI_INT, sizes, 1, MPI_INT, 0, MPI_COMM_WORLD);
+  long total = 0;
+  int rc = 0;
+  if (par_rank == 0)
+    for (int p = 0; p < par_size; p++) {
+      if (sizes[p] < 0) rc = KS_ENOMEM; /* that rank could not pack: its bytes count 0 */
+      displs[p] = (int)total;
+      total += sizes[p] > 0 ? sizes[p] : 0;
+      if (sizes[p] < 0) sizes[p] = 0;
+    }
+  if (total > INT32_MAX) rc = KS_EINVAL;
+  char *all = par_rank == 0 ? malloc(total > 0 && !rc ? (size_t)total : 1) : NULL;
+  if (par_rank == 0 && !all) rc = KS_ENOMEM;
+  if (par_rank == 0 && rc) /* receive nothing, but take part in the gather */
+    for (int p = 0; p < par_size; p++) sizes[p] = displs[p] = 0;
+  MPI_Gatherv(pack, bad ? 0 : (int)bytes, MPI_BYTE, all, sizes, displs, MPI_BYTE, 0, MPI_COMM_WORLD);
+  par_comm += MPI_Wtime() - t0;
+  free(pack);
+  ks_io_captured_clear();
+  if (par_rank != 0) return 0;
+  for (long q = 0; !rc && q < total;) {
+    uint64_t lp, ld;
+    memcpy(&lp, all + q, 8);
+    memcpy(&ld, all + q + 8, 8);
+    char path[4096];
+    if (lp >= sizeof path) {
+      rc = KS_EINVAL;
+      break;
+    }
+    memcpy(path, all + q + 16, lp);
+    path[lp] = '\0';
+    rc = ks_write_file_atomic(path, all + q + 16 + lp, ld);
+    q += 16 + (long)lp + (long)ld;
+  }
+  free(all);
+  return rc;
+}
+
 int ks_par_dsmc_attach(ks_dsmc *h) {
   if (!h || par_size == 1) return KS_OK;
   ks_dsmc_partition p = {par_rank, par_size, dsmc_allgather, dsmc_allsum, NULL};
@@ -252,6 +311,7 @@ int ks_par_dsmc_attach(ks_dsmc *h) {
   (void)h;
   return KS_OK;
 }
+int ks_par_flush_files(void) { return 0; }
 double ks_par_comm_seconds(void) { return 0.0; }
 double ks_par_wait_seconds(void) { return 0.0; }
 

@@ -29,11 +29,13 @@ typedef struct {
   size_t msglen;
   int nt;
   double *t; /* output times */
+  int share_dsmc; /* MPI: every rank runs every state, the ranks share each DSMC ensemble */
+  int quiet_log;  /* MPI: another rank logs */
 } run_ctx;
 
 static void logf_(run_ctx *c, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 static void logf_(run_ctx *c, const char *fmt, ...) {
-  if (!c->log) return;
+  if (!c->log || c->quiet_log) return;
   char line[512];
   va_list ap;
   va_start(ap, fmt);
@@ -405,7 +407,7 @@ static int run_dsmc(run_ctx *c, const ks_scene_state *st, int k, const char *lab
   ks_dsmc *h = NULL;
   char m[256];
   int rc = ks_dsmc_create(&o, &h, m, sizeof m);
-  if (!rc && (rc = ks_par_dsmc_attach(h))) snprintf(m, sizeof m, "%s", ks_dsmc_error(h)); /* MPI: ranks share the runs */
+  if (!rc && c->share_dsmc && (rc = ks_par_dsmc_attach(h))) snprintf(m, sizeof m, "%s", ks_dsmc_error(h)); /* MPI: ranks share the runs */
   if (rc) {
     ks_dsmc_free(&h);
     return fail(c, rc, "DSMC set-up for %s: %s", label, m);
@@ -773,7 +775,7 @@ int ks_scene_run(const ks_scene *sc, ks_scene_result *res, ks_scene_log_fn log, 
                  char *msg, size_t msglen) {
   if (!sc || !res || sc->n_states < 1) return KS_EINVAL;
   memset(res, 0, sizeof *res);
-  run_ctx c = {sc, log, user, msg, msglen, sc->nout, NULL};
+  run_ctx c = {sc, log, user, msg, msglen, sc->nout, NULL, 0, 0};
   const double t_start = ks_wall_seconds();
   int rc = ks_mkdir_p(sc->out);
   if (rc) return fail(&c, rc, "cannot create the output folder '%s'", sc->out);
@@ -798,6 +800,15 @@ int ks_scene_run(const ks_scene *sc, ks_scene_result *res, ks_scene_log_fn log, 
     ks_sonine_steady_state(so, &sst);
   }
   const int compare = (sc->modules & KS_SCENE_SOLVER) && (sc->modules & KS_SCENE_DSMC);
+  /* MPI (ks_par.h): with at least as many states as ranks the states are
+   * dealt round-robin, and the files of the other ranks are written by rank 0
+   * after the loop; with fewer states every rank runs every state and the
+   * ranks share each DSMC ensemble (rank 0 writes and logs). */
+  const int P = ks_par_size(), me = ks_par_rank(), split = P > 1 && sc->n_states >= P;
+  c.share_dsmc = P > 1 && !split;
+  c.quiet_log = c.share_dsmc && me != 0;
+  if (split) ks_io_set_capture(1);
+  int at = 0;
   res->n_states = sc->n_states;
   res->pass = 1;
   double dmin = INFINITY, dmax = 0.0;
@@ -813,6 +824,8 @@ int ks_scene_run(const ks_scene *sc, ks_scene_result *res, ks_scene_log_fn log, 
     r->pass = -1;
     dmin = fmin(dmin, r->delta_star0);
     dmax = fmax(dmax, r->delta_star0);
+    if (split && k % P != me) continue; /* another rank's state */
+    at = k;
     logf_(&c, "state %d/%d: %s (Delta*_0 = %.4g, a2_0 = %.4g)", k + 1, sc->n_states, r->label,
           r->delta_star0, r->a2_0);
     if (so) {
@@ -841,6 +854,19 @@ int ks_scene_run(const ks_scene *sc, ks_scene_result *res, ks_scene_log_fn log, 
             r->pass ? "pass" : "FAIL");
     }
   }
+  if (split) { /* every rank: all state results; rank 0: all files */
+    rc = ks_par_agree_key(rc, at, msg, msglen, NULL);
+    if (!rc) rc = ks_par_allgather_cyclic(res->st, sc->n_states, sizeof res->st[0]);
+    if (!rc && (rc = ks_par_flush_files())) fail(&c, rc, "writing the files of the other ranks into '%s' failed", sc->out);
+    ks_io_set_capture(0);
+    ks_io_captured_clear();
+    rc = ks_par_agree(rc, msg, msglen, NULL);
+    res->pass = 1;
+    for (int k = 0; !rc && compare && k < sc->n_states; k++) {
+      res->compared = 1;
+      if (res->st[k].pass == 0) res->pass = 0;
+    }
+  }
   if (!rc && compare) {
     char path[KS_SCENE_PATH_MAX + 256];
     const char *cols[] = {"state", "T0", "max_z_T", "max_z_a2", "bound_T", "bound_a2", "sigma", "pass"};
@@ -860,7 +886,7 @@ int ks_scene_run(const ks_scene *sc, ks_scene_result *res, ks_scene_log_fn log, 
     if (!rc) rc = ks_tsv_finish(f, NULL);
     ks_tsv_free(&f);
   }
-  if (!rc && sc->figure != KS_FIG_NONE) {
+  if (!rc && sc->figure != KS_FIG_NONE && ks_io_writer()) { /* MPI: rank 0 draws */
     char png[KS_SCENE_PATH_MAX + 256];
     char name[96];
     snprintf(name, sizeof name, "%s.png", sc->name);
@@ -914,7 +940,7 @@ int ks_scene_compare_file(const char *dsmc_path, const char *out, int threads, k
   snprintf(sc.out, sizeof sc.out, "%s", out);
   if (threads > 0) sc.threads = threads;
   const int nt = tab->nrows, has_a2 = ia >= 0 && ias >= 0;
-  run_ctx c = {&sc, log, user, msg, msglen, nt, NULL};
+  run_ctx c = {&sc, log, user, msg, msglen, nt, NULL, 0, 0};
   double *mem = calloc((size_t)nt * 9, sizeof(double));
   if (!mem) {
     ks_table_free(&tab);

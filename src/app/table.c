@@ -535,13 +535,22 @@ static int steady_table_local(const double *alphas, int n, const ks_steady_table
 
 /* MPI (ks_par.h): the alpha rows are dealt round-robin to the ranks (their
  * costs grow with alpha); the message of the first failing row reaches every
- * rank, as in a serial run; then every rank gets every row. */
+ * rank, as in a serial run; then every rank gets every row, and rank 0
+ * writes the curve files (--curves) of the other ranks. */
 int ks_steady_table(const double *alphas, int n, const ks_steady_table_options *o, ks_steady_row *rows,
                     ks_scene_log_fn log, void *user, char *msg, size_t msglen) {
   int at = 0;
+  const int par = ks_par_size() > 1;
+  if (par) ks_io_set_capture(1);
   int rc = steady_table_local(alphas, n, o, rows, log, user, msg, msglen, &at);
   if (rc == KS_EINVAL && (!alphas || n < 1 || !o || !rows)) return rc; /* same on every rank */
   rc = ks_par_agree_key(rc, at, msg, msglen, NULL);
   if (!rc) rc = ks_par_allgather_cyclic(rows, n, sizeof *rows);
+  if (!rc && par && (rc = ks_par_flush_files())) snprintf(msg, msglen, "writing the curves of the other ranks failed");
+  if (par) {
+    ks_io_set_capture(0);
+    ks_io_captured_clear();
+    rc = ks_par_agree(rc, msg, msglen, NULL);
+  }
   return rc;
 }

@@ -27,7 +27,7 @@ static const char scene_help[] =
 
 static void to_stderr(const char *line, void *user) {
   (void)user;
-  if (ks_par_rank() == 0) fprintf(stderr, "%s\n", line); /* MPI: one log */
+  fprintf(stderr, "%s\n", line);
 }
 
 static json_object *result_json(const ks_scene *sc, const ks_scene_result *r) {
@@ -148,9 +148,10 @@ int ks_cmd_scene(int argc, char **argv) {
     off += snprintf(sc.command + off, sizeof sc.command - off, " %s", argv[i]);
   ks_scene_result res;
   if (ks_par_rank() == 0) fprintf(stderr, "kinsolve: scene %s -> %s\n", sc.name, sc.out);
-  /* MPI: every rank runs the scene, the DSMC ensembles are shared, rank 0
-   * writes.  A failure (e.g. a file of rank 0) is not agreed: ks_par_finish
-   * then aborts the job, as the other ranks may wait in an exchange. */
+  /* MPI: the states, or each DSMC ensemble, are split over the ranks; rank 0
+   * writes (ks_scene_run).  A failure that ks_scene_run did not agree on
+   * (with shared ensembles) makes ks_par_finish abort the job, as the other
+   * ranks may wait in an exchange. */
   rc = ks_scene_run(&sc, &res, to_stderr, NULL, msg, sizeof msg);
   if (rc) {
     ks_cli_error("scene %s: %s", sc.name, msg);

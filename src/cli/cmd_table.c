@@ -101,10 +101,6 @@ int ks_cmd_table(int argc, char **argv) {
     ks_solver_options_default(&g, &so);
     if (ks_solver_options_check(&g, &mo, &so, m, sizeof m)) return ks_cli_lib_error(m);
   }
-  if (curves && ks_par_size() > 1) { /* the rows of other ranks write no file */
-    ks_cli_error("option --curves: not available with %d MPI ranks; run it with one rank", ks_par_size());
-    return KS_EXIT_USAGE;
-  }
   if (ks_par_agree(ks_cli_make_outdir(out), NULL, 0, NULL)) return KS_EXIT_FAIL; /* rank 0 creates it */
   if (curves) o.curves_dir = out;
   ks_steady_row rows[32];

@@ -23,6 +23,9 @@ struct ks_tsv {
   int finished;
   char *path;
   char *tmp;
+  char *mbuf; /* captured (a non-writing rank with capture on): open_memstream */
+  size_t mlen;
+  int mem;
 };
 
 /* 0 in the ranks of an MPI job other than rank 0: they publish no file
@@ -30,6 +33,48 @@ struct ks_tsv {
 static int io_writer = 1;
 void ks_io_set_writer(int on) { io_writer = on != 0; }
 int ks_io_writer(void) { return io_writer; }
+
+/* Files a non-writing rank would have written, kept for rank 0 (capture on). */
+static int io_capture = 0;
+static ks_io_file *cap_files = NULL;
+static size_t cap_n = 0, cap_max = 0;
+void ks_io_set_capture(int on) { io_capture = on != 0; }
+size_t ks_io_captured(const ks_io_file **files) {
+  if (files) *files = cap_files;
+  return cap_n;
+}
+void ks_io_captured_clear(void) {
+  for (size_t i = 0; i < cap_n; i++) {
+    free(cap_files[i].path);
+    free(cap_files[i].data);
+  }
+  free(cap_files);
+  cap_files = NULL;
+  cap_n = cap_max = 0;
+}
+/* Takes data (malloc'ed, len bytes); copies path. */
+static int capture_add(const char *path, char *data, size_t len) {
+  if (cap_n == cap_max) {
+    size_t m = cap_max ? 2 * cap_max : 16;
+    ks_io_file *f = realloc(cap_files, m * sizeof *f);
+    if (!f) {
+      free(data);
+      return KS_ENOMEM;
+    }
+    cap_files = f;
+    cap_max = m;
+  }
+  char *p = strdup(path);
+  if (!p) {
+    free(data);
+    return KS_ENOMEM;
+  }
+  cap_files[cap_n].path = p;
+  cap_files[cap_n].data = data;
+  cap_files[cap_n].len = len;
+  cap_n++;
+  return KS_OK;
+}
 
 static int open_temp(const char *path, char **tmp_out, FILE **fp_out) {
   if (!io_writer) { /* a non-writing rank: the rows go nowhere */
@@ -97,7 +142,14 @@ int ks_tsv_open(ks_tsv **out, const char *path, int ncols,
     free(t);
     return KS_ENOMEM;
   }
-  int rc = open_temp(path, &t->tmp, &t->fp);
+  int rc = KS_OK;
+  if (!io_writer && io_capture) {
+    t->mem = 1;
+    t->fp = open_memstream(&t->mbuf, &t->mlen);
+    if (!t->fp) rc = KS_ENOMEM;
+  } else {
+    rc = open_temp(path, &t->tmp, &t->fp);
+  }
   if (rc) {
     free(t->path);
     free(t);
@@ -133,6 +185,17 @@ int ks_tsv_finish(ks_tsv *t, const char *incomplete_reason) {
   if (!t || t->finished) return KS_EINVAL;
   if (incomplete_reason) fprintf(t->fp, "# INCOMPLETE: %s\n", incomplete_reason);
   t->finished = 1;
+  if (t->mem) { /* captured for rank 0 */
+    int bad = fclose(t->fp) != 0;
+    t->fp = NULL;
+    char *d = t->mbuf;
+    t->mbuf = NULL;
+    if (bad) {
+      free(d);
+      return KS_EIO;
+    }
+    return capture_add(t->path, d, t->mlen);
+  }
   int rc = publish(t->fp, t->tmp, t->path);
   t->fp = NULL;
   return rc;
@@ -145,6 +208,7 @@ void ks_tsv_free(ks_tsv **tp) {
     fclose(t->fp);
     if (t->tmp) unlink(t->tmp);
   }
+  free(t->mbuf);
   free(t->tmp);
   free(t->path);
   free(t);
@@ -153,6 +217,12 @@ void ks_tsv_free(ks_tsv **tp) {
 
 int ks_write_file_atomic(const char *path, const void *data, size_t len) {
   if (!path || (!data && len)) return KS_EINVAL;
+  if (!io_writer && io_capture) {
+    char *d = malloc(len ? len : 1);
+    if (!d) return KS_ENOMEM;
+    if (len) memcpy(d, data, len);
+    return capture_add(path, d, len);
+  }
   if (!io_writer) return KS_OK;
   char *tmp;
   FILE *fp;
