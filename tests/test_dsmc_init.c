@@ -1,5 +1,6 @@
 /* test_dsmc_init.c — initial states of the DSMC (shared ks_init spec):
- * gauss, square and bigauss in d = 2, 3.  At t = 0 the pooled a2 must equal
+ * gauss, square, bigauss and sonine:A2 in d = 2, 3 (sonine: also a3(0) = 0,
+ * exact for phi_M (1 + A2 S2), with the same tolerance as a2).  At t = 0 the pooled a2 must equal
  * the exact ks_init_a2 (0, -6/(5(d+2)), (2 sum T_i^2 + d^2)/(d(d+2)) - 1)
  * within 3 standard errors plus 2/N (momentum removal shifts <|v-V|^4> at
  * O(1/N)); <T(0)> = T0 within 3 standard errors; with rescale_T0 every
@@ -34,6 +35,10 @@ static void one(int d, const char *spec, int rescale) {
   const double a2x = ks_init_a2(&o.init, d);
   snprintf(what, sizeof what, "d=%d %s%s: a2(0) vs exact", d, spec, rescale ? " (rescaled)" : "");
   KS_CHECK_CLOSE(what, r->a2[0], a2x, 3 * r->a2_se[0] + 2.0 / o.particles);
+  if (o.init.kind == KS_INIT_SONINE) {
+    snprintf(what, sizeof what, "d=%d %s: a3(0) vs 0", d, spec);
+    KS_CHECK_CLOSE(what, r->a3[0], 0.0, 3 * r->a3_se[0] + 2.0 / o.particles);
+  }
   snprintf(what, sizeof what, "d=%d %s%s: T(0) vs T0", d, spec, rescale ? " (rescaled)" : "");
   KS_CHECK_CLOSE(what, r->T[0], o.T0, rescale ? 1e-12 * o.T0 : 3 * r->T_se[0]);
   if (rescale) KS_CHECK(r->T_se[0] < 1e-12 * o.T0, "rescaled T_se(0) = %g", r->T_se[0]);
@@ -47,6 +52,8 @@ int main(void) {
     one(d, "square", 0);
     one(d, d == 2 ? "bigauss:1.5,0.5" : "bigauss:2,0.5,0.5", 0);
     one(d, "square", 1);
+    one(d, "sonine:0.4", 0);
+    one(d, d == 2 ? "sonine:1" : "sonine:0.8", 0); /* the largest A2: phi vanishes on a shell */
   }
   KS_TEST_DONE();
 }

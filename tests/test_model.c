@@ -115,7 +115,7 @@ int main(void) {
 
   /* Exact a2 of the initial states against 1D quadrature of their moments. */
   for (int d = 2; d <= 3; d++) {
-    ks_init sq = {KS_INIT_SQUARE, {1, 1, 1}, ""};
+    ks_init sq = {.kind = KS_INIT_SQUARE, .temp = {1, 1, 1}};
     /* uniform on [-a, a]: <x^2> = a^2/3, <x^4> = a^4/5, a^2 = 3/2 */
     const double a = ks_init_square_halfwidth(), x2 = a * a / 3, x4 = pow(a, 4) / 5;
     const double c4 = d * x4 + d * (d - 1) * x2 * x2;
@@ -134,6 +134,40 @@ int main(void) {
     }
     snprintf(what, sizeof what, "d=%d a2 of bigauss:3,1", d);
     KS_CHECK_CLOSE(what, ks_init_a2(&bg, d), ks_a2_from_raw(d, m2, m4), 1e-15);
+  }
+
+  /* sonine:A2: a2 = A2 (quadrature of (3.8) with a3 = 0), the range
+   * 0 <= A2 <= 4/(d+2) is where 1 + A2 S2(x) >= 0 for all x >= 0 (scanned),
+   * and values outside it are refused. */
+  {
+    gsl_integration_workspace *wq = gsl_integration_workspace_alloc(1000);
+    for (int d = 2; d <= 3; d++) {
+      ks_init so;
+      KS_CHECK(ks_init_parse("sonine:0.3", d, &so, msg, sizeof msg) == KS_OK && so.kind == KS_INIT_SONINE,
+               "sonine:0.3 d=%d: %s", d, msg);
+      const double m2 = moment(d, 1, 0.3, 0.0, wq), m4 = moment(d, 2, 0.3, 0.0, wq);
+      snprintf(what, sizeof what, "d=%d a2 of sonine:0.3", d);
+      /* quadrature at 1e-13 relative */
+      KS_CHECK_CLOSE(what, ks_init_a2(&so, d), ks_a2_from_raw(d, m2, m4), 1e-11);
+      const double amax = ks_init_sonine_a2_max(d);
+      double mn = 1e300;
+      for (int i = 0; i <= 200000; i++) {
+        const double x = 20.0 * i / 200000.0;
+        mn = fmin(mn, 1.0 + amax * ks_sonine_poly(d, 2, x));
+      }
+      /* the minimum at x = (d+2)/2 is on the scan grid for d = 2, 3 */
+      KS_CHECK(fabs(mn) < 1e-12, "d=%d: min of 1 + A2max S2 = %g, expected 0", d, mn);
+      char spec[64];
+      snprintf(spec, sizeof spec, "sonine:%.17g", amax);
+      KS_CHECK(ks_init_parse(spec, d, &so, msg, sizeof msg) == KS_OK, "%s accepted", spec);
+      snprintf(spec, sizeof spec, "sonine:%.17g", amax * (1 + 1e-12));
+      KS_CHECK(ks_init_parse(spec, d, &so, msg, sizeof msg) == KS_EINVAL && strstr(msg, "negative"),
+               "%s refused with a reason (%s)", spec, msg);
+      const char *bads[] = {"sonine:", "sonine:-0.01", "sonine:0.1x", "sonine: 0.1", "sonine:nan", "sonine:inf"};
+      for (size_t k = 0; k < sizeof bads / sizeof bads[0]; k++)
+        KS_CHECK(ks_init_parse(bads[k], d, &so, msg, sizeof msg) == KS_EINVAL, "'%s' must be refused", bads[k]);
+    }
+    gsl_integration_workspace_free(wq);
   }
 
   /* Atomic TSV: invisible until finished, NaN refused, discard on free. */

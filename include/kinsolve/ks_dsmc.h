@@ -83,6 +83,9 @@ typedef struct ks_dsmc_options {
                        stays exactly Gaussian (pooled a2(0) = 0 exactly) */
   int hist_bins;    /* 0 = no histograms; else bins of |c| on [0, hist_cmax] */
   double hist_cmax;
+  double t_switch;        /* > 0: alpha becomes alpha_switch at t = t_switch (a
+                             protocol of the Kovacs scene); 0 (default): never */
+  double alpha_switch;    /* 0 < alpha_switch <= 1 when t_switch > 0 */
   double majorant_factor; /* 1 .. 100 (default 1): G is multiplied by it; any
                              value gives the same process (thinning), only
                              slower — used to test that exactness */

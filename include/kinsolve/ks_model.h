@@ -107,12 +107,17 @@ double ks_sonine_poly(int dim, int j, double x);
  *   square           uniform in [-a, a]^d with a = sqrt(3/2)
  *   bigauss:TX,TY[,TZ]  phi ~ exp(-c_x^2/TX - c_y^2/TY [- c_z^2/TZ]), with
  *                    TZ = TY in 3D when omitted; rescaled so TX+TY(+TZ) = d
+ *   sonine:A2        phi = pi^{-d/2} exp(-c^2) [1 + A2 S^(2)(c^2)] (S^(2) of
+ *                    (3.10)): a2 = A2 exactly; 0 <= A2 <= 4/(d+2), the range
+ *                    where phi >= 0 (min S^(2) = -(d+2)/4; for A2 < 0 phi is
+ *                    negative at large c)
  *   file:PATH        (solver only) a TSV of grid values, see the solver. */
 typedef enum {
   KS_INIT_GAUSS = 0,
   KS_INIT_SQUARE = 1,
   KS_INIT_BIGAUSS = 2,
-  KS_INIT_FILE = 3
+  KS_INIT_FILE = 3,
+  KS_INIT_SONINE = 4
 } ks_init_kind;
 
 #define KS_INIT_PATH_MAX 1024
@@ -120,13 +125,16 @@ typedef struct ks_init {
   ks_init_kind kind;
   double temp[3];              /* bigauss axis temperatures (after rescaling) */
   char path[KS_INIT_PATH_MAX]; /* file: */
+  double a2;                   /* sonine: the coefficient A2 (= a2 of the state) */
 } ks_init;
+/* Largest A2 of sonine:A2 for which phi >= 0: 4/(d+2). */
+double ks_init_sonine_a2_max(int dim);
 
-/* Parses "gauss", "square", "bigauss:TX,TY[,TZ]" or "file:PATH" for
+/* Parses "gauss", "square", "bigauss:TX,TY[,TZ]", "sonine:A2" or "file:PATH" for
  * dimension dim; rescales bigauss temperatures to sum to dim. */
 int ks_init_parse(const char *spec, int dim, ks_init *out, char *msg, size_t msglen);
 /* Exact a2 (3.11) of an initial state: 0 (gauss), -6/(5(d+2)) (square),
- * (2 sum T_i^2 + d^2)/(d(d+2)) - 1 (bigauss); NaN for file:. */
+ * (2 sum T_i^2 + d^2)/(d(d+2)) - 1 (bigauss), A2 (sonine); NaN for file:. */
 double ks_init_a2(const ks_init *init, int dim);
 /* Half-width of the square state: sqrt(3/2). */
 double ks_init_square_halfwidth(void);

@@ -175,8 +175,15 @@ int ks_solver_drift(ks_solver *s, const double *phi, double *D);
 typedef enum {
   KS_SOLVER_REACHED = 0, /* the requested s or t */
   KS_SOLVER_STEADY = 1,  /* |zeta| < steady_tol */
-  KS_SOLVER_SMAX = 2     /* s_max */
+  KS_SOLVER_SMAX = 2,    /* s_max */
+  KS_SOLVER_TSTOP = 3    /* T reached the value set by ks_solver_set_stop_T */
 } ks_solver_stop;
+
+/* T_stop > 0: every later advance (and ks_solver_run) stops where T crosses
+ * T_stop, from either side (CVODE root finding on Delta*), with
+ * why = KS_SOLVER_TSTOP and the state there; 0 switches it off.  Used to
+ * switch a protocol parameter at a given temperature (the Kovacs scene). */
+int ks_solver_set_stop_T(ks_solver *s, double T_stop);
 
 /* Advance to s = s_out, or to physical time t = t_out (root finding on t),
  * stopping early at steady state or s_max.  On a CVODE failure returns

@@ -190,7 +190,7 @@ static int solver_row(const ks_model *m, const ks_steady_table_options *o, doubl
   ks_solver *S = NULL;
   int rc = ks_solver_options_check(&g, m, &so, msg, msglen);
   if (!rc) rc = ks_solver_create(&g, m, &so, &S);
-  ks_init gauss = {KS_INIT_GAUSS, {1, 1, 1}, ""};
+  ks_init gauss = {.kind = KS_INIT_GAUSS, .temp = {1, 1, 1}};
   if (!rc) {
     rc = ks_solver_init(S, &gauss, T0);
     if (rc) snprintf(msg, msglen, "solver: %s", ks_solver_error(S));

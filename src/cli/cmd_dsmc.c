@@ -22,7 +22,7 @@ static const char help[] =
     "%s"
     "Other options:\n"
     "  --T0 T          initial temperature, 0 < T <= 1e12 (default 200)\n"
-    "  --init S        gauss | square | bigauss:TX,TY[,TZ] (default gauss)\n"
+    "  --init S        gauss | square | bigauss:TX,TY[,TZ] | sonine:A2 (0 <= A2 <= 4/(d+2)) (default gauss)\n"
     "  --particles N   particles per trajectory, 2 <= N <= 1e7 (default 1000)\n"
     "  --runs R        trajectories, 2 <= R <= 1e9 (default 5000)\n"
     "  --tmax T        end time, 0 < T <= 1e9 (default 4)\n"
@@ -32,6 +32,7 @@ static const char help[] =
     "                  results are bitwise identical for any T\n"
     "  --delta D       Delta in units of Delta: 1 = the model, 0 = switched off\n"
     "                  (validation), 0 <= D <= 1e6 (default 1)\n"
+    "  --switch-t T --switch-alpha A   alpha becomes A at time T (Kovacs protocol)\n"
     "  --rescale       rescale each trajectory so that T(0) = T0 exactly (default:\n"
     "                  <T(0)> = T0 and the initial state keeps its exact shape)\n"
     "  --hist          also write |c| histograms at the output times\n"
@@ -99,6 +100,10 @@ static int parse(int argc, char **argv, dsmc_args *a) {
         ks_cli_error("option --out: empty folder name");
         rc = KS_EXIT_USAGE;
       } else a->out = v;
+    } else if ((r = ks_cli_match(argc, argv, &i, "--switch-t", &v)) != 0) {
+      rc = r < 0 ? KS_EXIT_USAGE : ks_cli_num("--switch-t", v, &a->o.t_switch);
+    } else if ((r = ks_cli_match(argc, argv, &i, "--switch-alpha", &v)) != 0) {
+      rc = r < 0 ? KS_EXIT_USAGE : ks_cli_num("--switch-alpha", v, &a->o.alpha_switch);
     } else if (ks_cli_flag(argv, i, "--rescale")) {
       a->o.rescale_T0 = 1;
     } else if (ks_cli_flag(argv, i, "--hist")) {
@@ -120,7 +125,7 @@ static int parse(int argc, char **argv, dsmc_args *a) {
     return KS_EXIT_USAGE;
   }
   if (a->o.init.kind == KS_INIT_FILE) {
-    ks_cli_error("option --init: '%s': DSMC supports gauss, square, bigauss:TX,TY[,TZ]", a->init);
+    ks_cli_error("option --init: '%s': DSMC supports gauss, square, bigauss:TX,TY[,TZ], sonine:A2", a->init);
     return KS_EXIT_USAGE;
   }
   if (!a->hist) a->o.hist_bins = 0;
@@ -282,11 +287,13 @@ int ks_cmd_dsmc(int argc, char **argv) {
            "%s\n"
            "kinsolve %s; DSMC of the Delta model (paper Sec. IV), exact continuous-time sampling\n"
            "seed %llu; dim %d; alpha %.17g; ge %.17g; delta %.17g; T0 %.17g; init %s; rescale %d\n"
+           "alpha switch: t_switch %.17g; alpha_switch %.17g (t_switch 0: none)\n"
            "particles %ld; runs %ld; tmax %.17g; nout %d; threads %d (output independent of threads)\n"
            "units: m = Delta = 1, T in m Delta^2, t in l/Delta; Delta_star = 1/sqrt(2T); s = int sqrt(2T) dt\n"
            "collisions %.0f; candidates %.0f; restarts %.0f; wall %.3f s",
            cmd, ks_version(), (unsigned long long)a.o.seed, a.o.model.dim, a.o.model.alpha,
-           a.o.model.ge, a.o.delta, a.o.T0, a.init, a.o.rescale_T0, a.o.particles, a.o.runs,
+           a.o.model.ge, a.o.delta, a.o.T0, a.init, a.o.rescale_T0, a.o.t_switch, a.o.alpha_switch,
+           a.o.particles, a.o.runs,
            a.o.tmax, a.o.nout, r->threads, r->collisions, r->candidates, r->restarts,
            r->wall_seconds);
   st = write_main(path_main, meta, r);
@@ -315,6 +322,10 @@ int ks_cmd_dsmc(int argc, char **argv) {
     json_object_object_add(o, "ge", num(a.o.model.ge));
     json_object_object_add(o, "delta", num(a.o.delta));
     json_object_object_add(o, "T0", num(a.o.T0));
+    if (a.o.t_switch > 0) {
+      json_object_object_add(o, "t_switch", num(a.o.t_switch));
+      json_object_object_add(o, "alpha_switch", num(a.o.alpha_switch));
+    }
     json_object_object_add(o, "init", json_object_new_string(a.init));
     json_object_object_add(o, "particles", json_object_new_int64(a.o.particles));
     json_object_object_add(o, "runs", json_object_new_int64(a.o.runs));

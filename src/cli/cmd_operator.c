@@ -29,7 +29,7 @@ static const char help[] =
     "Other options:\n"
     "  --grid N          points per axis, even, 8 <= N <= 512 (default 64)\n"
     "  --delta-star D    Delta* = Delta/v0, 0 <= D <= 10 (default 0.15)\n"
-    "  --init S          gauss | square | bigauss:TX,TY[,TZ] (default gauss)\n"
+    "  --init S          gauss | square | bigauss:TX,TY[,TZ] | sonine:A2 (default gauss)\n"
     "  --L X             box half-width, 0 < X <= 100 (default 1.15 sqrt(N) for d = 2,\n"
     "                    1.28 sqrt(N) for d = 3)\n"
     "  --R X             collision-cylinder radius, 0 < X <= 2L (default 2L/(1+sqrt 2))\n"

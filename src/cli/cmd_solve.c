@@ -29,7 +29,7 @@ static const char help[] =
     "dt/ds = Delta* (s of (3.19)) with CVODE on an N^d grid in c; T = 1/(2 Delta*^2).\n\n"
     "Scene:\n"
     "  --T0 LIST        initial temperatures, comma-separated, 1e-6..1e8 (default 200,10)\n"
-    "  --init SPEC      gauss | square | bigauss:TX,TY[,TZ] | file:PATH (default gauss)\n"
+    "  --init SPEC      gauss | square | bigauss:TX,TY[,TZ] | sonine:A2 | file:PATH (default gauss)\n"
     "  --hcs            no energy injection (Delta = 0): homogeneous cooling state,\n"
     "                   T in units of T(0) (one run, T0 = 1); needs alpha < 1\n"
     "Grid and operator:\n"

@@ -273,6 +273,7 @@ static const struct {
     {"init", "--init"}, {"particles", "--particles"}, {"runs", "--runs"}, {"tmax", "--tmax"},
     {"nout", "--nout"}, {"seed", "--seed"}, {"hist_bins", "--hist-bins"}, {"T0_factor", "--t0-factor"},
     {"window_hi", "--window"}, {"batches", "--batches"}, {"fnorm_tol", "--tol"}, {"pre_s", "--pre-s"},
+    {"t_switch", "--switch-t"}, {"alpha_switch", "--switch-alpha"},
     {NULL, NULL}};
 
 const char *ks_cli_flag_of(const char *msg) {

@@ -61,6 +61,7 @@ int ks_grid_fill_init(const ks_grid *g, const ks_init *init, double *phi) {
       double e = 0.0;
       for (int i = 0; i < d; i++) e += c[i] * c[i] / t[i];
       v = exp(-e);
+      if (init->kind == KS_INIT_SONINE) v *= 1.0 + init->a2 * ks_sonine_poly(d, 2, e);
     }
     phi[idx] = v;
     sum += v;

@@ -237,12 +237,21 @@ int ks_dsmc_options_check(const ks_dsmc_options *o, char *msg, size_t len) {
     snprintf(w, sizeof w, "nout = %d: must be 1 <= nout <= %d", o->nout, KS_DSMC_NOUT_MAX);
   else if (o->init.kind == KS_INIT_FILE)
     snprintf(w, sizeof w, "init = file:%.400s: DSMC initial states are gauss, square, bigauss", o->init.path);
-  else if (o->init.kind != KS_INIT_GAUSS && o->init.kind != KS_INIT_SQUARE && o->init.kind != KS_INIT_BIGAUSS)
+  else if (o->init.kind != KS_INIT_GAUSS && o->init.kind != KS_INIT_SQUARE && o->init.kind != KS_INIT_BIGAUSS &&
+           o->init.kind != KS_INIT_SONINE)
     snprintf(w, sizeof w, "init = %d: unknown initial state", (int)o->init.kind);
   else if (o->init.kind == KS_INIT_BIGAUSS &&
            !(o->init.temp[0] > 0 && o->init.temp[1] > 0 && (o->model.dim == 2 || o->init.temp[2] > 0)))
     snprintf(w, sizeof w, "init = bigauss:%g,%g,%g: temperatures must be > 0", o->init.temp[0],
              o->init.temp[1], o->init.temp[2]);
+  else if (!(o->t_switch >= 0.0 && o->t_switch <= 1e9))
+    snprintf(w, sizeof w, "t_switch = %g: must be 0 (none) or 0 < t_switch <= 1e9", o->t_switch);
+  else if (o->t_switch > 0 && !(o->alpha_switch > 0.0 && o->alpha_switch <= 1.0))
+    snprintf(w, sizeof w, "alpha_switch = %g: must be 0 < alpha_switch <= 1", o->alpha_switch);
+  else if (o->init.kind == KS_INIT_SONINE &&
+           !(o->init.a2 >= 0.0 && o->init.a2 <= ks_init_sonine_a2_max(o->model.dim)))
+    snprintf(w, sizeof w, "init = sonine:%g: A2 must be 0 <= A2 <= %g (the distribution is negative elsewhere)",
+             o->init.a2, ks_init_sonine_a2_max(o->model.dim));
   else if (!(o->T0 > 0.0 && o->T0 <= 1e12)) snprintf(w, sizeof w, "T0 = %g: must be 0 < T0 <= 1e12", o->T0);
   else if (o->hist_bins < 0 || o->hist_bins > KS_DSMC_HIST_BINS_MAX)
     snprintf(w, sizeof w, "hist_bins = %d: must be 0 <= hist_bins <= %d", o->hist_bins, KS_DSMC_HIST_BINS_MAX);
@@ -394,6 +403,33 @@ static double sample_component(const ks_dsmc *h, gsl_rng *r, int k) {
   }
 }
 
+/* sonine:A2 in scaled units: x = c^2 has density ~ x^{h-1} e^{-x} (b0 - b1 x + b2 x^2),
+ * h = d/2, the Gamma(h) density times 1 + A2 S^(2)(x).  Exact rejection from
+ * the mixture of Gamma(h) and Gamma(h+2) with weights b0 Gamma(h) : b2 Gamma(h+2),
+ * accepted with probability (b0 - b1 x + b2 x^2)/(b0 + b2 x^2) (in [0, 1] for
+ * 0 <= A2 <= 4/(d+2)); the direction is uniform.  Writes d components. */
+static void sample_sonine(const ks_dsmc *h, gsl_rng *r, double *c) {
+  const int d = h->o.model.dim;
+  const double hh = 0.5 * d, a = h->o.init.a2;
+  const double b0 = 1.0 + a * hh * (hh + 1.0) / 2.0, b1 = a * (hh + 1.0), b2 = 0.5 * a;
+  const double p2 = b2 * hh * (hh + 1.0) / (b0 + b2 * hh * (hh + 1.0)); /* Gamma(h+2)/Gamma(h) = h(h+1) */
+  double x;
+  for (;;) {
+    x = gsl_ran_gamma(r, gsl_rng_uniform(r) < p2 ? hh + 2.0 : hh, 1.0);
+    if (gsl_rng_uniform(r) * (b0 + b2 * x * x) <= b0 - b1 * x + b2 * x * x) break;
+  }
+  double n2 = 0.0;
+  do {
+    n2 = 0.0;
+    for (int k = 0; k < d; k++) {
+      c[k] = gsl_ran_gaussian_ziggurat(r, 1.0);
+      n2 += c[k] * c[k];
+    }
+  } while (!(n2 > 0.0));
+  const double f = sqrt(x / n2);
+  for (int k = 0; k < d; k++) c[k] *= f;
+}
+
 /* Top-two speed bounds: s1 >= s2 are speeds (not squared). */
 static void top_two_exact(const double *v, long N, int d, double *s1, double *s2) {
   double a = 0.0, b = 0.0;
@@ -418,7 +454,9 @@ static int run_trajectory(const ks_dsmc *h, workspace *w, long traj, double *rec
   const ks_dsmc_options *o = &h->o;
   const int d = o->model.dim, nb = o->hist_bins;
   const long N = o->particles;
-  const double alpha = o->model.alpha, delta = o->delta, ge = o->model.ge;
+  double alpha = o->model.alpha;
+  const double delta = o->delta, ge = o->model.ge;
+  int switched = !(o->t_switch > 0);
   const int hard = o->model.kernel == KS_KERNEL_HARD;
   const double mfac = o->majorant_factor;
   double *v = w->v;
@@ -427,12 +465,15 @@ static int run_trajectory(const ks_dsmc *h, workspace *w, long traj, double *rec
   /* initial state: scaled c with <c^2> = d/2, times v0; momentum removed */
   const double v0 = sqrt(2.0 * o->T0);
   double V[KS_DIM_MAX] = {0.0, 0.0, 0.0};
-  for (long i = 0; i < N; i++)
+  for (long i = 0; i < N; i++) {
+    double cs[KS_DIM_MAX];
+    if (o->init.kind == KS_INIT_SONINE) sample_sonine(h, w->aux, cs);
     for (int k = 0; k < d; k++) {
-      const double x = v0 * sample_component(h, w->aux, k);
+      const double x = v0 * (o->init.kind == KS_INIT_SONINE ? cs[k] : sample_component(h, w->aux, k));
       v[i * d + k] = x;
       V[k] += x;
     }
+  }
   for (int k = 0; k < d; k++) V[k] /= (double)N;
   double E = 0.0;
   for (long i = 0; i < N; i++)
@@ -463,7 +504,10 @@ static int run_trajectory(const ks_dsmc *h, workspace *w, long traj, double *rec
   int bad = 0;
 
   for (int ko = 1; ko < h->nt; ko++) {
-    const double t_end = h->tk[ko];
+    const double t_out = h->tk[ko];
+   segment: ;
+    /* the alpha switch is a break point like an output time */
+    const double t_end = !switched && o->t_switch < t_out ? o->t_switch : t_out;
     while (t < t_end) {
       const double G = hard ? mfac * (s1 + s2) : 1.0;
       const double G2 = G * G, lam = rate_per_G * G;
@@ -539,6 +583,11 @@ static int run_trajectory(const ks_dsmc *h, workspace *w, long traj, double *rec
         t = seg_end;
         if (hard) top_two_exact(v, N, d, &s1, &s2);
       }
+    }
+    if (t_end < t_out) {
+      switched = 1;
+      alpha = o->alpha_switch;
+      goto segment;
     }
     double *r = rec + (size_t)ko * NQ;
     record_moments(h, v, r, nb ? w->hist + (size_t)ko * nb : NULL);

@@ -111,10 +111,13 @@ double ks_sonine_poly(int dim, int j, double x) {
 
 double ks_init_square_halfwidth(void) { return sqrt(1.5); }
 
+double ks_init_sonine_a2_max(int dim) { return 4.0 / (dim + 2.0); }
+
 int ks_init_parse(const char *spec, int dim, ks_init *out, char *msg, size_t msglen) {
   if (!spec || !out || dim < KS_DIM_MIN || dim > KS_DIM_MAX) return KS_EINVAL;
-  ks_init r = {KS_INIT_GAUSS, {1.0, 1.0, 1.0}, ""};
+  ks_init r = {KS_INIT_GAUSS, {1.0, 1.0, 1.0}, "", 0.0};
   const char *bad = NULL;
+  char why[200];
   if (strcmp(spec, "gauss") == 0) {
     r.kind = KS_INIT_GAUSS;
   } else if (strcmp(spec, "square") == 0) {
@@ -148,12 +151,27 @@ int ks_init_parse(const char *spec, int dim, ks_init *out, char *msg, size_t msg
       for (int i = 0; i < dim && !bad; i++) /* the sum overflowed or a ratio underflowed */
         if (!(r.temp[i] > 0.0 && isfinite(r.temp[i]))) bad = "bigauss temperatures out of range (ratio or sum)";
     }
+  } else if (strncmp(spec, "sonine:", 7) == 0) {
+    r.kind = KS_INIT_SONINE;
+    const char *p = spec + 7;
+    char *end;
+    double v = strtod(p, &end);
+    if (end == p || isspace((unsigned char)*p) || *end || !isfinite(v))
+      bad = "sonine expects one number A2, e.g. sonine:0.2";
+    else if (!(v >= 0.0 && v <= ks_init_sonine_a2_max(dim))) {
+      snprintf(why, sizeof why,
+               "sonine:%.6g: A2 must be 0 <= A2 <= 4/(d+2) = %.6g; outside it the distribution is "
+               "negative somewhere (for A2 < 0 at large c)",
+               v, ks_init_sonine_a2_max(dim));
+      bad = why;
+    } else
+      r.a2 = v;
   } else if (strncmp(spec, "file:", 5) == 0) {
     r.kind = KS_INIT_FILE;
     if (!spec[5] || strlen(spec + 5) >= sizeof r.path) bad = "file: needs a path (shorter than 1024)";
     else strcpy(r.path, spec + 5);
   } else {
-    bad = "valid values: gauss, square, bigauss:TX,TY[,TZ], file:PATH";
+    bad = "valid values: gauss, square, bigauss:TX,TY[,TZ], sonine:A2, file:PATH";
   }
   if (bad) {
     if (msg && msglen) snprintf(msg, msglen, "%s", bad);
@@ -166,6 +184,7 @@ int ks_init_parse(const char *spec, int dim, ks_init *out, char *msg, size_t msg
 double ks_init_a2(const ks_init *in, int dim) {
   switch (in->kind) {
   case KS_INIT_GAUSS: return 0.0;
+  case KS_INIT_SONINE: return in->a2;
   case KS_INIT_SQUARE: return -6.0 / (5.0 * (dim + 2.0));
   case KS_INIT_BIGAUSS: {
     double q = 0.0;

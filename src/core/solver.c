@@ -472,7 +472,9 @@ static int rhs(sunrealtype s, N_Vector y, N_Vector yd, void *ud) {
 static int rootfn(sunrealtype s, N_Vector y, sunrealtype *g, void *ud) {
   (void)s;
   ks_solver *S = ud;
-  g[0] = N_VGetArrayPointer(y)[S->np + 1] - S->t_target;
+  const double *Y = N_VGetArrayPointer(y);
+  g[0] = Y[S->np + 1] - S->t_target;
+  g[1] = S->dstar_stop > 0 ? Y[S->np] - S->dstar_stop : 1.0;
   return 0;
 }
 
@@ -753,10 +755,10 @@ int ks_solver_restart(ks_solver *S, const double *phi, double delta_star, double
     if (flag == CV_SUCCESS) flag = CVodeSetMaxNumSteps(S->cv, S->o.max_steps);
     if (flag == CV_SUCCESS && S->o.max_order > 0) flag = CVodeSetMaxOrd(S->cv, S->o.max_order);
     if (flag == CV_SUCCESS && S->o.method == KS_SOLVER_BDF) flag = CVodeSetStabLimDet(S->cv, SUNTRUE);
-    if (flag == CV_SUCCESS) flag = CVodeRootInit(S->cv, 1, rootfn);
+    if (flag == CV_SUCCESS) flag = CVodeRootInit(S->cv, 2, rootfn);
     if (flag == CV_SUCCESS) {
-      int dir = 1;
-      flag = CVodeSetRootDirection(S->cv, &dir);
+      int dir[2] = {1, 0};
+      flag = CVodeSetRootDirection(S->cv, dir);
     }
     if (flag == CV_SUCCESS) flag = CVodeSetNoInactiveRootWarn(S->cv);
     if (flag == CV_SUCCESS) flag = CVodeSetMaxHnilWarns(S->cv, -1);
@@ -887,7 +889,8 @@ int ks_solver_init(ks_solver *S, const ks_init *init, double T0) {
   int rc = ks_grid_fill_init(&S->g, init, phi);
   if (rc) set_err(S, "init: cannot fill the initial state (%s)", ks_strerror(rc));
   if (!rc && init->kind == KS_INIT_SQUARE && S->o.init_filter_order > 0) filter_data(S, phi);
-  if (!rc && init->kind == KS_INIT_SQUARE) rc = fix_moments(S, phi, ks_init_a2(init, S->g.dim));
+  if (!rc && (init->kind == KS_INIT_SQUARE || init->kind == KS_INIT_SONINE))
+    rc = fix_moments(S, phi, ks_init_a2(init, S->g.dim));
   if (!rc) {
     rc = ks_solver_set_state(S, phi, T0);
     if (rc) set_err(S, "init: invalid initial state (%s)", ks_strerror(rc));
@@ -1033,6 +1036,10 @@ static int advance(ks_solver *S, int by_t, double target, ks_solver_stop *why) {
      (CVodeGetDky), so output rows do not shorten the steps */
   double stop = S->o.s_max;
   int interp = !by_t && target < S->o.s_max;
+  if (interp && S->dstar_stop > 0) { /* a T stop may lie past target inside a step: step to target */
+    interp = 0;
+    stop = target;
+  }
   S->t_target = by_t ? target : KS_NOT_A_TIME;
   CVodeSetStopTime(S->cv, stop);
   long nstep = 0;
@@ -1069,7 +1076,15 @@ static int advance(ks_solver *S, int by_t, double target, ks_solver_stop *why) {
       break;
     }
     if (flag == CV_ROOT_RETURN) {
+      int info[2] = {0, 0};
+      CVodeGetRootInfo(S->cv, info);
       S->roots++;
+      if (info[1]) { /* T reached T_stop */
+        Y[S->np] = S->dstar_stop;
+        *why = KS_SOLVER_TSTOP;
+        break;
+      }
+      if (!info[0]) continue;
       Y[S->np + 1] = target; /* exact output time */
       break;
     }
@@ -1094,6 +1109,16 @@ static int advance(ks_solver *S, int by_t, double target, ks_solver_stop *why) {
       set_err(S, "non-finite state at s = %.6g", S->s_cur);
       return KS_ENUMERIC;
     }
+  return KS_OK;
+}
+
+int ks_solver_set_stop_T(ks_solver *S, double T_stop) {
+  if (!S) return KS_EINVAL;
+  if (!(T_stop >= 0.0) || !isfinite(T_stop)) {
+    set_err(S, "T_stop = %g: must be 0 (off) or a finite T > 0", T_stop);
+    return KS_EINVAL;
+  }
+  S->dstar_stop = T_stop > 0 ? ks_delta_star_from_T(T_stop) : 0.0;
   return KS_OK;
 }
 

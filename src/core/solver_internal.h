@@ -54,6 +54,7 @@ struct ks_solver {
   int cv_ready;
   double s_cur;
   double t_target;
+  double dstar_stop;  /* > 0: advances stop where Delta* reaches it (T = T_stop) */
   double gamma;       /* BDF preconditioner gamma */
   double last_zeta;
   double arate;       /* current absorber rate (absorb + absorb_heat max(0,-zeta)) */

@@ -91,6 +91,7 @@ int ks_init_symmetry(const ks_init *init, int dim) {
   if (!init) return KS_SYM_AUTO;
   switch (init->kind) {
   case KS_INIT_GAUSS:
+  case KS_INIT_SONINE:
   case KS_INIT_SQUARE: return KS_SYM_FULL;
   case KS_INIT_BIGAUSS:
     for (int i = 1; i < dim; i++)
