@@ -6,6 +6,7 @@ ks_add_test(dsmc_scaling test_dsmc_scaling.c quick)
 ks_add_test(dsmc_sonine test_dsmc_sonine.c quick)
 ks_add_test(dsmc_exact test_dsmc_exact.c quick)
 ks_add_test(dsmc_init test_dsmc_init.c quick)
+ks_add_test(dsmc_switch test_dsmc_switch.c quick)
 
 # CLI: help, strict input (exit 2, nothing created), a small run with --json.
 add_test(NAME dsmc_cli_help COMMAND ${KS_CLI} dsmc --help)

@@ -2,7 +2,8 @@
  * the observer sees exactly the rows the run returns and can stop it; the
  * lambda procedure recovers a known decay rate on synthetic rows, on both
  * branches; option checks name the field and value; the Sonine closed
- * forms need no workspace. */
+ * forms need no workspace; the T stop (ks_solver_set_stop_T) lands where
+ * an independent dense run's T(t) crosses T_stop, on both branches. */
 #include "kinsolve/ks_solver.h"
 #include "kinsolve/ks_sonine.h"
 #include "ks_test.h"
@@ -72,6 +73,44 @@ int main(void) {
            "bad run options: '%s'", ks_solver_error(S));
   ks_solver_run_result_free(&rr);
   ks_solver_free(&S);
+
+  /* T stop: a run stopped at T_stop against the crossing of a dense run
+   * without the stop (rows every 1e-3 in t, linear interpolation of T: the
+   * difference is the interpolation error, ~ dt^2 |T''| / (8 |T'|), 1e-7 in
+   * t here, and CVODE's rtol 1e-8); tolerance 1e-6.  Cooling from 40 and
+   * heating from 5 towards T_st ~ 21. */
+  for (int br = 0; br < 2; br++) {
+    const double T0 = br ? 5.0 : 40.0, Tstop = br ? 12.0 : 30.0;
+    KS_CHECK(ks_solver_create(&g, &m, &o, &S) == KS_OK, "create");
+    KS_CHECK(ks_solver_init(S, &gauss, T0) == KS_OK, "init");
+    ks_solver_run_options rs;
+    ks_solver_run_options_default(&rs);
+    double tt[2000];
+    for (int i = 0; i < 2000; i++) tt[i] = 1e-3 * (i + 1);
+    rs.times = tt;
+    rs.ntimes = 2000;
+    KS_CHECK(ks_solver_run(S, &rs, &rr) == KS_OK, "dense run: %s", ks_solver_error(S));
+    double tc = NAN;
+    for (int i = 1; i < rr.nrows; i++) {
+      const double a = rr.rows[i - 1].T - Tstop, b = rr.rows[i].T - Tstop;
+      if (a * b <= 0 && a != b) {
+        tc = rr.rows[i - 1].t + a / (a - b) * (rr.rows[i].t - rr.rows[i - 1].t);
+        break;
+      }
+    }
+    ks_solver_run_result_free(&rr);
+    KS_CHECK(ks_solver_init(S, &gauss, T0) == KS_OK, "init");
+    KS_CHECK(ks_solver_set_stop_T(S, Tstop) == KS_OK, "set stop");
+    KS_CHECK(ks_solver_set_stop_T(S, -1) == KS_EINVAL && strstr(ks_solver_error(S), "T_stop = -1"), "bad T_stop");
+    rs.times = tt + 1999;
+    rs.ntimes = 1;
+    KS_CHECK(ks_solver_run(S, &rs, &rr) == KS_OK && rr.stop == KS_SOLVER_TSTOP, "stop run: %s (stop %d)",
+             ks_solver_error(S), (int)rr.stop);
+    KS_CHECK_CLOSE(br ? "T stop (heating): T" : "T stop (cooling): T", rr.fin.T, Tstop, 1e-12 * Tstop);
+    KS_CHECK_CLOSE(br ? "T stop (heating): t" : "T stop (cooling): t", rr.fin.t, tc, 1e-6);
+    ks_solver_run_result_free(&rr);
+    ks_solver_free(&S);
+  }
 
   /* lambda procedure on synthetic rows: zeta = +-A e^{-lambda s} above a floor */
   const double lam = 0.3, lam_ref = 0.31;

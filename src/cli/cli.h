@@ -23,6 +23,10 @@ int ks_cmd_compare(int argc, char **argv);
 int ks_cmd_table(int argc, char **argv);
 int ks_cmd_bench(int argc, char **argv);
 int ks_cmd_coldstart(int argc, char **argv);
+int ks_cmd_mpemba(int argc, char **argv);
+int ks_cmd_kovacs(int argc, char **argv);
+int ks_cmd_memory_scene(const char *which, const char *out, int threads, int nsets, const char *const *sets,
+                        int json);
 int ks_cmd_coldstart_scene(const char *out, int threads, int nsets, const char *const *sets,
                            int json);
 

@@ -94,7 +94,7 @@ int ks_cmd_scene(int argc, char **argv) {
       return KS_EXIT_OK;
     } else if (ks_cli_flag(argv, i, "--list")) {
       for (const char *const *n = ks_scene_builtin_names(); *n; n++) printf("%s\n", *n);
-      printf("coldstart\n");
+      printf("coldstart\nmpemba\nkovacs\n");
       return KS_EXIT_OK;
     } else if ((r = ks_cli_match(argc, argv, &i, "--set", &v)) != 0) {
       if (r < 0) return KS_EXIT_USAGE;
@@ -124,6 +124,8 @@ int ks_cmd_scene(int argc, char **argv) {
   }
   if (!strcmp(which, "coldstart")) /* issue 12: the hand-off scene (cmd_coldstart.c) */
     return ks_cmd_coldstart_scene(out, threads, nsets, sets, json);
+  if (!strcmp(which, "mpemba") || !strcmp(which, "kovacs")) /* issue 16 (cmd_memory.c) */
+    return ks_cmd_memory_scene(which, out, threads > 0 ? threads : 0, nsets, sets, json);
   if ((rc = load_scene(which, &sc))) return rc;
   int reset = 0;
   char msg[1024];

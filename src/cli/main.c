@@ -25,6 +25,8 @@ static const ks_command commands[] = {
     {"table", ks_cmd_table, "steady states and lambda across alpha: Sonine, solver, DSMC"},
     {"bench", ks_cmd_bench, "run time against error of every module (TSV, PNG, tables)"},
     {"coldstart", ks_cmd_coldstart, "cold start (large Delta*_0) by a DSMC hand-off: COUPLED to DSMC"},
+    {"mpemba", ks_cmd_mpemba, "Mpemba pairs: do two starts' T(t) cross? (solver, Sonine, DSMC)"},
+    {"kovacs", ks_cmd_kovacs, "Kovacs protocol: alpha switch at T = T_st(alpha2), the hump of T(t)"},
     {NULL, NULL, NULL}};
 
 static void usage(FILE *fp) {
