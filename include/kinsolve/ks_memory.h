@@ -44,6 +44,8 @@ typedef struct ks_mpemba_options {
   double tmax;
   int nout;
   ks_memory_numerics num;
+  const char *dsmc_file; /* non-NULL: the DSMC pair is read from this
+                            mpemba_dsmc.tsv instead of run */
 } ks_mpemba_options;
 void ks_mpemba_options_default(ks_mpemba_options *o);
 int ks_mpemba_options_check(const ks_mpemba_options *o, char *msg, size_t msglen);
@@ -61,11 +63,28 @@ typedef struct ks_mpemba_result {
   double T_st;      /* solver's (KINSOL) */
   double T_st_sonine;
   ks_mpemba_module solver, sonine, dsmc; /* dsmc.hot.n = 0 when not run */
+  /* solver against DSMC: both cross or neither does, and
+     |t_cross(solver) - t_cross(DSMC)| <= 3 t_cross_se(DSMC) */
+  int compared, pass;
   double wall;
 } ks_mpemba_result;
 int ks_mpemba_pair(const ks_mpemba_options *o, ks_mpemba_result *r, ks_scene_log_fn log, void *user,
                    char *msg, size_t msglen);
 void ks_mpemba_result_free(ks_mpemba_result *r);
+
+/* The crossing map over x = T0_hot/T_st and da2 = a2_hot - a2_cold, with
+ * T0_cold = cold_ratio T_st (T_st: the solver's): da2 > 0 puts sonine:da2 on
+ * the hot start and a Gaussian on the cold one, da2 < 0 the reverse.
+ * Solver and Sonine (each with its own T_st); o's T0/a2 fields are ignored.
+ * rows[nx * nd], x-major. */
+typedef struct ks_mpemba_map_row {
+  double x, da2, T0_hot, a2_hot, T0_cold, a2_cold;
+  int solver_crossed, sonine_crossed;
+  double solver_t_cross, solver_max_gap, sonine_t_cross, sonine_max_gap;
+} ks_mpemba_map_row;
+int ks_mpemba_map(const ks_mpemba_options *o, const double *xs, int nx, const double *das, int nd,
+                  double cold_ratio, ks_mpemba_map_row *rows, double *T_st, ks_scene_log_fn log, void *user,
+                  char *msg, size_t msglen);
 
 /* ---- Kovacs ---- */
 typedef struct ks_kovacs_options {
@@ -75,6 +94,10 @@ typedef struct ks_kovacs_options {
   double tmax;       /* output times uniform on [0, tmax] */
   int nout;
   ks_memory_numerics num;
+  const char *dsmc_file; /* non-NULL: the DSMC curve is read from this
+                            kovacs_dsmc.tsv (as written by ks_kovacs_write)
+                            instead of run; its particle count comes from the
+                            header */
 } ks_kovacs_options;
 void ks_kovacs_options_default(ks_kovacs_options *o);
 int ks_kovacs_options_check(const ks_kovacs_options *o, char *msg, size_t msglen);
@@ -88,6 +111,12 @@ typedef struct ks_kovacs_module {
 typedef struct ks_kovacs_result {
   ks_kovacs_module solver, sonine, dsmc;
   double T_st1;      /* solver T_st(alpha1) */
+  long dsmc_particles;
+  /* solver against DSMC after the switch, times aligned at t_w:
+     |T_dsmc - T_solver| <= 3 se + c_T T / N (c_T = 2, the allowance of
+     kinsolve compare for DSMC's O(1/N) bias) at every DSMC row */
+  int compared, pass;
+  double max_excess; /* max of |dT| / (3 se + c_T T/N); pass when <= 1 */
   double wall;
 } ks_kovacs_result;
 int ks_kovacs_run(const ks_kovacs_options *o, ks_kovacs_result *r, ks_scene_log_fn log, void *user,

@@ -382,7 +382,32 @@ int ks_mpemba_pair(const ks_mpemba_options *o, ks_mpemba_result *r, ks_scene_log
     else find_crossing(&r->sonine.hot, &r->sonine.cold, RESOLVE_TOL * r->T_st_sonine, r->T_st_sonine, &r->sonine);
     ks_sonine_free(&so);
   }
-  if (!rc && o->num.dsmc) {
+  if (!rc && o->dsmc_file) {
+    ks_table *tb = NULL;
+    rc = ks_table_read(o->dsmc_file, &tb, msg, len);
+    int c[9];
+    const char *names[9] = {"t", "T_hot", "T_hot_se", "a2_hot", "a2_hot_se", "T_cold", "T_cold_se", "a2_cold", "a2_cold_se"};
+    for (int k = 0; !rc && k < 9; k++)
+      if ((c[k] = ks_table_col(tb, names[k])) < 0)
+        rc = err(msg, len, KS_EINVAL, "dsmc_file = %s: no column %s (not a mpemba_dsmc.tsv)", o->dsmc_file, names[k]);
+    if (!rc) rc = curve_alloc(&r->dsmc.hot, tb->nrows);
+    if (!rc) rc = curve_alloc(&r->dsmc.cold, tb->nrows);
+    for (int i = 0; !rc && i < tb->nrows; i++) {
+      const double *row = tb->data + (size_t)i * tb->ncols;
+      ks_memory_curve *h = &r->dsmc.hot, *cc = &r->dsmc.cold;
+      h->t[i] = cc->t[i] = row[c[0]];
+      h->T[i] = row[c[1]];
+      h->T_se[i] = row[c[2]];
+      h->a2[i] = row[c[3]];
+      h->a2_se[i] = row[c[4]];
+      cc->T[i] = row[c[5]];
+      cc->T_se[i] = row[c[6]];
+      cc->a2[i] = row[c[7]];
+      cc->a2_se[i] = row[c[8]];
+    }
+    ks_table_free(&tb);
+    if (!rc) find_crossing(&r->dsmc.hot, &r->dsmc.cold, 0.0, r->T_st, &r->dsmc);
+  } else if (!rc && o->num.dsmc) {
     say(log, user, "mpemba: DSMC %ld x %ld, two starts", o->num.particles, o->num.runs);
     rc = dsmc_curve(o->dim, o->alpha, o->ge, &o->num, o->a2_hot, o->T0_hot, o->tmax, o->nout, 0, 0, &r->dsmc.hot, msg,
                     len);
@@ -391,8 +416,91 @@ int ks_mpemba_pair(const ks_mpemba_options *o, ks_mpemba_result *r, ks_scene_log
                       msg, len);
     if (!rc) find_crossing(&r->dsmc.hot, &r->dsmc.cold, 0.0, r->T_st, &r->dsmc);
   }
+  if (!rc && r->dsmc.hot.n) {
+    r->compared = 1;
+    r->pass = r->solver.crossed == r->dsmc.crossed &&
+              (!r->solver.crossed || fabs(r->solver.t_cross - r->dsmc.t_cross) <= 3 * r->dsmc.t_cross_se);
+  }
   free(t);
   r->wall = ks_wall_seconds() - w0;
+  return rc;
+}
+
+int ks_mpemba_map(const ks_mpemba_options *base, const double *xs, int nx, const double *das, int nd,
+                  double cold_ratio, ks_mpemba_map_row *rows, double *T_st, ks_scene_log_fn log, void *user,
+                  char *msg, size_t len) {
+  ks_mpemba_options o = *base;
+  o.T0_hot = 2;
+  o.T0_cold = 1;
+  o.a2_hot = o.a2_cold = 0;
+  int rc = ks_mpemba_options_check(&o, msg, len);
+  if (rc) return rc;
+  if (!(cold_ratio > 0)) return err(msg, len, KS_EINVAL, "cold_ratio = %g: must be > 0", cold_ratio);
+  for (int i = 0; i < nx; i++)
+    if (!(xs[i] > cold_ratio)) return err(msg, len, KS_EINVAL, "x = %g: T0_hot/T_st must exceed cold_ratio %g", xs[i], cold_ratio);
+  for (int j = 0; j < nd; j++)
+    if (a2_check("|da2|", fabs(das[j]), o.dim, msg, len)) return KS_EINVAL;
+  double *t = uniform_times(o.tmax, o.nout);
+  if (!t) return KS_ENOMEM;
+  ks_model m = ks_model_default();
+  m.dim = o.dim;
+  m.alpha = o.alpha;
+  m.ge = o.ge;
+  ks_sonine *so = NULL;
+  ks_sonine_steady sst;
+  double Ts = 0;
+  rc = solver_T_st(o.dim, o.alpha, o.ge, &o.num, 20.0, &Ts, msg, len);
+  if (!rc && (rc = ks_sonine_create(&m, &so)) == KS_OK) rc = ks_sonine_steady_state(so, &sst);
+  if (T_st) *T_st = Ts;
+  /* the cold curves, once per cold state: a Gaussian, or sonine:|da2| */
+  ks_memory_curve *cold = calloc((size_t)nd + 1, sizeof *cold), *cold_so = calloc((size_t)nd + 1, sizeof *cold_so);
+  if (!cold || !cold_so) rc = KS_ENOMEM;
+  for (int j = 0; !rc && j <= nd; j++) {
+    const double a = j == nd ? 0.0 : (das[j] < 0 ? -das[j] : -1);
+    if (a < 0) continue;
+    say(log, user, "mpemba map: cold start sonine:%g at %g T_st", a, cold_ratio);
+    rc = solver_curve(o.dim, o.alpha, o.ge, &o.num, a, cold_ratio * Ts, t, o.nout, &cold[j], msg, len);
+    if (!rc) rc = sonine_curve(so, a, cold_ratio * sst.T_st, t, o.nout, &cold_so[j]);
+  }
+  int done = 0;
+  for (int i = 0; !rc && i < nx; i++)
+    for (int j = 0; !rc && j < nd; j++) {
+      ks_mpemba_map_row *row = &rows[i * nd + j];
+      memset(row, 0, sizeof *row);
+      row->x = xs[i];
+      row->da2 = das[j];
+      row->a2_hot = das[j] > 0 ? das[j] : 0;
+      row->a2_cold = das[j] < 0 ? -das[j] : 0;
+      row->T0_hot = xs[i] * Ts;
+      row->T0_cold = cold_ratio * Ts;
+      const int jc = das[j] < 0 ? j : nd;
+      ks_mpemba_module ms, mo;
+      memset(&ms, 0, sizeof ms);
+      memset(&mo, 0, sizeof mo);
+      rc = solver_curve(o.dim, o.alpha, o.ge, &o.num, row->a2_hot, row->T0_hot, t, o.nout, &ms.hot, msg, len);
+      if (!rc) rc = sonine_curve(so, row->a2_hot, xs[i] * sst.T_st, t, o.nout, &mo.hot);
+      if (!rc) {
+        find_crossing(&ms.hot, &cold[jc], RESOLVE_TOL * Ts, Ts, &ms);
+        find_crossing(&mo.hot, &cold_so[jc], RESOLVE_TOL * sst.T_st, sst.T_st, &mo);
+        row->solver_crossed = ms.crossed;
+        row->solver_t_cross = ms.t_cross;
+        row->solver_max_gap = ms.max_gap;
+        row->sonine_crossed = mo.crossed;
+        row->sonine_t_cross = mo.t_cross;
+        row->sonine_max_gap = mo.max_gap;
+      }
+      ks_memory_curve_free(&ms.hot);
+      ks_memory_curve_free(&mo.hot);
+      say(log, user, "mpemba map: %d/%d (x %g, da2 %g): solver %s %.4g, Sonine %s %.4g", ++done, nx * nd, xs[i],
+          das[j], ms.crossed ? "crossed at" : "no crossing", ms.t_cross, mo.crossed ? "crossed at" : "no crossing",
+          mo.t_cross);
+    }
+  for (int j = 0; cold && j <= nd; j++) ks_memory_curve_free(&cold[j]);
+  for (int j = 0; cold_so && j <= nd; j++) ks_memory_curve_free(&cold_so[j]);
+  free(cold);
+  free(cold_so);
+  ks_sonine_free(&so);
+  free(t);
   return rc;
 }
 
@@ -595,6 +703,70 @@ static int kovacs_dsmc(const ks_kovacs_options *o, ks_kovacs_result *r, ks_scene
   return rc;
 }
 
+static int kovacs_load(const ks_kovacs_options *o, ks_kovacs_result *r, char *msg, size_t len) {
+  ks_table *tb = NULL;
+  int rc = ks_table_read(o->dsmc_file, &tb, msg, len);
+  if (rc) return rc;
+  const int ct = ks_table_col(tb, "t"), cT = ks_table_col(tb, "T"), cs = ks_table_col(tb, "T_se"),
+            ca = ks_table_col(tb, "a2"), cq = ks_table_col(tb, "a2_se");
+  long N = 0;
+  const char *p = tb->comments ? strstr(tb->comments, "DSMC particles ") : NULL;
+  if (p) N = strtol(p + 15, NULL, 10);
+  if (ct < 0 || cT < 0 || cs < 0 || ca < 0 || cq < 0 || tb->nrows < 3 || N < 2) {
+    ks_table_free(&tb);
+    return err(msg, len, KS_EINVAL,
+               "dsmc_file = %s: not a kovacs_dsmc.tsv (needs columns t, T, T_se, a2, a2_se and a 'DSMC particles N' header)",
+               o->dsmc_file);
+  }
+  ks_kovacs_module *k = &r->dsmc;
+  rc = curve_alloc(&k->c, tb->nrows);
+  for (int i = 0; !rc && i < tb->nrows; i++) {
+    const double *row = tb->data + (size_t)i * tb->ncols;
+    k->c.t[i] = row[ct];
+    k->c.T[i] = row[cT];
+    k->c.T_se[i] = row[cs];
+    k->c.a2[i] = row[ca];
+    k->c.a2_se[i] = row[cq];
+  }
+  ks_table_free(&tb);
+  if (rc) return rc;
+  r->dsmc_particles = N;
+  /* its switch: where the mean T first crosses the solver's T_sw */
+  k->T_sw = r->solver.T_sw;
+  const double sgn = o->T0 > k->T_sw ? 1 : -1;
+  int i = 1;
+  while (i < k->c.n && sgn * (k->c.T[i] - k->T_sw) > 0) i++;
+  if (i >= k->c.n) return err(msg, len, KS_EINVAL, "dsmc_file = %s: T never crosses T_sw = %.8g", o->dsmc_file, k->T_sw);
+  const double u = (k->c.T[i - 1] - k->T_sw) / (k->c.T[i - 1] - k->c.T[i]);
+  k->t_w = k->c.t[i - 1] + u * (k->c.t[i] - k->c.t[i - 1]);
+  k->t_w_se = fabs(((1 - u) * k->c.T_se[i - 1] + u * k->c.T_se[i]) /
+                   ((k->c.T[i] - k->c.T[i - 1]) / (k->c.t[i] - k->c.t[i - 1])));
+  k->a2_w = (1 - u) * k->c.a2[i - 1] + u * k->c.a2[i];
+  hump_of(&k->c, k->t_w, k->T_sw, k);
+  return KS_OK;
+}
+
+/* Solver at DSMC's rows after the switch, aligned at the switch times
+ * (linear interpolation in the solver's rows). */
+static void kovacs_compare(ks_kovacs_result *r) {
+  const ks_memory_curve *s = &r->solver.c, *d = &r->dsmc.c;
+  if (!s->n || !d->n || r->dsmc_particles < 2) return;
+  r->compared = 1;
+  r->max_excess = 0;
+  for (int i = 0; i < d->n; i++) {
+    if (!(d->t[i] > r->dsmc.t_w)) continue;
+    const double ts = d->t[i] - r->dsmc.t_w + r->solver.t_w;
+    int j = 1;
+    while (j < s->n - 1 && s->t[j] < ts) j++;
+    if (ts > s->t[s->n - 1] || ts < s->t[0]) continue;
+    const double u = (ts - s->t[j - 1]) / (s->t[j] - s->t[j - 1]);
+    const double Ts = (1 - u) * s->T[j - 1] + u * s->T[j];
+    const double allow = 3 * d->T_se[i] + 2.0 * Ts / (double)r->dsmc_particles;
+    r->max_excess = fmax(r->max_excess, fabs(d->T[i] - Ts) / allow);
+  }
+  r->pass = r->max_excess <= 1.0;
+}
+
 int ks_kovacs_run(const ks_kovacs_options *o, ks_kovacs_result *r, ks_scene_log_fn log, void *user, char *msg,
                   size_t len) {
   memset(r, 0, sizeof *r);
@@ -606,7 +778,12 @@ int ks_kovacs_run(const ks_kovacs_options *o, ks_kovacs_result *r, ks_scene_log_
   say(log, user, "kovacs: solver, alpha %g -> %g", o->alpha1, o->alpha2);
   rc = kovacs_solver(o, t, r, msg, len);
   if (!rc) rc = kovacs_sonine(o, t, r, msg, len);
-  if (!rc && o->num.dsmc) rc = kovacs_dsmc(o, r, log, user, msg, len);
+  if (!rc && o->dsmc_file) rc = kovacs_load(o, r, msg, len);
+  else if (!rc && o->num.dsmc) {
+    rc = kovacs_dsmc(o, r, log, user, msg, len);
+    r->dsmc_particles = o->num.particles;
+  }
+  if (!rc) kovacs_compare(r);
   free(t);
   r->wall = ks_wall_seconds() - w0;
   return rc;
@@ -656,9 +833,14 @@ int ks_mpemba_write(const char *dir, const ks_mpemba_options *o, const ks_mpemba
              o->num.rtol, o->num.particles, o->num.runs, (unsigned long long)o->num.seed, ms[k]->crossed,
              ms[k]->t_cross, ms[k]->t_cross_se, ms[k]->T_cross, ms[k]->max_gap);
     snprintf(name, sizeof name, "mpemba_%s.tsv", mods[k]);
-    if (ks_path_join(files[nf], sizeof files[nf], dir, name)) return err(msg, len, KS_EINVAL, "out = %s: too long", dir);
-    rc = write_curves(files[nf], meta, &ms[k]->hot, &ms[k]->cold);
-    if (rc) return err(msg, len, rc, "%s: cannot write (%s)", files[nf], ks_strerror(rc));
+    if (k == 2 && o->dsmc_file) { /* stored DSMC: plotted from where it is */
+      if (snprintf(files[nf], sizeof files[nf], "%s", o->dsmc_file) >= (int)sizeof files[nf])
+        return err(msg, len, KS_EINVAL, "dsmc_file: too long");
+    } else {
+      if (ks_path_join(files[nf], sizeof files[nf], dir, name)) return err(msg, len, KS_EINVAL, "out = %s: too long", dir);
+      rc = write_curves(files[nf], meta, &ms[k]->hot, &ms[k]->cold);
+      if (rc) return err(msg, len, rc, "%s: cannot write (%s)", files[nf], ks_strerror(rc));
+    }
     nf++;
   }
   char png[1200];
@@ -733,9 +915,14 @@ int ks_kovacs_write(const char *dir, const ks_kovacs_options *o, const ks_kovacs
              ms[k]->hump, ms[k]->hump_se, ms[k]->t_hump, o->num.grid ? o->num.grid : (o->dim == 3 ? KS_SOLVER_GRID_3D : 64),
              o->num.rtol, o->num.particles, o->num.runs, (unsigned long long)o->num.seed);
     snprintf(name, sizeof name, "kovacs_%s.tsv", mods[k]);
-    if (ks_path_join(files[nf], sizeof files[nf], dir, name)) return err(msg, len, KS_EINVAL, "out = %s: too long", dir);
-    rc = write_curves(files[nf], meta, &ms[k]->c, NULL);
-    if (rc) return err(msg, len, rc, "%s: cannot write (%s)", files[nf], ks_strerror(rc));
+    if (k == 2 && o->dsmc_file) { /* stored DSMC: plotted from where it is */
+      if (snprintf(files[nf], sizeof files[nf], "%s", o->dsmc_file) >= (int)sizeof files[nf])
+        return err(msg, len, KS_EINVAL, "dsmc_file: too long");
+    } else {
+      if (ks_path_join(files[nf], sizeof files[nf], dir, name)) return err(msg, len, KS_EINVAL, "out = %s: too long", dir);
+      rc = write_curves(files[nf], meta, &ms[k]->c, NULL);
+      if (rc) return err(msg, len, rc, "%s: cannot write (%s)", files[nf], ks_strerror(rc));
+    }
     Tsw[nf] = ms[k]->T_sw;
     tw[nf] = ms[k]->t_w;
     which[nf] = k;
@@ -744,10 +931,14 @@ int ks_kovacs_write(const char *dir, const ks_kovacs_options *o, const ks_kovacs
   char png[1200];
   if (ks_path_join(png, sizeof png, dir, "kovacs.png")) return err(msg, len, KS_EINVAL, "out = %s: too long", dir);
   char script[4096];
+  const double hmax = fmax(fabs(r->solver.hump), fabs(r->dsmc.hump)) + 3 * r->dsmc.hump_se;
+  const double ylo = r->solver.hump < 0 ? -1.6 * hmax : -0.6 * hmax, yhi = r->solver.hump < 0 ? 0.6 * hmax : 1.6 * hmax;
   int off = snprintf(script, sizeof script,
-                     "set multiplot layout 1,2\nset grid\nset xlabel 't - t_w'\n"
-                     "set ylabel '(T - T_{st}({/Symbol a}_2)) / T_{st}({/Symbol a}_2)'\nset key bottom right\n"
-                     "set xrange [-1:*]\nplot 0 w l lc rgb 'gray' notitle");
+                     "set multiplot layout 1,2 title 'Kovacs protocol: alpha %.3g until T = T_st(alpha2), then alpha2 = %.3g'\n"
+                     "set grid\nset xlabel 't - t_w'\n"
+                     "set ylabel '(T - T_sw) / T_sw,  T_sw = T_st(alpha2)'\nset key bottom right\n"
+                     "set xrange [-0.05:4]\nset yrange [%.6g:%.6g]\nplot 0 w l lc rgb 'gray' notitle",
+                     o->alpha1, o->alpha2, ylo, yhi);
   const char *style[3] = {"lines lw 2 lc rgb 'black'", "lines dt 2 lw 1.5 lc rgb '#2ca02c'",
                           "yerrorbars pt 7 ps 0.4 lc rgb '#d62728'"};
   const char *tag[3] = {"solver", "Sonine", "DSMC"};
@@ -758,7 +949,7 @@ int ks_kovacs_write(const char *dir, const ks_kovacs_options *o, const ks_kovacs
                     which[j] == 2 ? " every 4" : "", tw[j], Tsw[j], Tsw[j], err_col, style[which[j]], tag[which[j]]);
   }
   off += snprintf(script + off, sizeof script - off,
-                  "\nset ylabel 'a_2(t)'\nset xlabel 't'\nset xrange [*:*]\nset key top right\nplot ");
+                  "\nset ylabel 'a_2(t)'\nset xlabel 't'\nset xrange [0:4]\nset yrange [*:*]\nset key top right\nplot ");
   for (int j = 0; j < nf; j++)
     off += snprintf(script + off, sizeof script - off, "%sfile%d%s u 1:4%s w %s t '%s'", j ? ", " : "", j,
                     which[j] == 2 ? " every 4" : "", which[j] == 2 ? ":5" : "", style[which[j]], tag[which[j]]);

@@ -19,6 +19,8 @@ static const char *mpemba_help =
     "  --tmax T --nout N            output times (default 12, 481)\n"
     "  --grid N --rtol R --threads K   solver numerics (default grid 64 / 48 in 3D, rtol 1e-8)\n"
     "  --dsmc --particles N --runs R --seed S   also DSMC (default 1000 x 2000, seed 1)\n"
+    "  --dsmc-data FILE             compare with a stored mpemba_dsmc.tsv instead of running DSMC\n"
+    "                               (pass: both cross or neither, |t_c(solver) - t_c(DSMC)| <= 3 se; exit 1 if not)\n"
     "  --map --ratios X,... --da2 D,... --cold-ratio C\n"
     "                               crossing map: T0_cold = C T_st (solver), T0_hot = X T_st, a2 difference D\n"
     "                               (D > 0: hot is sonine:D, cold gauss; D < 0: hot gauss, cold sonine:|D|)\n"
@@ -32,8 +34,10 @@ static const char *kovacs_help =
     "  --T0 T --a2 A2                          start (default 200, 0 = Gaussian)\n"
     "  --tmax T --nout N --grid N --rtol R --threads K\n"
     "  --dsmc --particles N --runs R --seed S   also DSMC (pilot run for its switch time, then the protocol)\n"
+    "  --dsmc-data FILE   compare with a stored kovacs_dsmc.tsv instead of running DSMC\n"
     "  --out DIR --json --quiet\n"
-    "Writes DIR/kovacs_{solver,sonine,dsmc}.tsv and kovacs.png.\n";
+    "Writes DIR/kovacs_{solver,sonine,dsmc}.tsv and kovacs.png.  With DSMC, solver and DSMC are compared\n"
+    "after the switch (times aligned at t_w): |dT| <= 3 se + 2 T/N at every row; exit 1 when not.\n";
 
 static void log_line(const char *line, void *user) {
   if (!*(int *)user) fprintf(stderr, "kinsolve: %s\n", line);
@@ -99,102 +103,83 @@ static json_object *mpemba_json(const ks_mpemba_module *m) {
   return o;
 }
 
-/* The map: T0_cold = cold_ratio T_st, T0_hot = x T_st for each x, each a2 difference. */
-static int mpemba_map(const ks_mpemba_options *base, const double *xs, int nx, const double *das, int nd,
+/* The map (ks_mpemba_map) into DIR/mpemba_map.tsv and mpemba_map.png. */
+static int mpemba_map(const ks_mpemba_options *o, const double *xs, int nx, const double *das, int nd,
                       double cold_ratio, const char *out, const char *cmd, int json, int quiet) {
   char msg[512];
-  ks_mpemba_options o = *base;
-  /* T_st from one pair run: the solver's KINSOL steady state */
-  ks_mpemba_result r0;
-  o.T0_cold = 20;
-  o.T0_hot = 21;
-  o.a2_hot = o.a2_cold = 0;
-  o.num.dsmc = 0;
-  o.tmax = 1e-3;
-  if (ks_mpemba_pair(&o, &r0, NULL, NULL, msg, sizeof msg)) {
-    ks_cli_error("mpemba --map: %s", msg);
-    ks_mpemba_result_free(&r0);
-    return KS_EXIT_FAIL;
-  }
-  const double Tst = r0.T_st;
-  ks_mpemba_result_free(&r0);
-  o = *base;
-  o.num.dsmc = 0;
   if (ks_cli_make_outdir(out)) return KS_EXIT_FAIL;
+  ks_mpemba_map_row *rows = calloc((size_t)nx * nd, sizeof *rows);
+  if (!rows) return KS_EXIT_FAIL;
+  double Tst = 0;
+  int rc = ks_mpemba_map(o, xs, nx, das, nd, cold_ratio, rows, &Tst, log_line, &quiet, msg, sizeof msg);
+  if (rc) {
+    ks_cli_error("mpemba --map: %s", msg);
+    free(rows);
+    return rc == KS_EINVAL ? KS_EXIT_USAGE : KS_EXIT_FAIL;
+  }
   char path[4096];
-  if (ks_path_join(path, sizeof path, out, "mpemba_map.tsv")) return KS_EXIT_USAGE;
+  if (ks_path_join(path, sizeof path, out, "mpemba_map.tsv")) {
+    free(rows);
+    return KS_EXIT_USAGE;
+  }
   const char *cols[] = {"T0_hot_over_Tst", "da2", "T0_hot", "a2_hot", "T0_cold", "a2_cold", "solver_crossed",
                         "solver_t_cross", "solver_max_gap", "sonine_crossed", "sonine_t_cross", "sonine_max_gap"};
   char meta[4096];
   snprintf(meta, sizeof meta,
-           "%s\nkinsolve %s; Mpemba crossing map, d %d, alpha %.17g; T_st (solver) %.17g; T0_cold = %.17g T_st\n"
-           "grid %d; rtol %g; tmax %g; nout %d; crossed: 1 if T_hot - T_cold changes sign and then exceeds 1e-6 T_st\n"
-           "t_cross -1: no crossing",
-           cmd, ks_version(), o.dim, o.alpha, Tst, cold_ratio, o.num.grid, o.num.rtol, o.tmax, o.nout);
+           "%s\nkinsolve %s; Mpemba crossing map, d %d, alpha %.17g; T_st (solver, KINSOL) %.17g; T0_cold = %.17g T_st\n"
+           "grid %d (0: default); rtol %g; tmax %g; nout %d\n"
+           "crossed: 1 if T_hot - T_cold changes sign and then exceeds 1e-6 T_st; t_cross -1: no crossing\n"
+           "max_gap: largest (T_cold - T_hot)/T_st after the crossing",
+           cmd, ks_version(), o->dim, o->alpha, Tst, cold_ratio, o->num.grid, o->num.rtol, o->tmax, o->nout);
   ks_tsv *f = NULL;
-  int rc = ks_tsv_open(&f, path, 12, cols, meta);
-  json_object *arr = json ? json_object_new_array() : NULL;
-  int done = 0;
-  for (int i = 0; !rc && i < nx; i++)
-    for (int j = 0; !rc && j < nd; j++) {
-      o.T0_hot = xs[i] * Tst;
-      o.T0_cold = cold_ratio * Tst;
-      o.a2_hot = das[j] > 0 ? das[j] : 0;
-      o.a2_cold = das[j] < 0 ? -das[j] : 0;
-      ks_mpemba_result r;
-      rc = ks_mpemba_pair(&o, &r, NULL, NULL, msg, sizeof msg);
-      if (!rc) {
-        double row[12] = {xs[i], das[j], o.T0_hot, o.a2_hot, o.T0_cold, o.a2_cold, r.solver.crossed,
-                          r.solver.crossed ? r.solver.t_cross : -1, r.solver.max_gap, r.sonine.crossed,
-                          r.sonine.crossed ? r.sonine.t_cross : -1, r.sonine.max_gap};
-        rc = ks_tsv_row(f, row);
-        if (arr) {
-          json_object *e = json_object_new_object();
-          json_object_object_add(e, "T0_hot_over_Tst", num(xs[i]));
-          json_object_object_add(e, "da2", num(das[j]));
-          json_object_object_add(e, "solver", mpemba_json(&r.solver));
-          json_object_object_add(e, "sonine", mpemba_json(&r.sonine));
-          json_object_array_add(arr, e);
-        }
-      }
-      ks_mpemba_result_free(&r);
-      done++;
-      if (!quiet) fprintf(stderr, "\rkinsolve: mpemba --map: %d/%d pairs", done, nx * nd);
-    }
-  if (!quiet) fprintf(stderr, "\n");
-  if (rc) {
-    ks_cli_error("mpemba --map: %s", msg);
-    ks_tsv_free(&f);
-    json_object_put(arr);
-    return KS_EXIT_FAIL;
+  rc = ks_tsv_open(&f, path, 12, cols, meta);
+  for (int k = 0; !rc && k < nx * nd; k++) {
+    const ks_mpemba_map_row *w = &rows[k];
+    double row[12] = {w->x, w->da2, w->T0_hot, w->a2_hot, w->T0_cold, w->a2_cold, w->solver_crossed,
+                      w->solver_crossed ? w->solver_t_cross : -1, w->solver_max_gap, w->sonine_crossed,
+                      w->sonine_crossed ? w->sonine_t_cross : -1, w->sonine_max_gap};
+    rc = ks_tsv_row(f, row);
   }
-  if (ks_tsv_finish(f, NULL)) {
-    ks_cli_error("mpemba --map: cannot write %s", path);
-    ks_tsv_free(&f);
-    json_object_put(arr);
-    return KS_EXIT_FAIL;
-  }
+  if (!rc) rc = ks_tsv_finish(f, NULL);
   ks_tsv_free(&f);
+  if (rc) {
+    ks_cli_error("mpemba --map: cannot write %s (%s)", path, ks_strerror(rc));
+    free(rows);
+    return KS_EXIT_FAIL;
+  }
   char png[4096];
   if (!ks_path_join(png, sizeof png, out, "mpemba_map.png")) {
     const char *script =
-        "set xlabel 'T0_{hot} / T_{st}'\nset ylabel 'a_2(hot) - a_2(cold)'\nset cblabel 'crossing time t_c'\n"
-        "set title 'Mpemba crossings (solver): filled = crossed, open = not'\nset grid\nset key off\n"
+        "set xlabel 'T_0^{hot} / T_{st}'\nset ylabel 'a_2^{hot}(0) - a_2^{cold}(0)'\nset cblabel 'crossing time t_c'\n"
+        "set title 'Mpemba crossings, solver (filled: T(t) cross, t_c in colour; open: no crossing)'\n"
+        "set grid\nset key off\nset logscale x\nset offsets graph 0.05, graph 0.05, graph 0.05, graph 0.05\n"
         "plot file0 u 1:2:($7>0?$8:1/0) w p pt 7 ps 2.5 lc palette, file0 u 1:2:($7>0?1/0:0) w p pt 6 ps 2.5 lc "
         "rgb 'gray'\n";
     const char *fl[1] = {path};
     int pr = ks_plot_png(png, 900, 640, script, 1, fl);
     if (pr && pr != KS_EUNSUPPORTED) ks_cli_error("mpemba --map: the figure failed (%s)", ks_strerror(pr));
   }
-  if (arr) {
-    json_object *o2 = json_object_new_object();
-    json_object_object_add(o2, "command", json_object_new_string("mpemba"));
-    json_object_object_add(o2, "T_st", num(Tst));
-    json_object_object_add(o2, "cold_ratio", num(cold_ratio));
-    json_object_object_add(o2, "map", arr);
-    printf("%s\n", json_object_to_json_string_ext(o2, JSON_C_TO_STRING_PRETTY));
-    json_object_put(o2);
+  if (json) {
+    json_object *j = json_object_new_object(), *arr = json_object_new_array();
+    json_object_object_add(j, "command", json_object_new_string("mpemba"));
+    json_object_object_add(j, "version", json_object_new_string(ks_version()));
+    json_object_object_add(j, "T_st", num(Tst));
+    json_object_object_add(j, "cold_ratio", num(cold_ratio));
+    for (int k = 0; k < nx * nd; k++) {
+      json_object *e = json_object_new_object();
+      json_object_object_add(e, "T0_hot_over_Tst", num(rows[k].x));
+      json_object_object_add(e, "da2", num(rows[k].da2));
+      json_object_object_add(e, "solver_crossed", json_object_new_boolean(rows[k].solver_crossed));
+      json_object_object_add(e, "solver_t_cross", num(rows[k].solver_t_cross));
+      json_object_object_add(e, "sonine_crossed", json_object_new_boolean(rows[k].sonine_crossed));
+      json_object_object_add(e, "sonine_t_cross", num(rows[k].sonine_t_cross));
+      json_object_array_add(arr, e);
+    }
+    json_object_object_add(j, "map", arr);
+    printf("%s\n", json_object_to_json_string_ext(j, JSON_C_TO_STRING_PRETTY));
+    json_object_put(j);
   }
+  free(rows);
   return KS_EXIT_OK;
 }
 
@@ -231,12 +216,16 @@ static int run_mpemba(ks_mpemba_options *o, const char *out, const char *cmd, in
     json_object_object_add(j, "T_st_sonine", num(r.T_st_sonine));
     for (int k = 0; k < 3; k++)
       if (ms[k]->hot.n) json_object_object_add(j, names[k], mpemba_json(ms[k]));
+    if (r.compared) json_object_object_add(j, "pass", json_object_new_boolean(r.pass));
     json_object_object_add(j, "wall_s", num(r.wall));
     printf("%s\n", json_object_to_json_string_ext(j, JSON_C_TO_STRING_PRETTY));
     json_object_put(j);
   }
+  if (r.compared)
+    fprintf(stderr, "kinsolve: mpemba: solver vs DSMC crossing: %s\n", r.pass ? "PASS" : "FAIL");
+  const int fail = r.compared && !r.pass;
   ks_mpemba_result_free(&r);
-  return KS_EXIT_OK;
+  return fail ? KS_EXIT_FAIL : KS_EXIT_OK;
 }
 
 int ks_cmd_mpemba(int argc, char **argv) {
@@ -260,6 +249,9 @@ int ks_cmd_mpemba(int argc, char **argv) {
       rc = r < 0 ? KS_EXIT_USAGE : pair_of("--hot", v, &o.T0_hot, &o.a2_hot);
     } else if ((r = ks_cli_match(argc, argv, &i, "--cold", &v)) != 0) {
       rc = r < 0 ? KS_EXIT_USAGE : pair_of("--cold", v, &o.T0_cold, &o.a2_cold);
+    } else if ((r = ks_cli_match(argc, argv, &i, "--dsmc-data", &v)) != 0) {
+      if (r < 0) rc = KS_EXIT_USAGE;
+      else o.dsmc_file = v;
     } else if ((r = ks_cli_match(argc, argv, &i, "--ratios", &v)) != 0) {
       rc = r < 0 ? KS_EXIT_USAGE : ks_cli_double_list("--ratios", v, 0, 1e6, KS_CLI_LO_OPEN, xs, 64, &nx);
     } else if ((r = ks_cli_match(argc, argv, &i, "--da2", &v)) != 0) {
@@ -282,22 +274,6 @@ int ks_cmd_mpemba(int argc, char **argv) {
       ks_cli_error("mpemba --map: needs --ratios X,... and --da2 D,...");
       return KS_EXIT_USAGE;
     }
-    for (int i = 0; i < nx; i++)
-      if (!(xs[i] > cold_ratio)) {
-        ks_cli_error("option --ratios: %g: T0_hot/T_st must exceed --cold-ratio %g", xs[i], cold_ratio);
-        return KS_EXIT_USAGE;
-      }
-    char msg[512];
-    for (int j = 0; j < nd; j++) {
-      const double a = fabs(das[j]);
-      if (!(a <= ks_init_sonine_a2_max(o.dim))) {
-        ks_cli_error("option --da2: %g: |a2 difference| must be <= 4/(d+2) = %g", das[j], ks_init_sonine_a2_max(o.dim));
-        return KS_EXIT_USAGE;
-      }
-    }
-    o.T0_hot = 2;
-    o.T0_cold = 1;
-    if (ks_mpemba_options_check(&o, msg, sizeof msg)) return ks_cli_lib_error(msg);
     return mpemba_map(&o, xs, nx, das, nd, cold_ratio, out, cmd, json, quiet);
   }
   return run_mpemba(&o, out, cmd, json, quiet);
@@ -343,12 +319,21 @@ static int run_kovacs(const ks_kovacs_options *o, const char *out, const char *c
       json_object_object_add(e, "t_hump", num(ms[k]->t_hump));
       json_object_object_add(j, names[k], e);
     }
+    if (r.compared) {
+      json_object_object_add(j, "compared_with_dsmc", json_object_new_boolean(1));
+      json_object_object_add(j, "pass", json_object_new_boolean(r.pass));
+      json_object_object_add(j, "max_excess", num(r.max_excess));
+    }
     json_object_object_add(j, "wall_s", num(r.wall));
     printf("%s\n", json_object_to_json_string_ext(j, JSON_C_TO_STRING_PRETTY));
     json_object_put(j);
   }
+  if (r.compared)
+    fprintf(stderr, "kinsolve: kovacs: solver vs DSMC after the switch: %s (max |dT|/(3 se + 2T/N) = %.3g)\n",
+            r.pass ? "PASS" : "FAIL", r.max_excess);
+  const int fail = r.compared && !r.pass;
   ks_kovacs_result_free(&r);
-  return KS_EXIT_OK;
+  return fail ? KS_EXIT_FAIL : KS_EXIT_OK;
 }
 
 int ks_cmd_kovacs(int argc, char **argv) {
@@ -376,6 +361,9 @@ int ks_cmd_kovacs(int argc, char **argv) {
       rc = r < 0 ? KS_EXIT_USAGE : ks_cli_long("--dim", v, 2, 3, &dim);
     } else if ((r = ks_cli_match(argc, argv, &i, "--T0", &v)) != 0) {
       rc = r < 0 ? KS_EXIT_USAGE : ks_cli_double("--T0", v, 1e-6, 1e8, KS_CLI_CLOSED, &o.T0);
+    } else if ((r = ks_cli_match(argc, argv, &i, "--dsmc-data", &v)) != 0) {
+      if (r < 0) rc = KS_EXIT_USAGE;
+      else o.dsmc_file = v;
     } else if ((r = ks_cli_match(argc, argv, &i, "--a2", &v)) != 0) {
       rc = r < 0 ? KS_EXIT_USAGE : ks_cli_double("--a2", v, 0, 1, KS_CLI_CLOSED, &o.a2_0);
     } else {
