@@ -46,6 +46,9 @@ typedef struct ks_mpemba_options {
   ks_memory_numerics num;
   const char *dsmc_file; /* non-NULL: the DSMC pair is read from this
                             mpemba_dsmc.tsv instead of run */
+  double dsmc_tmax;      /* DSMC output times: uniform on [0, dsmc_tmax], */
+  int dsmc_nout;         /* dsmc_nout of them (0: tmax, nout); the solver's
+                            rows are dense early (see memory.c) */
 } ks_mpemba_options;
 void ks_mpemba_options_default(ks_mpemba_options *o);
 int ks_mpemba_options_check(const ks_mpemba_options *o, char *msg, size_t msglen);

@@ -334,6 +334,13 @@ int ks_mpemba_options_check(const ks_mpemba_options *o, char *m, size_t len) {
   if (a2_check("a2_hot", o->a2_hot, o->dim, m, len) || a2_check("a2_cold", o->a2_cold, o->dim, m, len))
     return KS_EINVAL;
   if (times_check(o->tmax, o->nout, m, len)) return KS_EINVAL;
+  if (o->dsmc_tmax != 0 || o->dsmc_nout != 0) {
+    if (times_check(o->dsmc_tmax, o->dsmc_nout, m, len)) {
+      char tmp[256];
+      snprintf(tmp, sizeof tmp, "dsmc_%s", m);
+      return err(m, len, KS_EINVAL, "%s", tmp);
+    }
+  }
   return num_check(&o->num, o->dim, m, len);
 }
 
@@ -344,6 +351,16 @@ void ks_mpemba_result_free(ks_mpemba_result *r) {
     ks_memory_curve_free(&ms[k]->hot);
     ks_memory_curve_free(&ms[k]->cold);
   }
+}
+
+/* Mpemba rows: dense at early times, where the crossings fall:
+ * t_i = tmax (e^{6 u} - 1)/(e^6 - 1), u = i/(n-1) (first step 1.2e-3 tmax
+ * at n = 321, last 1.9e-2 tmax). */
+static double *mpemba_times(double tmax, int n) {
+  double *t = malloc(sizeof(double) * n);
+  if (t)
+    for (int i = 0; i < n; i++) t[i] = tmax * expm1(6.0 * i / (n - 1)) / expm1(6.0);
+  return t;
 }
 
 static double *uniform_times(double tmax, int n) {
@@ -359,7 +376,7 @@ int ks_mpemba_pair(const ks_mpemba_options *o, ks_mpemba_result *r, ks_scene_log
   int rc = ks_mpemba_options_check(o, msg, len);
   if (rc) return rc;
   const double w0 = ks_wall_seconds();
-  double *t = uniform_times(o->tmax, o->nout);
+  double *t = mpemba_times(o->tmax, o->nout);
   if (!t) return KS_ENOMEM;
   rc = solver_T_st(o->dim, o->alpha, o->ge, &o->num, o->T0_cold, &r->T_st, msg, len);
   if (!rc) rc = solver_curve(o->dim, o->alpha, o->ge, &o->num, o->a2_hot, o->T0_hot, t, o->nout, &r->solver.hot, msg, len);
@@ -409,11 +426,11 @@ int ks_mpemba_pair(const ks_mpemba_options *o, ks_mpemba_result *r, ks_scene_log
     if (!rc) find_crossing(&r->dsmc.hot, &r->dsmc.cold, 0.0, r->T_st, &r->dsmc);
   } else if (!rc && o->num.dsmc) {
     say(log, user, "mpemba: DSMC %ld x %ld, two starts", o->num.particles, o->num.runs);
-    rc = dsmc_curve(o->dim, o->alpha, o->ge, &o->num, o->a2_hot, o->T0_hot, o->tmax, o->nout, 0, 0, &r->dsmc.hot, msg,
-                    len);
+    const double dt = o->dsmc_tmax > 0 ? o->dsmc_tmax : o->tmax;
+    const int dn = o->dsmc_nout > 0 ? o->dsmc_nout : o->nout;
+    rc = dsmc_curve(o->dim, o->alpha, o->ge, &o->num, o->a2_hot, o->T0_hot, dt, dn, 0, 0, &r->dsmc.hot, msg, len);
     if (!rc)
-      rc = dsmc_curve(o->dim, o->alpha, o->ge, &o->num, o->a2_cold, o->T0_cold, o->tmax, o->nout, 0, 0, &r->dsmc.cold,
-                      msg, len);
+      rc = dsmc_curve(o->dim, o->alpha, o->ge, &o->num, o->a2_cold, o->T0_cold, dt, dn, 0, 0, &r->dsmc.cold, msg, len);
     if (!rc) find_crossing(&r->dsmc.hot, &r->dsmc.cold, 0.0, r->T_st, &r->dsmc);
   }
   if (!rc && r->dsmc.hot.n) {
@@ -440,7 +457,7 @@ int ks_mpemba_map(const ks_mpemba_options *base, const double *xs, int nx, const
     if (!(xs[i] > cold_ratio)) return err(msg, len, KS_EINVAL, "x = %g: T0_hot/T_st must exceed cold_ratio %g", xs[i], cold_ratio);
   for (int j = 0; j < nd; j++)
     if (a2_check("|da2|", fabs(das[j]), o.dim, msg, len)) return KS_EINVAL;
-  double *t = uniform_times(o.tmax, o.nout);
+  double *t = mpemba_times(o.tmax, o.nout);
   if (!t) return KS_ENOMEM;
   ks_model m = ks_model_default();
   m.dim = o.dim;

@@ -19,6 +19,7 @@ static const char *mpemba_help =
     "  --tmax T --nout N            output times (default 12, 481)\n"
     "  --grid N --rtol R --threads K   solver numerics (default grid 64 / 48 in 3D, rtol 1e-8)\n"
     "  --dsmc --particles N --runs R --seed S   also DSMC (default 1000 x 2000, seed 1)\n"
+    "  --dsmc-tmax T --dsmc-nout N  DSMC output times, uniform on [0, T] (default: --tmax, --nout)\n"
     "  --dsmc-data FILE             compare with a stored mpemba_dsmc.tsv instead of running DSMC\n"
     "                               (pass: both cross or neither, |t_c(solver) - t_c(DSMC)| <= 3 se; exit 1 if not)\n"
     "  --map --ratios X,... --da2 D,... --cold-ratio C\n"
@@ -252,6 +253,10 @@ int ks_cmd_mpemba(int argc, char **argv) {
     } else if ((r = ks_cli_match(argc, argv, &i, "--dsmc-data", &v)) != 0) {
       if (r < 0) rc = KS_EXIT_USAGE;
       else o.dsmc_file = v;
+    } else if ((r = ks_cli_match(argc, argv, &i, "--dsmc-tmax", &v)) != 0) {
+      rc = r < 0 ? KS_EXIT_USAGE : ks_cli_double("--dsmc-tmax", v, 0, 1e6, KS_CLI_LO_OPEN, &o.dsmc_tmax);
+    } else if ((r = ks_cli_match(argc, argv, &i, "--dsmc-nout", &v)) != 0) {
+      rc = r < 0 ? KS_EXIT_USAGE : ks_cli_int("--dsmc-nout", v, 3, 100000, &o.dsmc_nout);
     } else if ((r = ks_cli_match(argc, argv, &i, "--ratios", &v)) != 0) {
       rc = r < 0 ? KS_EXIT_USAGE : ks_cli_double_list("--ratios", v, 0, 1e6, KS_CLI_LO_OPEN, xs, 64, &nx);
     } else if ((r = ks_cli_match(argc, argv, &i, "--da2", &v)) != 0) {
