@@ -78,13 +78,17 @@ void ks_mpemba_result_free(ks_mpemba_result *r);
 /* The crossing map over x = T0_hot/T_st and da2 = a2_hot - a2_cold, with
  * T0_cold = cold_ratio T_st (T_st: the solver's): da2 > 0 puts sonine:da2 on
  * the hot start and a Gaussian on the cold one, da2 < 0 the reverse.
- * Solver and Sonine (each with its own T_st); o's T0/a2 fields are ignored.
+ * Solver and Sonine from the same absolute starts; o's T0/a2 fields are ignored.
  * rows[nx * nd], x-major. */
 typedef struct ks_mpemba_map_row {
   double x, da2, T0_hot, a2_hot, T0_cold, a2_cold;
   int solver_crossed, sonine_crossed;
   double solver_t_cross, solver_max_gap, sonine_t_cross, sonine_max_gap;
 } ks_mpemba_map_row;
+/* Checks the map's inputs (ks_mpemba_options_check plus the grid); msg
+ * names the field and value. */
+int ks_mpemba_map_check(const ks_mpemba_options *o, const double *xs, int nx, const double *das, int nd,
+                        double cold_ratio, char *msg, size_t msglen);
 int ks_mpemba_map(const ks_mpemba_options *o, const double *xs, int nx, const double *das, int nd,
                   double cold_ratio, ks_mpemba_map_row *rows, double *T_st, ks_scene_log_fn log, void *user,
                   char *msg, size_t msglen);

@@ -443,20 +443,31 @@ int ks_mpemba_pair(const ks_mpemba_options *o, ks_mpemba_result *r, ks_scene_log
   return rc;
 }
 
-int ks_mpemba_map(const ks_mpemba_options *base, const double *xs, int nx, const double *das, int nd,
-                  double cold_ratio, ks_mpemba_map_row *rows, double *T_st, ks_scene_log_fn log, void *user,
-                  char *msg, size_t len) {
+int ks_mpemba_map_check(const ks_mpemba_options *base, const double *xs, int nx, const double *das, int nd,
+                        double cold_ratio, char *msg, size_t len) {
   ks_mpemba_options o = *base;
   o.T0_hot = 2;
   o.T0_cold = 1;
   o.a2_hot = o.a2_cold = 0;
   int rc = ks_mpemba_options_check(&o, msg, len);
   if (rc) return rc;
-  if (!(cold_ratio > 0)) return err(msg, len, KS_EINVAL, "cold_ratio = %g: must be > 0", cold_ratio);
+  if (nx < 1 || nd < 1 || !xs || !das) return err(msg, len, KS_EINVAL, "x: the map needs at least one x and one da2");
+  if (!(cold_ratio > 0 && cold_ratio <= 1e6))
+    return err(msg, len, KS_EINVAL, "cold_ratio = %g: must be 0 < cold_ratio <= 1e6", cold_ratio);
   for (int i = 0; i < nx; i++)
-    if (!(xs[i] > cold_ratio)) return err(msg, len, KS_EINVAL, "x = %g: T0_hot/T_st must exceed cold_ratio %g", xs[i], cold_ratio);
+    if (!(xs[i] > cold_ratio && xs[i] <= 1e6))
+      return err(msg, len, KS_EINVAL, "x = %g: T0_hot/T_st must exceed cold_ratio %g", xs[i], cold_ratio);
   for (int j = 0; j < nd; j++)
     if (a2_check("|da2|", fabs(das[j]), o.dim, msg, len)) return KS_EINVAL;
+  return KS_OK;
+}
+
+int ks_mpemba_map(const ks_mpemba_options *base, const double *xs, int nx, const double *das, int nd,
+                  double cold_ratio, ks_mpemba_map_row *rows, double *T_st, ks_scene_log_fn log, void *user,
+                  char *msg, size_t len) {
+  ks_mpemba_options o = *base;
+  int rc = ks_mpemba_map_check(base, xs, nx, das, nd, cold_ratio, msg, len);
+  if (rc) return rc;
   double *t = mpemba_times(o.tmax, o.nout);
   if (!t) return KS_ENOMEM;
   ks_model m = ks_model_default();
@@ -477,7 +488,7 @@ int ks_mpemba_map(const ks_mpemba_options *base, const double *xs, int nx, const
     if (a < 0) continue;
     say(log, user, "mpemba map: cold start sonine:%g at %g T_st", a, cold_ratio);
     rc = solver_curve(o.dim, o.alpha, o.ge, &o.num, a, cold_ratio * Ts, t, o.nout, &cold[j], msg, len);
-    if (!rc) rc = sonine_curve(so, a, cold_ratio * sst.T_st, t, o.nout, &cold_so[j]);
+    if (!rc) rc = sonine_curve(so, a, cold_ratio * Ts, t, o.nout, &cold_so[j]); /* the same absolute starts */
   }
   int done = 0;
   for (int i = 0; !rc && i < nx; i++)
@@ -495,7 +506,7 @@ int ks_mpemba_map(const ks_mpemba_options *base, const double *xs, int nx, const
       memset(&ms, 0, sizeof ms);
       memset(&mo, 0, sizeof mo);
       rc = solver_curve(o.dim, o.alpha, o.ge, &o.num, row->a2_hot, row->T0_hot, t, o.nout, &ms.hot, msg, len);
-      if (!rc) rc = sonine_curve(so, row->a2_hot, xs[i] * sst.T_st, t, o.nout, &mo.hot);
+      if (!rc) rc = sonine_curve(so, row->a2_hot, row->T0_hot, t, o.nout, &mo.hot);
       if (!rc) {
         find_crossing(&ms.hot, &cold[jc], RESOLVE_TOL * Ts, Ts, &ms);
         find_crossing(&mo.hot, &cold_so[jc], RESOLVE_TOL * sst.T_st, sst.T_st, &mo);
@@ -538,12 +549,9 @@ void ks_kovacs_options_default(ks_kovacs_options *o) {
 
 int ks_kovacs_options_check(const ks_kovacs_options *o, char *m, size_t len) {
   if (!o) return KS_EINVAL;
+  if (!(o->alpha1 > 0 && o->alpha1 < 1)) return err(m, len, KS_EINVAL, "alpha1 = %g: must be 0 < alpha1 < 1", o->alpha1);
+  if (!(o->alpha2 > 0 && o->alpha2 < 1)) return err(m, len, KS_EINVAL, "alpha2 = %g: must be 0 < alpha2 < 1", o->alpha2);
   if (model_check(o->dim, o->alpha1, o->ge, m, len)) return KS_EINVAL;
-  if (model_check(o->dim, o->alpha2, o->ge, m, len)) {
-    char tmp[256];
-    snprintf(tmp, sizeof tmp, "alpha2: %s", m);
-    return err(m, len, KS_EINVAL, "%s", tmp);
-  }
   if (o->alpha1 == o->alpha2) return err(m, len, KS_EINVAL, "alpha2 = %g: must differ from alpha1", o->alpha2);
   if (!T_range_ok(o->T0)) return err(m, len, KS_EINVAL, "T0 = %g: must be 1e-06 <= T0 <= 1e+08", o->T0);
   if (a2_check("a2_0", o->a2_0, o->dim, m, len)) return KS_EINVAL;

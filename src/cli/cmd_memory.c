@@ -9,6 +9,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 static const char *mpemba_help =
     "usage: kinsolve mpemba [options]\n"
@@ -108,6 +110,7 @@ static json_object *mpemba_json(const ks_mpemba_module *m) {
 static int mpemba_map(const ks_mpemba_options *o, const double *xs, int nx, const double *das, int nd,
                       double cold_ratio, const char *out, const char *cmd, int json, int quiet) {
   char msg[512];
+  if (ks_mpemba_map_check(o, xs, nx, das, nd, cold_ratio, msg, sizeof msg)) return ks_cli_lib_error(msg);
   if (ks_cli_make_outdir(out)) return KS_EXIT_FAIL;
   ks_mpemba_map_row *rows = calloc((size_t)nx * nd, sizeof *rows);
   if (!rows) return KS_EXIT_FAIL;
@@ -287,14 +290,21 @@ int ks_cmd_mpemba(int argc, char **argv) {
 static int run_kovacs(const ks_kovacs_options *o, const char *out, const char *cmd, int json, int quiet) {
   char msg[512];
   if (ks_kovacs_options_check(o, msg, sizeof msg)) return ks_cli_lib_error(msg);
+  struct stat sb;
+  const int existed = stat(out, &sb) == 0;
   if (ks_cli_make_outdir(out)) return KS_EXIT_FAIL;
   ks_kovacs_result r;
   int rc = ks_kovacs_run(o, &r, log_line, &quiet, msg, sizeof msg);
+  if (rc == KS_EINVAL) { /* found only once T_st is known: nothing written, the new folder goes */
+    if (!existed) rmdir(out);
+    ks_kovacs_result_free(&r);
+    return ks_cli_lib_error(msg);
+  }
   if (!rc) rc = ks_kovacs_write(out, o, &r, cmd, msg, sizeof msg);
   if (rc) {
     ks_cli_error("kovacs: %s", msg);
     ks_kovacs_result_free(&r);
-    return rc == KS_EINVAL ? KS_EXIT_USAGE : KS_EXIT_FAIL;
+    return KS_EXIT_FAIL;
   }
   const ks_kovacs_module *ms[3] = {&r.solver, &r.sonine, &r.dsmc};
   const char *names[3] = {"solver", "sonine", "dsmc"};

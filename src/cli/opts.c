@@ -273,7 +273,10 @@ static const struct {
     {"init", "--init"}, {"particles", "--particles"}, {"runs", "--runs"}, {"tmax", "--tmax"},
     {"nout", "--nout"}, {"seed", "--seed"}, {"hist_bins", "--hist-bins"}, {"T0_factor", "--t0-factor"},
     {"window_hi", "--window"}, {"batches", "--batches"}, {"fnorm_tol", "--tol"}, {"pre_s", "--pre-s"},
-    {"t_switch", "--switch-t"}, {"alpha_switch", "--switch-alpha"},
+    {"t_switch", "--switch-t"}, {"alpha_switch", "--switch-alpha"}, {"T0_hot", "--hot"}, {"a2_hot", "--hot"},
+    {"T0_cold", "--cold"}, {"a2_cold", "--cold"}, {"a2_0", "--a2"}, {"alpha1", "--alpha1"}, {"alpha2", "--alpha2"},
+    {"dsmc_tmax", "--dsmc-tmax"}, {"dsmc_nout", "--dsmc-nout"}, {"dsmc_file", "--dsmc-data"}, {"x", "--ratios"},
+    {"|da2|", "--da2"}, {"cold_ratio", "--cold-ratio"}, {"grid", "--grid"},
     {NULL, NULL}};
 
 const char *ks_cli_flag_of(const char *msg) {
