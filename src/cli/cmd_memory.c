@@ -27,6 +27,7 @@ static const char *mpemba_help =
     "  --map --ratios X,... --da2 D,... --cold-ratio C\n"
     "                               crossing map: T0_cold = C T_st (solver), T0_hot = X T_st, a2 difference D\n"
     "                               (D > 0: hot is sonine:D, cold gauss; D < 0: hot gauss, cold sonine:|D|)\n"
+    "  --map-figure MAP.tsv          redraw DIR/mpemba_map.png from a stored map\n"
     "  --out DIR --json --quiet\n"
     "Writes DIR/mpemba_{solver,sonine,dsmc}.tsv and mpemba.png (or mpemba_map.tsv and mpemba_map.png).\n";
 
@@ -106,6 +107,26 @@ static json_object *mpemba_json(const ks_mpemba_module *m) {
   return o;
 }
 
+/* The map's figure from its TSV (also --map-figure, to redraw a stored map). */
+static int map_figure(const char *tsv, const char *out) {
+  char png[4096];
+  if (ks_path_join(png, sizeof png, out, "mpemba_map.png")) return KS_EXIT_USAGE;
+  const char *script =
+      "set xlabel '(T_0^{hot} - T_0^{cold}) / T_0^{cold}'\nset ylabel 'a_2^{hot}(0) - a_2^{cold}(0)'\n"
+      "set cblabel 'crossing time t_c'\n"
+      "set title 'Mpemba crossings, solver (filled: T(t) cross, t_c in colour; open: no crossing)'\n"
+      "set grid\nset key off\nset logscale x\nset offsets graph 0.05, graph 0.05, graph 0.05, graph 0.05\n"
+      "plot file0 u ($3/$5-1):2:($7>0?$8:1/0) w p pt 7 ps 2.5 lc palette, "
+      "file0 u ($3/$5-1):2:($7>0?1/0:0) w p pt 6 ps 2.5 lc rgb 'gray'\n";
+  const char *fl[1] = {tsv};
+  int pr = ks_plot_png(png, 900, 640, script, 1, fl);
+  if (pr && pr != KS_EUNSUPPORTED) {
+    ks_cli_error("mpemba: the map figure failed (%s)", ks_strerror(pr));
+    return KS_EXIT_FAIL;
+  }
+  return KS_EXIT_OK;
+}
+
 /* The map (ks_mpemba_map) into DIR/mpemba_map.tsv and mpemba_map.png. */
 static int mpemba_map(const ks_mpemba_options *o, const double *xs, int nx, const double *das, int nd,
                       double cold_ratio, const char *out, const char *cmd, int json, int quiet) {
@@ -151,18 +172,7 @@ static int mpemba_map(const ks_mpemba_options *o, const double *xs, int nx, cons
     free(rows);
     return KS_EXIT_FAIL;
   }
-  char png[4096];
-  if (!ks_path_join(png, sizeof png, out, "mpemba_map.png")) {
-    const char *script =
-        "set xlabel 'T_0^{hot} / T_{st}'\nset ylabel 'a_2^{hot}(0) - a_2^{cold}(0)'\nset cblabel 'crossing time t_c'\n"
-        "set title 'Mpemba crossings, solver (filled: T(t) cross, t_c in colour; open: no crossing)'\n"
-        "set grid\nset key off\nset logscale x\nset offsets graph 0.05, graph 0.05, graph 0.05, graph 0.05\n"
-        "plot file0 u 1:2:($7>0?$8:1/0) w p pt 7 ps 2.5 lc palette, file0 u 1:2:($7>0?1/0:0) w p pt 6 ps 2.5 lc "
-        "rgb 'gray'\n";
-    const char *fl[1] = {path};
-    int pr = ks_plot_png(png, 900, 640, script, 1, fl);
-    if (pr && pr != KS_EUNSUPPORTED) ks_cli_error("mpemba --map: the figure failed (%s)", ks_strerror(pr));
-  }
+  map_figure(path, out);
   if (json) {
     json_object *j = json_object_new_object(), *arr = json_object_new_array();
     json_object_object_add(j, "command", json_object_new_string("mpemba"));
@@ -238,6 +248,7 @@ int ks_cmd_mpemba(int argc, char **argv) {
   ks_model m = ks_model_default();
   const char *out = "out/mpemba", *v;
   int json = 0, quiet = 0, map = 0, nx = 0, nd = 0, r;
+  const char *map_tsv = NULL;
   double xs[64], das[64], cold_ratio = 2.0;
   char cmd[2048];
   ks_cli_command_line(argc, argv, cmd, sizeof cmd);
@@ -266,6 +277,9 @@ int ks_cmd_mpemba(int argc, char **argv) {
       rc = r < 0 ? KS_EXIT_USAGE : ks_cli_double_list("--da2", v, -1, 1, KS_CLI_CLOSED, das, 64, &nd);
     } else if ((r = ks_cli_match(argc, argv, &i, "--cold-ratio", &v)) != 0) {
       rc = r < 0 ? KS_EXIT_USAGE : ks_cli_double("--cold-ratio", v, 0, 1e6, KS_CLI_LO_OPEN, &cold_ratio);
+    } else if ((r = ks_cli_match(argc, argv, &i, "--map-figure", &v)) != 0) {
+      if (r < 0) rc = KS_EXIT_USAGE;
+      else map_tsv = v;
     } else if (ks_cli_flag(argv, i, "--map")) {
       map = 1;
     } else {
@@ -277,6 +291,16 @@ int ks_cmd_mpemba(int argc, char **argv) {
   o.dim = m.dim;
   o.alpha = m.alpha;
   o.ge = m.ge;
+  if (map_tsv) {
+    FILE *fp = fopen(map_tsv, "r");
+    if (!fp) {
+      ks_cli_error("option --map-figure: cannot read '%s'", map_tsv);
+      return KS_EXIT_USAGE;
+    }
+    fclose(fp);
+    if (ks_cli_make_outdir(out)) return KS_EXIT_FAIL;
+    return map_figure(map_tsv, out);
+  }
   if (map) {
     if (!nx || !nd) {
       ks_cli_error("mpemba --map: needs --ratios X,... and --da2 D,...");
