@@ -737,6 +737,14 @@ static int kovacs_load(const ks_kovacs_options *o, ks_kovacs_result *r, char *ms
   long N = 0;
   const char *p = tb->comments ? strstr(tb->comments, "DSMC particles ") : NULL;
   if (p) N = strtol(p + 15, NULL, 10);
+  /* the switch time the run used (its pilot's), from the header */
+  double tw_file = NAN, tw_se_file = NAN;
+  p = tb->comments ? strstr(tb->comments, "; t_w ") : NULL;
+  if (p) {
+    char *e;
+    tw_file = strtod(p + 6, &e);
+    if (e != p + 6 && !strncmp(e, " +- ", 4)) tw_se_file = strtod(e + 4, NULL);
+  }
   if (ct < 0 || cT < 0 || cs < 0 || ca < 0 || cq < 0 || tb->nrows < 3 || N < 2) {
     ks_table_free(&tb);
     return err(msg, len, KS_EINVAL,
@@ -762,10 +770,15 @@ static int kovacs_load(const ks_kovacs_options *o, ks_kovacs_result *r, char *ms
   int i = 1;
   while (i < k->c.n && sgn * (k->c.T[i] - k->T_sw) > 0) i++;
   if (i >= k->c.n) return err(msg, len, KS_EINVAL, "dsmc_file = %s: T never crosses T_sw = %.8g", o->dsmc_file, k->T_sw);
-  const double u = (k->c.T[i - 1] - k->T_sw) / (k->c.T[i - 1] - k->c.T[i]);
+  double u = (k->c.T[i - 1] - k->T_sw) / (k->c.T[i - 1] - k->c.T[i]);
   k->t_w = k->c.t[i - 1] + u * (k->c.t[i] - k->c.t[i - 1]);
   k->t_w_se = fabs(((1 - u) * k->c.T_se[i - 1] + u * k->c.T_se[i]) /
                    ((k->c.T[i] - k->c.T[i - 1]) / (k->c.t[i] - k->c.t[i - 1])));
+  if (isfinite(tw_file) && tw_file > k->c.t[i - 1] && tw_file <= k->c.t[i]) { /* the header's, exact */
+    k->t_w = tw_file;
+    k->t_w_se = tw_se_file;
+    u = (tw_file - k->c.t[i - 1]) / (k->c.t[i] - k->c.t[i - 1]);
+  }
   k->a2_w = (1 - u) * k->c.a2[i - 1] + u * k->c.a2[i];
   hump_of(&k->c, k->t_w, k->T_sw, k);
   return KS_OK;
