@@ -314,12 +314,15 @@ void ks_mpemba_options_default(ks_mpemba_options *o) {
   o->dim = 2;
   o->alpha = 0.8;
   o->ge = 1.0;
-  o->T0_hot = 44.0;
-  o->a2_hot = 0.6;
-  o->T0_cold = 42.0;
+  /* point P1 of docs/memory.md: 2.02 and 2 times T_st(0.8) = 21.2552 */
+  o->T0_hot = 42.9355;
+  o->a2_hot = 0.5;
+  o->T0_cold = 42.5104;
   o->a2_cold = 0.0;
-  o->tmax = 12.0;
-  o->nout = 481;
+  o->tmax = 2.0;
+  o->nout = 321;
+  o->dsmc_tmax = 0.2;
+  o->dsmc_nout = 201;
   num_default(&o->num);
 }
 
@@ -354,8 +357,8 @@ void ks_mpemba_result_free(ks_mpemba_result *r) {
 }
 
 /* Mpemba rows: dense at early times, where the crossings fall:
- * t_i = tmax (e^{6 u} - 1)/(e^6 - 1), u = i/(n-1) (first step 1.2e-3 tmax
- * at n = 321, last 1.9e-2 tmax). */
+ * t_i = tmax (e^{6 u} - 1)/(e^6 - 1), u = i/(n-1) (at n = 321 the first
+ * step is 4.7e-5 tmax, the last 1.9e-2 tmax). */
 static double *mpemba_times(double tmax, int n) {
   double *t = malloc(sizeof(double) * n);
   if (t)
