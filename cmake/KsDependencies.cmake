@@ -40,6 +40,19 @@ if(NOT KS_CORE_ONLY)
   endif()
 endif()
 
+# ARPACK-ng (dnaupd/dneupd) serves `kinsolve spectrum` in the app layer;
+# a KS_CORE_ONLY build does not need it.
+if(NOT KS_CORE_ONLY)
+  find_path(ARPACK_INCLUDE_DIR arpack/arpack.h)
+  find_library(ARPACK_LIBRARY NAMES arpack)
+  if(NOT ARPACK_INCLUDE_DIR OR NOT ARPACK_LIBRARY)
+    ks_missing("ARPACK-ng (arpack/arpack.h and libarpack, for kinsolve spectrum)" "libarpack2-dev")
+  endif()
+  add_library(KS::arpack INTERFACE IMPORTED)
+  target_include_directories(KS::arpack INTERFACE ${ARPACK_INCLUDE_DIR})
+  target_link_libraries(KS::arpack INTERFACE ${ARPACK_LIBRARY})
+endif()
+
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h)
 if(NOT RANDOM123_INCLUDE_DIR)
   ks_missing("Random123 headers (Random123/philox.h)" "librandom123-dev")

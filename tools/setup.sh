@@ -10,10 +10,11 @@ cd "$(dirname "$0")/.."
 
 packages=(build-essential cmake pkg-config libsundials-dev libfftw3-dev libgsl-dev
           librandom123-dev)
-# json-c (the CLI) and gnuplot (figures) are not needed by the core alone.
+# json-c (the CLI), gnuplot (figures) and ARPACK-ng (kinsolve spectrum) are
+# not needed by the core alone.
 case " ${CMAKE_ARGS:-} " in
   *" -DKS_CORE_ONLY=ON "*) ;;
-  *) packages+=(libjson-c-dev gnuplot-nox) ;;
+  *) packages+=(libjson-c-dev gnuplot-nox libarpack2-dev) ;;
 esac
 missing=()
 for p in "${packages[@]}"; do

@@ -158,6 +158,11 @@ int ks_collision_create(const ks_grid *grid, const ks_model *model,
  * for concurrent applies. */
 int ks_collision_apply(ks_collision *op, const double *phi, double delta_star,
                        double *J);
+/* Frozen weights of the conservative correction: with w != NULL (n^d
+ * values, kept by the caller while set) the correction J += |w| (l0 + l.c)
+ * uses |w| instead of |phi|, which makes J exactly bilinear in phi (for
+ * linearisations about w; ks_solver_rhs).  NULL restores |phi|. */
+int ks_collision_set_weights(ks_collision *op, const double *w);
 /* Number of FFTs one apply executes and the time of one c2r transform as
  * last measured by ks_collision_time_fft (0 before); either pointer may be
  * NULL. */

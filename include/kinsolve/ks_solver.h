@@ -171,6 +171,20 @@ const ks_collision *ks_solver_collision(const ks_solver *s);
 /* The drift term div_c(c phi) exactly as the integrator uses it (filtered). */
 int ks_solver_drift(ks_solver *s, const double *phi, double *D);
 
+/* The right-hand side of the scaled system exactly as the integrator uses
+ * it (collision term with the conservative fixes, drift, absorber):
+ * F[0..n^d) = d phi/ds and F[n^d] = d(Delta*) / ds at the state (phi,
+ * Delta* > 0).  absorb_rate < 0: the absorber rate of the run's rule
+ * (absorb + absorb_heat max(0, -zeta)); >= 0: that rate (e.g. frozen at a
+ * steady state, where the rule has a kink at zeta = 0).  wref: NULL, or
+ * n^d values whose |.| replace |phi| as the weights of the conservative
+ * fixes (operator, solver, drift, absorber): with wref = phi_st the
+ * right-hand side is smooth in phi, and its centred difference about phi_st
+ * is linear in the direction (ks_spectrum.h).  The solver's state is not
+ * changed. */
+int ks_solver_rhs(ks_solver *s, const double *phi, double delta_star, double absorb_rate,
+                  const double *wref, double *F);
+
 /* Why an advance returned. */
 typedef enum {
   KS_SOLVER_REACHED = 0, /* the requested s or t */

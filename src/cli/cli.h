@@ -23,6 +23,7 @@ int ks_cmd_compare(int argc, char **argv);
 int ks_cmd_table(int argc, char **argv);
 int ks_cmd_bench(int argc, char **argv);
 int ks_cmd_coldstart(int argc, char **argv);
+int ks_cmd_spectrum(int argc, char **argv);
 int ks_cmd_coldstart_scene(const char *out, int threads, int nsets, const char *const *sets,
                            int json);
 

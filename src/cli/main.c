@@ -24,6 +24,7 @@ static const ks_command commands[] = {
     {"compare", ks_cmd_compare, "solver against a DSMC file, pass/fail at 3 sigma"},
     {"table", ks_cmd_table, "steady states and lambda across alpha: Sonine, solver, DSMC"},
     {"bench", ks_cmd_bench, "run time against error of every module (TSV, PNG, tables)"},
+    {"spectrum", ks_cmd_spectrum, "relaxation spectrum of the steady state (ARPACK, linearised flow)"},
     {"coldstart", ks_cmd_coldstart, "cold start (large Delta*_0) by a DSMC hand-off: COUPLED to DSMC"},
     {NULL, NULL, NULL}};
 

@@ -64,6 +64,7 @@ struct ks_collision {
   ks_grid g;
   ks_model m;
   ks_collision_options o;
+  const double *wref; /* NULL, or the frozen weights of conserve (ks_collision_set_weights) */
   int d, n, nl, nthr, ndir, npair, nrot, nrep, rank;
   int *rowmap; /* d = 3: [nrot][n*n] source row of the table for rotation q */
   int *modemap; /* d = 2: [nh] source mode for the 90-degree rotation, <0: -1-idx, conjugate */
@@ -903,8 +904,10 @@ static int small_solve(int m, double M[4][4], double *y) {
   return KS_OK;
 }
 
-/* Mass + momentum correction J += |phi| (l0 + l.c), least squares. */
+/* Mass + momentum correction J += |phi| (l0 + l.c), least squares
+ * (|wref| instead of |phi| when frozen weights are set). */
 static int conserve(const ks_collision *op, const double *phi, double *J) {
+  if (op->wref) phi = op->wref;
   const int m = op->d + 1, n = op->n, d = op->d;
   const size_t rows = op->ntot / (size_t)n;
   double M[4][4] = {{0}}, y[4] = {0};
@@ -1083,6 +1086,12 @@ static int apply_reduced(ks_collision *op, const double *phi, double D, double *
   }
   sym_average(op, J);
   if (op->o.conservative > 0) return conserve(op, phis, J);
+  return KS_OK;
+}
+
+int ks_collision_set_weights(ks_collision *op, const double *w) {
+  if (!op) return KS_EINVAL;
+  op->wref = w;
   return KS_OK;
 }
 

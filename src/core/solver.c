@@ -201,8 +201,9 @@ static double combo_at(const ks_solver *S, size_t i, int k, const double *x) {
 static void conserve_fix(ks_solver *S, const double *phi, double *J) {
   const int d = S->g.dim, k = d + 1;
   double M[5][5] = {{0}}, r[5] = {0}, x[5] = {0}, psi[5];
+  const double *W = S->wref ? S->wref : phi; /* frozen weights (ks_solver_rhs) */
   for (size_t i = 0; i < S->np; i++) {
-    double w = fabs(phi[i]);
+    double w = fabs(W[i]);
     basis_at(S, i, psi);
     for (int u = 0; u < k; u++) {
       r[u] -= psi[u] * J[i];
@@ -213,7 +214,7 @@ static void conserve_fix(ks_solver *S, const double *phi, double *J) {
   solve_small(k, M, r, x);
   for (size_t i = 0; i < S->np; i++) {
     double corr = combo_at(S, i, k, x);
-    J[i] += corr * fabs(phi[i]);
+    J[i] += corr * fabs(W[i]);
   }
 }
 
@@ -288,8 +289,9 @@ static void moment_fix(ks_solver *S, const double *phi, double *D, int exact_dri
   const int d = S->g.dim, n = S->g.n;
   double p0 = 0, p2 = 0, p4 = 0, m2 = 0, d0 = 0, d2 = 0, pm[3] = {0, 0, 0},
          pmm[3] = {0, 0, 0}, dm[3] = {0, 0, 0};
+  const double *W = S->wref ? S->wref : phi; /* frozen weights (ks_solver_rhs) */
   for (size_t i = 0; i < np; i++) {
-    double c2 = S->c2[i], f = fabs(phi[i]);
+    double c2 = S->c2[i], f = fabs(W[i]);
     p0 += f;
     p2 += c2 * f;
     p4 += c2 * c2 * f;
@@ -319,7 +321,7 @@ static void moment_fix(ks_solver *S, const double *phi, double *D, int exact_dri
       corr += bm[b] * S->c1[q % (size_t)n];
       q /= (size_t)n;
     }
-    D[i] += corr * fabs(phi[i]);
+    D[i] += corr * fabs(W[i]);
   }
 }
 
@@ -442,13 +444,13 @@ static void filter_data(ks_solver *S, double *phi) {
 
 /* ---- CVODE callbacks ---- */
 
-static int rhs(sunrealtype s, N_Vector y, N_Vector yd, void *ud) {
-  (void)s;
-  ks_solver *S = ud;
-  const double *Y = N_VGetArrayPointer(y);
-  double *F = N_VGetArrayPointer(yd);
+/* The right-hand side for the state (Y = phi, w = Delta*): F[0..np) =
+ * d phi/ds, F[np] = d(Delta*) / ds.  rate < 0: the absorber rate of the rule
+ * absorb + absorb_heat max(0, -zeta), else that rate.  Uses S->D as work;
+ * returns the CVODE convention (0, 1 recoverable, -1 fatal). */
+static int rhs_eval(ks_solver *S, const double *Y, double w, double rate, double *F,
+                    double *zeta_out, double *rate_out) {
   const size_t np = S->np;
-  double w = Y[np];
   if (!isfinite(w) || w <= 0) return 1;
   double dstar = S->o.hcs ? 0.0 : w;
   if (ks_solver_collision_eval(S, Y, dstar, F) != KS_OK) return -1;
@@ -458,15 +460,49 @@ static int rhs(sunrealtype s, N_Vector y, N_Vector yd, void *ud) {
   if (!isfinite(zeta)) return 1;
   drift(S, Y, S->D);
   for (size_t i = 0; i < np; i++) F[i] -= 0.5 * zeta * S->D[i];
-  S->arate = S->o.absorb + S->o.absorb_heat * fmax(0.0, -zeta);
-  if (S->arate > 0) {
-    ks_solver_absorber(S, Y, S->arate, S->D);
+  double ar = rate >= 0 ? rate : S->o.absorb + S->o.absorb_heat * fmax(0.0, -zeta);
+  if (ar > 0) {
+    ks_solver_absorber(S, Y, ar, S->D);
     for (size_t i = 0; i < np; i++) F[i] += S->D[i];
   }
   F[np] = 0.5 * zeta * w;
-  F[np + 1] = w;
+  *zeta_out = zeta;
+  *rate_out = ar;
+  return 0;
+}
+
+static int rhs(sunrealtype s, N_Vector y, N_Vector yd, void *ud) {
+  (void)s;
+  ks_solver *S = ud;
+  const double *Y = N_VGetArrayPointer(y);
+  double *F = N_VGetArrayPointer(yd);
+  double zeta = 0, ar = 0;
+  int rc = rhs_eval(S, Y, Y[S->np], -1.0, F, &zeta, &ar);
+  if (rc) return rc;
+  S->arate = ar;
+  F[S->np + 1] = Y[S->np];
   S->last_zeta = zeta;
   return 0;
+}
+
+int ks_solver_rhs(ks_solver *S, const double *phi, double delta_star, double absorb_rate,
+                  const double *wref, double *F) {
+  if (!S || !phi || !F) return KS_EINVAL;
+  if (!(delta_star > 0) || !isfinite(delta_star)) {
+    set_err(S, "rhs: Delta* = %g must be positive and finite", delta_star);
+    return KS_EINVAL;
+  }
+  double zeta = 0, ar = 0;
+  S->wref = wref;
+  if (S->op) ks_collision_set_weights(S->op, wref);
+  int rc = rhs_eval(S, phi, delta_star, absorb_rate, F, &zeta, &ar);
+  S->wref = NULL;
+  if (S->op) ks_collision_set_weights(S->op, NULL);
+  if (rc) {
+    set_err(S, "rhs: %s", rc < 0 ? "collision operator failed" : "non-finite zeta");
+    return KS_ENUMERIC;
+  }
+  return KS_OK;
 }
 
 static int rootfn(sunrealtype s, N_Vector y, sunrealtype *g, void *ud) {

@@ -60,6 +60,7 @@ struct ks_solver {
   long ncoll;
   long roots;
   double z0;          /* |zeta| at the start of a run (progress estimate) */
+  const double *wref; /* frozen weights of the conservative fixes (ks_solver_rhs), else NULL */
   char err[KS_MSG_MAX];
 };
 
