@@ -53,7 +53,9 @@ int ks_spectrum_options_check(const ks_spectrum_options *o, char *msg, size_t ms
 typedef struct ks_spectrum_mode {
   double re, im;            /* lambda = ln(mu)/tau */
   double mu_re, mu_im;      /* eigenvalue of exp(tau A) */
-  double residual;          /* ||A v - lambda v|| / ||v|| (A v computed afresh) */
+  double residual;          /* ||P A v - lambda v|| / ||v|| (A v computed afresh; P the
+                               sector's projection, identity without symmetry) */
+  double leak;              /* ||(1 - P) A v|| / ||A v||: how far A leaves the sector */
   double overlap;           /* max_k |<psi_k, v_phi>| / (||psi_k|| ||v_phi||), psi = 1, c_i, c^2 */
   double temperature_weight; /* |dD|/D_st / (|dD|/D_st + ||v_phi||/||phi_st||) */
   int kind;                 /* ks_mode_kind */

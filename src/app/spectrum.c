@@ -95,7 +95,7 @@ typedef struct {
   const ks_grid *g;
   size_t np, nvec;
   int elastic;
-  double *yst, *yp, *ym, *Fp, *Fm, *work;
+  double *yst, *yp, *ym, *Fp, *Fm, *work, *work2;
   double ynorm, rate, eps;
   double atol_rel; /* CVODE atol / max|v| */
   int ne; /* group elements of the sector */
@@ -174,10 +174,19 @@ static int build_map(sp_ctx *C, int sym) {
 
 /* ---- CVODE on dv/ds = A v ---- */
 
+/* P A on the sector (P = identity without symmetry): A maps the sector
+ * into itself up to a small leak from the Delta* derivative of the operator
+ * (measured: ~4e-5 of |A v|, also with the full operator), which P removes. */
+static int apply_PA(sp_ctx *C, const double *v, double *out) {
+  int rc = apply_A(C, v, out, C->eps);
+  if (!rc) project(C, out);
+  return rc;
+}
+
 static int lin_rhs(sunrealtype s, N_Vector y, N_Vector yd, void *ud) {
   (void)s;
   sp_ctx *C = ud;
-  return apply_A(C, N_VGetArrayPointer(y), N_VGetArrayPointer(yd), C->eps);
+  return apply_PA(C, N_VGetArrayPointer(y), N_VGetArrayPointer(yd));
 }
 
 static int lin_jtimes(N_Vector v, N_Vector Jv, sunrealtype s, N_Vector y, N_Vector fy, void *ud,
@@ -187,7 +196,7 @@ static int lin_jtimes(N_Vector v, N_Vector Jv, sunrealtype s, N_Vector y, N_Vect
   (void)fy;
   (void)tmp;
   sp_ctx *C = ud;
-  return apply_A(C, N_VGetArrayPointer(v), N_VGetArrayPointer(Jv), C->eps);
+  return apply_PA(C, N_VGetArrayPointer(v), N_VGetArrayPointer(Jv));
 }
 
 typedef struct {
@@ -320,7 +329,7 @@ int ks_spectrum_compute(ks_solver *S, const double *phi_st, double delta_star_st
   C.atol_rel = o->rtol;
   const size_t np = C.np, nv = C.nvec;
   const int d = C.g->dim;
-  double *buf = calloc(6 * (np + 1), sizeof(double));
+  double *buf = calloc(7 * (np + 1), sizeof(double));
   if (!buf) return KS_ENOMEM;
   C.yst = buf;
   C.yp = buf + (np + 1);
@@ -328,6 +337,7 @@ int ks_spectrum_compute(ks_solver *S, const double *phi_st, double delta_star_st
   C.Fp = buf + 3 * (np + 1);
   C.Fm = buf + 4 * (np + 1);
   C.work = buf + 5 * (np + 1);
+  C.work2 = buf + 6 * (np + 1);
   memcpy(C.yst, phi_st, np * sizeof(double));
   C.yst[np] = delta_star_st;
   C.ynorm = max_abs(C.yst, np + 1);
@@ -446,6 +456,13 @@ int ks_spectrum_compute(ks_solver *S, const double *phi_st, double delta_star_st
     double lr = s->m.re, li = s->m.im, res = 0;
     rc = apply_A(&C, x, Av, C.eps);
     if (!rc && di[j] != 0) rc = apply_A(&C, y, Aw, C.eps);
+    double leak = 0, an = 0;
+    for (size_t i = 0; !rc && i < nv; i++) C.work2[i] = Av[i], an += Av[i] * Av[i];
+    if (!rc) project(&C, C.work2);
+    for (size_t i = 0; !rc && i < nv; i++) leak += (C.work2[i] - Av[i]) * (C.work2[i] - Av[i]);
+    s->m.leak = an > 0 ? sqrt(leak / an) : 0;
+    if (!rc) project(&C, Av);
+    if (!rc && di[j] != 0) project(&C, Aw);
     if (!rc && di[j] == 0) memset(Aw, 0, nv * sizeof(double));
     if (rc) {
       if (msg) snprintf(msg, msglen, "%s", C.err);
