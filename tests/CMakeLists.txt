@@ -34,6 +34,6 @@ endif()
 
 set(KS_CLI $<TARGET_FILE:kinsolve_cli>)
 
-foreach(mod model sonine cli collision dsmc solver scene bench table fuzz coldstart)
+foreach(mod model sonine cli collision dsmc solver scene bench table fuzz coldstart spectrum)
   include(${CMAKE_CURRENT_SOURCE_DIR}/${mod}.cmake OPTIONAL)
 endforeach()

@@ -24,6 +24,12 @@
 extern "C" {
 #endif
 
+/* Edge absorber rate for spectra (ks_solver_options.absorb): the absorber
+ * has modes of its own, localised by the edge layer, that decay at ~0.176 K
+ * (measured, alpha = 0.8, N = 32-48): K = 1 (the solver's default) puts
+ * them below the hydrodynamic rate; K = 20 moves them to ~3.5. */
+#define KS_SPECTRUM_ABSORB 20.0
+
 typedef enum {
   KS_MODE_CONSERVED = 0,    /* eigenvalue 0, eigenvector overlaps 1, c or c^2 */
   KS_MODE_HYDRODYNAMIC = 1, /* the temperature mode: largest Delta* content */

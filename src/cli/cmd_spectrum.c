@@ -29,7 +29,9 @@ static const char help[] =
     "  --symmetry S    auto | none | reflect | full (default auto = full for the steady\n"
     "                  state): perturbations invariant under that group; none = all\n"
     "                  (momentum and anisotropic modes; slower)\n"
-    "  --absorb K      edge absorber rate, 0..1000 (default 1)\n"
+    "  --absorb K      edge absorber rate, 0..1000 (default 20, not the solver's 1: the\n"
+    "                  absorber's own edge modes decay at ~0.18 K, slower than the\n"
+    "                  hydrodynamic mode for K = 1; docs/spectrum.md)\n"
     "  --nev K         eigenvalues besides the conserved ones, 1..200 (default 6)\n"
     "  --ncv K         Arnoldi vectors, 0 = auto\n"
     "  --tau T         time of the map exp(tau A), 0.01..100 (default 2)\n"
@@ -220,7 +222,7 @@ int ks_cmd_spectrum(int argc, char **argv) {
   memset(&c, 0, sizeof c);
   c.m = ks_model_default();
   int grid = 0, threads = 1, json = 0, rc = 0, sym = KS_SYM_AUTO, nvf = 4, na = 0;
-  double absorb = KS_SOLVER_ABSORB, L = 0, stol = 1e-11, alphas[64];
+  double absorb = KS_SPECTRUM_ABSORB, L = 0, stol = 1e-11, alphas[64];
   const char *out = "out";
   ks_spectrum_options_default(&c.sp);
   for (int i = 1; i < argc; i++) {
