@@ -7,7 +7,7 @@ OUT=$2/spectrum_cli
 rm -rf "$OUT"
 fail=0
 json=$("$KS" spectrum --alpha 1 --grid 16 --symmetry none --nev 3 --vectors 2 --out "$OUT/a" --json --quiet 2>"$OUT.err") || { echo "FAIL: spectrum exit $?"; cat "$OUT.err"; exit 1; }
-for key in '"hydrodynamic_eigenvalue"' '"eigenvalues"' '"re"' '"im"' '"residual"' '"kind": "conserved"'; do
+for key in '"hydrodynamic_eigenvalue"' '"eigenvalues"' '"re"' '"im"' '"residual"' '"conserved"'; do
   echo "$json" | grep -q "$key" || { echo "FAIL: --json lacks $key"; fail=1; }
 done
 for f in spectrum.tsv mode_0_grid.tsv mode_0_radial.tsv mode_1_grid.tsv; do

@@ -77,6 +77,7 @@ static int test_elastic(int n) {
   ks_spectrum_result r;
   REQ(spectrum_at(1.0, n, KS_SOLVER_ABSORB, KS_SYM_NONE, 4, &r) == KS_OK);
   print(&r);
+  printf("zeta at the Maxwellian (energy error of the truncated operator): %.3g\n", r.zeta_st);
   int nzero = 0;
   for (int j = 0; j < r.nmodes; j++) {
     const ks_spectrum_mode *m = &r.modes[j];
@@ -84,7 +85,11 @@ static int test_elastic(int n) {
     KS_CHECK(m->residual < 1e-6, "mode %d residual %.3g", j, m->residual);
     if (m->kind == KS_MODE_CONSERVED) {
       nzero++;
-      KS_CHECK(hypot(m->re, m->im) <= 1e-7, "zero mode %d: |lambda| = %.3g", j, hypot(m->re, m->im));
+      /* 0 up to the truncated operator's energy error zeta_st at the
+         Maxwellian, measured independently from the right-hand side (the
+         momentum modes move to zeta_st/2, the energy mode to zeta_st) */
+      KS_CHECK(hypot(m->re, m->im) <= fabs(r.zeta_st) + 1e-8, "zero mode %d: |lambda| = %.3g, zeta_st %.3g", j,
+               hypot(m->re, m->im), r.zeta_st);
     } else
       KS_CHECK(m->re + m->residual < 0, "mode %d: re %.3g + residual %.3g >= 0", j, m->re, m->residual); /* strictly negative beyond its error */
   }

@@ -78,6 +78,8 @@ typedef struct ks_spectrum_result {
   int nconserved;          /* expected: 2 + d (no symmetry) or 2 (reflect/full) */
   long matvecs, rhs_evals;
   int arpack_restarts, nconv, arpack_info;
+  double zeta_st;           /* zeta of the state linearised about (0 if steady; at alpha = 1
+                              the truncated operator's energy error at the Maxwellian) */
   double fd_check;         /* |A v (eps) - A v (eps/10)| / |A v| on the slowest non-conserved vector */
   double wall;
 } ks_spectrum_result;

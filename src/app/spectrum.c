@@ -341,6 +341,10 @@ int ks_spectrum_compute(ks_solver *S, const double *phi_st, double delta_star_st
   memcpy(C.yst, phi_st, np * sizeof(double));
   C.yst[np] = delta_star_st;
   C.ynorm = max_abs(C.yst, np + 1);
+  /* the state's own rate: zeta at (phi_st, Delta*_st), 0 at a steady state;
+     at alpha = 1 the truncated operator's energy error at the Maxwellian */
+  if (ks_solver_rhs(S, C.yst, C.yst[np], o->absorb_rate, C.yst, C.Fp) == KS_OK)
+    r->zeta_st = 2 * C.Fp[np] / C.yst[np];
   rc = build_map(&C, o->symmetry);
   if (rc) {
     free(buf);
@@ -479,7 +483,11 @@ int ks_spectrum_compute(ks_solver *S, const double *phi_st, double delta_star_st
     double vphi = sqrt(pow(norm2(x, np), 2) + pow(norm2(y, np), 2)) / norm2(C.yst, np);
     double vD = elastic ? 0 : hypot(x[np], y[np]) / delta_star_st;
     s->m.temperature_weight = vD + vphi > 0 ? vD / (vD + vphi) : 0;
-    int cons = ov > 1e-6 && hypot(lr, li) < 1e-6 + s->m.residual;
+    /* conserved: overlap with the invariants and lambda = 0 up to the
+       residual and the state's own rate zeta_st (the momentum and <c^2>
+       modes move to zeta_st/2 and zeta_st when the state is not exactly
+       steady) */
+    int cons = ov > 1e-6 && hypot(lr, li) < 1e-6 + s->m.residual + fabs(r->zeta_st);
     s->m.kind = cons ? KS_MODE_CONSERVED : KS_MODE_KINETIC;
   }
   /* sort by real part (vectors follow) */

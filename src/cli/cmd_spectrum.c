@@ -346,6 +346,7 @@ int ks_cmd_spectrum(int argc, char **argv) {
       json_object_object_add(o, "lambda_3_24", ks_cli_json_num(sst.lambda_gauss));
     }
     json_object_object_add(o, "conserved_expected", json_object_new_int(r.nconserved));
+    json_object_object_add(o, "zeta_st", ks_cli_json_num(r.zeta_st));
     json_object_object_add(o, "eigenvalues", modes_json(&r));
     json_object_object_add(o, "matvecs", json_object_new_int64(r.matvecs));
     json_object_object_add(o, "rhs_evals", json_object_new_int64(r.rhs_evals));
