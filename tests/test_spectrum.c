@@ -101,14 +101,15 @@ static int test_elastic(int n) {
 
 /* lambda from a full relaxation: Gaussian at 1.3 T_st (as `kinsolve table`),
  * rtol 1e-12, rows every 0.025/lambda_ref to s = 30/lambda_ref. */
-static int fit_run(double alpha, int n, double absorb, double lam_ref, ks_lambda_fit *f) {
+static int fit_run(double alpha, int n, double absorb, double lam_ref, ks_lambda_fit *f, double *late,
+                   double *late_err, int *late_n) {
   ks_model m = ks_model_default();
   m.alpha = alpha;
   ks_grid g = {2, n, ks_solver_default_L(2, n)};
   ks_solver_options so;
   ks_solver_options_default(&g, &so);
-  so.rtol = 1e-12;
-  so.atol = 1e-15;
+  so.rtol = 1e-13;
+  so.atol = 1e-16;
   so.threads = 1;
   so.absorb = absorb;
   so.steady_tol = 0;
@@ -131,7 +132,26 @@ static int fit_run(double alpha, int n, double absorb, double lam_ref, ks_lambda
   ks_solver_run_result rr;
   REQ(ks_solver_run(S, &ro, &rr) == KS_OK);
   *f = rr.lambda;
+  /* the late linear decay, below the window of the table's procedure (whose
+     top, |zeta| = 1e-3 lambda, carries a nonlinear correction ~0.2 x,
+     x = zeta/lambda): ln|zeta| over 1e-7 >= |zeta| >= 1e-10 (correction
+     <= 1e-7; 1e-10 is ~1e4 x the noise floor of rtol = 1e-13, where zeta
+     changes sign at ~1e-14).  Error: the difference of the fits over the
+     halves [1e-10, 3e-9] and [3e-9, 1e-7] (the standard error of a
+     near-perfect exponential is lost to round-off in the fit). */
+  double *x = malloc(sizeof(double) * (size_t)rr.nrows), *y = malloc(sizeof(double) * (size_t)rr.nrows);
+  REQ(x && y);
+  for (int i = 0; i < rr.nrows; i++) x[i] = rr.rows[i].s, y[i] = rr.rows[i].zeta;
+  double l1 = NAN, l2 = NAN;
+  int n1 = 0, n2 = 0;
+  int rc = ks_solver_fit_decay(x, y, rr.nrows, 1e-10, 1e-7, late, NULL, late_n);
+  if (!rc) rc = ks_solver_fit_decay(x, y, rr.nrows, 1e-10, 3e-9, &l1, NULL, &n1);
+  if (!rc) rc = ks_solver_fit_decay(x, y, rr.nrows, 3e-9, 1e-7, &l2, NULL, &n2);
+  *late_err = fabs(l1 - l2);
+  free(x);
+  free(y);
   ks_solver_run_result_free(&rr);
+  REQ(rc == KS_OK);
   ks_solver_free(&S);
   return isfinite(f->lambda) ? 0 : 1;
 }
@@ -151,7 +171,14 @@ static int test_hydro(int n, double absorb, int na, const double *alphas) {
     REQ(r.hydro >= 0);
     const double lh = -r.modes[r.hydro].re;
     ks_lambda_fit f;
-    REQ(fit_run(alphas[a], n, absorb, sst.lambda, &f) == 0);
+    double late = NAN, late_err = NAN;
+    int late_n = 0;
+    REQ(fit_run(alphas[a], n, absorb, sst.lambda, &f, &late, &late_err, &late_n) == 0);
+    const double rel_late = fabs(lh - late) / late;
+    printf("alpha = %g: late decay (|zeta| 1e-7 .. 1e-10) %.10f +- %.2e (%d rows): rel. diff %.2e (1e-6 target %s)\n",
+           alphas[a], late, late_err, late_n, rel_late, rel_late <= 1e-6 ? "met" : "NOT met");
+    /* the tighter fit: within 1e-6 relative or 3 x its error */
+    if (!(fabs(lh - late) <= fmax(1e-6 * late, 3 * late_err))) fails++;
     const double rel = fabs(lh - f.lambda) / f.lambda;
     printf("alpha = %g N = %d absorb = %g: spectrum %.10f, fit %.10f +- %.2e (%d rows, floor %.2e): "
            "rel. diff %.2e (1e-6 target %s), fit error %.2e relative\n",
