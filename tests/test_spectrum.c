@@ -75,7 +75,7 @@ static void print(const ks_spectrum_result *r) {
 
 static int test_elastic(int n) {
   ks_spectrum_result r;
-  REQ(spectrum_at(1.0, n, KS_SOLVER_ABSORB, KS_SYM_NONE, 4, &r) == KS_OK);
+  REQ(spectrum_at(1.0, n, KS_SPECTRUM_ABSORB, KS_SYM_NONE, 4, &r) == KS_OK);
   print(&r);
   printf("zeta at the Maxwellian (energy error of the truncated operator): %.3g\n", r.zeta_st);
   int nzero = 0;
