@@ -1,7 +1,8 @@
 #!/bin/sh
 # Convergence in N of the relaxation spectrum (d = 2, alpha = 0.8) and the
-# spectrum against alpha (N = 32): data/spectrum/convergence.tsv,
-# data/spectrum/alpha/spectrum_alpha.{tsv,png}.
+# spectrum against alpha (N = 48; alpha < 0.3 at N = 32):
+# data/spectrum/convergence.tsv, data/spectrum/alpha/spectrum_alpha.{tsv,png},
+# data/spectrum/alpha_low/spectrum_alpha.{tsv,png}.  About 25 min on 2 cores.
 #   sh data/spectrum/run.sh build/kinsolve
 set -eu
 KS=${1:-build/kinsolve}
@@ -23,5 +24,6 @@ trap 'rm -rf "$tmp"' EXIT
   done
 } > "$tmp/convergence.tsv"
 mv "$tmp/convergence.tsv" "$D/convergence.tsv"
-"$KS" spectrum --grid 32 --nev 8 --alphas 0.3,0.4,0.5,0.6,0.7,0.8,0.9,0.95,0.99 --quiet --out "$D/alpha" 2>"$tmp/alpha.err" >/dev/null
+"$KS" spectrum --grid 48 --nev 8 --alphas 0.3,0.4,0.5,0.6,0.7,0.8,0.9,0.95,0.99 --quiet --out "$D/alpha" 2>"$tmp/alpha.err" >/dev/null
+"$KS" spectrum --grid 32 --nev 8 --alphas 0.05,0.1,0.2 --quiet --out "$D/alpha_low" 2>"$tmp/alpha_low.err" >/dev/null
 cat "$D/convergence.tsv"

@@ -68,7 +68,7 @@ typedef struct {
   int quiet;
 } run_cfg;
 
-/* Steady state + spectrum for cfg; *S_out keeps the solver (may be NULL). */
+/* Steady state + spectrum for cfg; *Tst gets T_st (inf when elastic). */
 static int run_one(const run_cfg *c, ks_spectrum_result *r, double *Tst, char *msg, size_t len) {
   ks_solver *S = NULL;
   double *phi = NULL, D = 0;
