@@ -24,6 +24,7 @@ static const ks_command commands[] = {
     {"compare", ks_cmd_compare, "solver against a DSMC file, pass/fail at 3 sigma"},
     {"table", ks_cmd_table, "steady states and lambda across alpha: Sonine, solver, DSMC"},
     {"bench", ks_cmd_bench, "run time against error of every module (TSV, PNG, tables)"},
+    {"spectrum", ks_cmd_spectrum, "relaxation spectrum of the steady state (ARPACK, linearised flow)"},
     {"coldstart", ks_cmd_coldstart, "cold start (large Delta*_0) by a DSMC hand-off: COUPLED to DSMC"},
     {"mpemba", ks_cmd_mpemba, "Mpemba pairs: do two starts' T(t) cross? (solver, Sonine, DSMC)"},
     {"kovacs", ks_cmd_kovacs, "Kovacs protocol: alpha switch at T = T_st(alpha2), the hump of T(t)"},
