@@ -171,12 +171,33 @@ const ks_collision *ks_solver_collision(const ks_solver *s);
 /* The drift term div_c(c phi) exactly as the integrator uses it (filtered). */
 int ks_solver_drift(ks_solver *s, const double *phi, double *D);
 
+/* The right-hand side of the scaled system exactly as the integrator uses
+ * it (collision term with the conservative fixes, drift, absorber):
+ * F[0..n^d) = d phi/ds and F[n^d] = d(Delta*) / ds at the state (phi,
+ * Delta* > 0).  absorb_rate < 0: the absorber rate of the run's rule
+ * (absorb + absorb_heat max(0, -zeta)); >= 0: that rate (e.g. frozen at a
+ * steady state, where the rule has a kink at zeta = 0).  wref: NULL, or
+ * n^d values whose |.| replace |phi| as the weights of the conservative
+ * fixes (operator, solver, drift, absorber): with wref = phi_st the
+ * right-hand side is smooth in phi, and its centred difference about phi_st
+ * is linear in the direction (ks_spectrum.h).  The solver's state is not
+ * changed. */
+int ks_solver_rhs(ks_solver *s, const double *phi, double delta_star, double absorb_rate,
+                  const double *wref, double *F);
+
 /* Why an advance returned. */
 typedef enum {
   KS_SOLVER_REACHED = 0, /* the requested s or t */
   KS_SOLVER_STEADY = 1,  /* |zeta| < steady_tol */
-  KS_SOLVER_SMAX = 2     /* s_max */
+  KS_SOLVER_SMAX = 2,    /* s_max */
+  KS_SOLVER_TSTOP = 3    /* T reached the value set by ks_solver_set_stop_T */
 } ks_solver_stop;
+
+/* T_stop > 0: every later advance (and ks_solver_run) stops where T crosses
+ * T_stop, from either side (CVODE root finding on Delta*), with
+ * why = KS_SOLVER_TSTOP and the state there; 0 switches it off.  Used to
+ * switch a protocol parameter at a given temperature (the Kovacs scene). */
+int ks_solver_set_stop_T(ks_solver *s, double T_stop);
 
 /* Advance to s = s_out, or to physical time t = t_out (root finding on t),
  * stopping early at steady state or s_max.  On a CVODE failure returns
