@@ -56,6 +56,10 @@ typedef struct ks_coldstart_options {
   double drop_max;       /* largest DSMC mass beyond absorb_r L that may be
                             dropped at the hand-off (default 1e-5); else the
                             hand-off waits for the next output time */
+  double steady_tol;     /* > 0: after tmax the solver continues in s (rows every
+                            2 in s, edge mass checked at each) until
+                            |dlnT/ds| < steady_tol; 0 (default): stop at tmax */
+  double s_max;          /* ... but never past this s (default 1e5) */
 } ks_coldstart_options;
 void ks_coldstart_options_default(ks_coldstart_options *o);
 
@@ -71,6 +75,10 @@ typedef struct ks_coldstart_result {
   double tail_max;
   double wall, wall_dsmc, wall_solver;
   long rhs_evals;
+  /* with steady_tol > 0: the state where the continuation stopped */
+  int steady;            /* 1: |dlnT/ds| < steady_tol reached; 0: s_max or failure */
+  double t_st, s_st, T_st, a2_st, zeta_st, mass_err_st, mom_err_st;
+  double mass_err_max;   /* largest |int phi - 1| over every solver row and step */
   int status;            /* KS_OK or failure (rows so far kept) */
   int nrows;             /* rows filled */
   char reason[512];

@@ -30,6 +30,8 @@ void ks_coldstart_options_default(ks_coldstart_options *o) {
   o->drop_max = 1e-5;
   o->core_max = 1e-3;
   o->match_a3 = 1;
+  o->steady_tol = 0;
+  o->s_max = 1e5;
 }
 
 void ks_coldstart_result_free(ks_coldstart_result *r) {
@@ -222,6 +224,7 @@ static void solver_row(ks_coldstart_result *r, int k, const ks_solver_state *st,
   r->m2_err[k] = st->m2_err;
   r->source[k] = 1;
   r->tail_max = fmax(r->tail_max, st->tail_mass);
+  r->mass_err_max = fmax(r->mass_err_max, fabs(st->mass_err));
 }
 
 /* DSMC ensemble to t_k = k tmax/nout for k <= kh (histograms at every time). */
@@ -265,6 +268,10 @@ int ks_coldstart_run(const ks_coldstart_options *o, ks_coldstart_result *r) {
   so.method = KS_SOLVER_BDF;
   so.threads = o->threads;
   if (o->rtol > 0) so.rtol = o->rtol;
+  /* the rows are at fixed times: the solver must not stop early at its own
+     steady test; the continuation below tests |zeta| itself */
+  so.steady_tol = 0;
+  so.s_max = o->s_max > 0 ? o->s_max : 1e5;
   const double dstar0 = ks_delta_star_from_T(o->T0);
   const double rmax = so.absorb_r * r->grid.L, cmax = sqrt((double)d) * r->grid.L;
   ks_solver *sv = NULL;
@@ -423,6 +430,51 @@ int ks_coldstart_run(const ks_coldstart_options *o, ks_coldstart_result *r) {
         break;
       }
     }
+    /* continuation to the steady state: rows every 2 in s, not stored
+       (the result keeps the last one), the edge mass checked at each */
+    for (double sv_s = 0; !rc && r->nrows == r->nt && o->steady_tol > 0;) {
+      ks_solver_state st;
+      ks_solver_get_state(sv, &st);
+      r->t_st = st.t + t_off;
+      r->s_st = st.s + s_off;
+      r->T_st = st.T;
+      r->a2_st = st.a2;
+      r->zeta_st = st.zeta;
+      r->mass_err_st = st.mass_err;
+      r->mom_err_st = st.mom_err;
+      r->mass_err_max = fmax(r->mass_err_max, fabs(st.mass_err));
+      r->tail_max = fmax(r->tail_max, st.tail_mass);
+      if (o->tail_warn > 0 && st.tail_mass > o->tail_warn) {
+        rc = KS_EDOMAIN;
+        snprintf(r->reason, sizeof r->reason,
+                 "not resolved: mass %.2e near the box edge at s = %g on the way to the steady "
+                 "state (limit %.1e; grid L = %g, N = %d)",
+                 st.tail_mass, r->s_st, o->tail_warn, r->grid.L, r->grid.n);
+        break;
+      }
+      if (!(st.T > 0) || !isfinite(st.T)) {
+        rc = KS_ENUMERIC;
+        snprintf(r->reason, sizeof r->reason, "non-finite state at s = %g", r->s_st);
+        break;
+      }
+      if (fabs(st.zeta) < o->steady_tol) {
+        r->steady = 1;
+        break;
+      }
+      sv_s = st.s;
+      if (sv_s >= so.s_max) {
+        rc = KS_ECONV;
+        snprintf(r->reason, sizeof r->reason,
+                 "steady state not reached by s = %g (|dlnT/ds| = %.3g > %.3g)", r->s_st,
+                 fabs(st.zeta), o->steady_tol);
+        break;
+      }
+      ks_solver_stop why;
+      rc = ks_solver_advance_s(sv, fmin(sv_s + 2.0, so.s_max), &why);
+      if (rc)
+        snprintf(r->reason, sizeof r->reason, "solver failed after s = %g: %s", r->s_st,
+                 ks_solver_error(sv));
+    }
     r->wall_solver = ks_wall_seconds() - w2;
     ks_solver_stats ss;
     ks_solver_get_stats(sv, &ss);
@@ -458,6 +510,14 @@ int ks_coldstart_write_tsv(const ks_coldstart_options *o, const ks_coldstart_res
                  : "",
       extra_comment ? "\n" : "", extra_comment ? extra_comment : "");
   if (len < 0 || (size_t)len >= sizeof head) return KS_EINVAL;
+  if (o->steady_tol > 0 && r->steady) {
+    int l2 = snprintf(head + len, sizeof head - (size_t)len,
+                      "\nsteady (|dlnT/ds| < %.3g): t=%.17g s=%.17g T_st=%.17g a2_st=%.17g "
+                      "zeta=%.3g mass_err=%.3g mom_err=%.3g max|mass_err|=%.3g",
+                      o->steady_tol, r->t_st, r->s_st, r->T_st, r->a2_st, r->zeta_st,
+                      r->mass_err_st, r->mom_err_st, r->mass_err_max);
+    if (l2 < 0 || (size_t)l2 >= sizeof head - (size_t)len) return KS_EINVAL;
+  }
   ks_tsv *t = NULL;
   int rc = ks_tsv_open(&t, path, 14, names, head);
   for (int k = 0; !rc && k < r->nrows; k++) {

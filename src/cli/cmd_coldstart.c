@@ -45,6 +45,10 @@ static const char help[] =
     "  --threads K        threads (default 0 = all)\n"
     "  --plot             draw coldstart.png (T(t) on a log axis, a2(t); with --compare the\n"
     "                     stored DSMC as symbols)\n"
+    "  --steady-tol E     after tmax, continue the solver in s until |dlnT/ds| < E, 0..1e-3\n"
+    "                     (default 0 = stop at tmax); the steady state goes into the\n"
+    "                     TSV header and the JSON (T_st, a2_st, s_st); not reached: status 1\n"
+    "  --smax S           ... but never past s = S, 1..1e6 (default 1e5)\n"
     "  --json             summary on stdout\n\n"
     "Files: coldstart.tsv (t s T T_se a2 a2_se a3 Delta_star zeta_star tail_mass mass_err\n"
     "mom_err m2_err source; source 0 = hand-off DSMC, 1 = solver), compare.tsv (with\n"
@@ -273,6 +277,10 @@ int ks_cmd_coldstart(int argc, char **argv) {
     } else if ((r = ks_cli_match(argc, argv, &i, "--seed", &v)) != 0) {
       rc = r < 0 ? KS_EXIT_USAGE : ks_cli_long("--seed", v, 0, 9007199254740992L, &lv);
       if (!rc) o.seed = (uint64_t)lv;
+    } else if ((r = ks_cli_match(argc, argv, &i, "--steady-tol", &v)) != 0) {
+      rc = r < 0 ? KS_EXIT_USAGE : ks_cli_double("--steady-tol", v, 0, 1e-3, KS_CLI_CLOSED, &o.steady_tol);
+    } else if ((r = ks_cli_match(argc, argv, &i, "--smax", &v)) != 0) {
+      rc = r < 0 ? KS_EXIT_USAGE : ks_cli_double("--smax", v, 1, 1e6, KS_CLI_CLOSED, &o.s_max);
     } else if ((r = ks_cli_match(argc, argv, &i, "--kernel", &v)) != 0) {
       rc = r < 0 ? KS_EXIT_USAGE : ks_cli_double("--kernel", v, 0.5, 4, KS_CLI_CLOSED, &o.kernel_h);
     } else if ((r = ks_cli_match(argc, argv, &i, "--compare", &v)) != 0) {
@@ -312,6 +320,9 @@ int ks_cmd_coldstart(int argc, char **argv) {
   if (r.log[0]) fprintf(stderr, "coldstart T0 = %g: %s\n", o.T0, r.log);
   fprintf(stderr, "wall %.2f s (DSMC %.2f s, solver %.2f s, %ld rhs); max edge mass %.2e\n",
           r.wall, r.wall_dsmc, r.wall_solver, r.rhs_evals, r.tail_max);
+  if (o.steady_tol > 0 && r.steady)
+    fprintf(stderr, "steady state at t = %.6g, s = %.6g: T_st = %.12g, a2_st = %.8g (|dlnT/ds| = %.2e); max |mass error| %.2e\n",
+            r.t_st, r.s_st, r.T_st, r.a2_st, fabs(r.zeta_st), r.mass_err_max);
   cmp_out co = {0};
   int crc = 0;
   if (cmp && r.nrows > 0) {
@@ -348,6 +359,16 @@ int ks_cmd_coldstart(int argc, char **argv) {
     json_object_object_add(j, "tail_max", ks_cli_json_num(r.tail_max));
     json_object_object_add(j, "T_end", ks_cli_json_num(r.nrows ? r.T[r.nrows - 1] : NAN));
     json_object_object_add(j, "a2_end", ks_cli_json_num(r.nrows ? r.a2[r.nrows - 1] : NAN));
+    json_object_object_add(j, "mass_err_max", ks_cli_json_num(r.mass_err_max));
+    if (o.steady_tol > 0) {
+      json_object_object_add(j, "steady", json_object_new_boolean(r.steady));
+      json_object_object_add(j, "T_st", ks_cli_json_num(r.steady ? r.T_st : NAN));
+      json_object_object_add(j, "a2_st", ks_cli_json_num(r.steady ? r.a2_st : NAN));
+      json_object_object_add(j, "s_st", ks_cli_json_num(r.s_st));
+      json_object_object_add(j, "t_st", ks_cli_json_num(r.t_st));
+      json_object_object_add(j, "zeta_st", ks_cli_json_num(r.zeta_st));
+      json_object_object_add(j, "mass_err_st", ks_cli_json_num(r.mass_err_st));
+    }
     json_object_object_add(j, "wall_s", ks_cli_json_num(r.wall));
     json_object_object_add(j, "wall_dsmc_s", ks_cli_json_num(r.wall_dsmc));
     json_object_object_add(j, "wall_solver_s", ks_cli_json_num(r.wall_solver));
