@@ -11,10 +11,12 @@
 #     1e-5 for bigauss:100,1, whose narrow axis, sigma = 0.1, is not resolved
 #     on the N = 48 grid: measured 1.1e-6).
 #  4. a box too small for the tails (L = 3): warning; --strict: exit 1.
-#  5. a long run at the steady state (s to 1e4): |T(1e4)/T(2e3) - 1| < 1e-9.
-#     The issue's target is 1e-10; measured 1.7e-10 to 5.6e-10 (N = 32, the
-#     run-to-run spread comes from FFTW_MEASURE plan choices), not met.
+#  5. long runs at the steady state (s to 1e4) against KINSOL: the 1e-10
+#     drift target met at --atol 1e-13; at the default atol 1e-12 the bound
+#     that atol sets (1.5e-9), asserted with its measurement (below).
 #  6. no NaN or Inf in any output file.
+#  7. T0 in {1e-3, 1e5} x alpha in {0.1, 0.5, 0.9, 0.99}: T_st = KINSOL's to
+#     1e-6, no mass lost, no NaN (issue 12; cold starts via coldstart).
 # Usage: stress.sh KINSOLVE TMPDIR
 set -u
 KS=$1
@@ -88,16 +90,80 @@ D=$T/small_strict; "$KS" --grid 32 --L 3 --T0 20 --strict --no-plot --out "$D" >
 [ $rc -eq 1 ] || bad "L = 3 --strict exited $rc (expected 1)"
 grep -q INCOMPLETE "$D/run_0.tsv" 2>/dev/null || bad "L = 3 --strict: TSV not marked INCOMPLETE"
 
-# 5. long run at the steady state
-D=$T/long; "$KS" --grid 32 --T0 21.25 --steady-tol 0 --smax 10000 --ds 100 --no-plot --out "$D" >/dev/null 2>"$D.err"; rc=$?
-T2=$(awk -F'\t' '!/^#/ && $2 == 2000 {print $3}' "$D/run_0.tsv")
-T4=$(awk -F'\t' '!/^#/ && $2 == 10000 {print $3}' "$D/run_0.tsv")
-note "steady run: rc=$rc T(s=2000) = $T2, T(s=10000) = $T4"
-[ $rc -eq 0 ] || bad "long steady run exited $rc"
-if [ -n "$T2" ] && [ -n "$T4" ]; then
-  rel_ok "$T4" "$T2" 1e-9 || bad "T_st drifted: $T2 -> $T4"
-else bad "long steady run: rows at s = 2000 / 10000 missing"; fi
-finite_files "$D"
+# 5. long runs at the steady state (s = 2000 -> 1e4, N = 32), against KINSOL's
+#    T_st on the same grid (Newton to a residual of 1e-14; two starts agree to
+#    2e-13).  T(s) does not drift away: it wanders in a band around the
+#    discrete fixed point, and the band is set by CVODE's absolute tolerance
+#    on phi (atol x max phi, which the sparse tails carry as noise that moves
+#    zeta).  Measured (rtol 1e-8): atol 1e-12 (default): band -6.5e-10..5.1e-10,
+#    max |zeta| 3.2e-11, |T(1e4)/T(2e3) - 1| = 8.3e-10; atol 1e-13: band
+#    -7.2e-11..9.6e-11, |zeta| 4.8e-12, 2.1e-11; atol 1e-14: +-2.4e-11, 1.5e-11.
+#    rtol alone does not set it (rtol 1e-10 at atol 1e-12: band +-9.5e-10).
+#    Asserted: the 1e-10 target at --atol 1e-13 (two-point < 1e-10, band
+#    within 2e-10 of KINSOL: twice the measured band), and at the default
+#    atol the bound it sets (two-point and band <= 1.5e-9, 1.5x the largest
+#    band measured over rtol 1e-8..1e-10 and FFTW plan choices).
+D=$T/kin32; "$KS" steady --grid 32 --tol 1e-14 --json --out "$D" >"$D.json" 2>"$D.err"
+Tk=$(jv "$D.json" T_st 1)
+for cfg in "default 1e-12 1.5e-9 1.5e-9" "atol13 1e-13 1e-10 2e-10"; do
+  set -- $cfg
+  D=$T/long_$1; "$KS" --grid 32 --T0 21.25 --atol $2 --steady-tol 0 --smax 10000 --ds 100 --no-plot --out "$D" >/dev/null 2>"$D.err"; rc=$?
+  r=$(awk -F'\t' -v K="$Tk" '!/^#/ && $1 != "t" && $2 >= 2000 {d=$3/K-1; if(d<0)d=-d; if(d>b)b=d; z=$7<0?-$7:$7; if(z>zm)zm=z; if($2==2000)T2=$3; if($2==10000)T4=$3}
+    END{if(T2==""||T4==""){print "missing"; exit} d=T4/T2-1; if(d<0)d=-d; printf "%.3g %.3g %.3g", d, b, zm}' "$D/run_0.tsv" 2>/dev/null)
+  set -- $cfg $r
+  note "steady run, atol $2: rc=$rc |T(1e4)/T(2e3)-1| = $5, max |T/T_KINSOL-1| over s >= 2000 = $6 (KINSOL $Tk), max |zeta| $7"
+  [ $rc -eq 0 ] || bad "long steady run (atol $2) exited $rc"
+  if [ "$5" = missing ] || [ -z "$5" ]; then bad "long steady run (atol $2): rows at s = 2000 / 10000 missing"; continue; fi
+  abs_ok "$5" "$3" || bad "atol $2: T(1e4)/T(2e3) - 1 = $5 > $3"
+  abs_ok "$6" "$4" || bad "atol $2: T leaves KINSOL's T_st by $6 > $4"
+  finite_files "$D"
+done
+
+# 6. (no NaN or Inf: finite_files after every run above)
+
+# 7. T0 in {1e-3, 1e5} x alpha in {0.1, 0.5, 0.9, 0.99} (issue 12, item 4),
+#    d = 2, the default grid (N = 64) of all three commands.  Each run goes
+#    to |dlnT/ds| < 1e-10, so its remaining relaxation |zeta| T/lambda is
+#    < 1e-8 T even at alpha = 0.99 (lambda ~ 0.02), far inside the 1e-6 asked;
+#    it must equal KINSOL's T_st (kinsolve steady, an independent Newton
+#    solve of J = 0 on the same grid) to 1e-6, keep its mass to 1e-12 (the
+#    projection holds it at round-off, measured <= 2.5e-14) and write no NaN.
+#    T0 = 1e5 goes through `kinsolve solve` (Delta*_0 = 0.002).  T0 = 1e-3
+#    (Delta*_0 = 22) goes through `kinsolve coldstart --steady-tol`, the path
+#    a user has: solve refuses Delta*_0 > 1 and coldstart resolves the
+#    transient (DSMC hand-off, coupled, then the solver to the steady state;
+#    an edge mass above 1e-8 there is an error, so rc = 0 also means resolved).
+#    The edge-mass warning of solve is reported, not failed on (alpha = 0.1
+#    from T0 = 1e5 passes through an HCS-like state with a2 = 0.2 whose tail
+#    reaches the N = 64 box edge: 9.1e-8).
+now() { date +%s.%N; }
+for a in 0.1 0.5 0.9 0.99; do
+  D=$T/kin_$a; "$KS" steady --alpha $a --json --out "$D" >"$D.json" 2>"$D.err"
+  Tk=$(jv "$D.json" T_st 1)
+  [ -n "$Tk" ] || { bad "alpha = $a: kinsolve steady gave no T_st: $(tail -1 "$D.err")"; continue; }
+  D=$T/hot_$a; w0=$(now)
+  "$KS" --alpha $a --T0 1e5 --steady-tol 1e-10 --smax 1e5 --no-plot --json --out "$D" >"$D.json" 2>"$D.err"; rc=$?
+  w=$(echo "$(now) $w0" | awk '{printf "%.1f", $1-$2}')
+  Th=$(jv "$D.json" T_st 1); stop=$(jv "$D.json" stop 1)
+  mh=$(awk -F'\t' '!/^#/ && $1 != "t" {m=$8<0?-$8:$8; if(m>x)x=m} END{printf "%.2g", x}' "$D/run_0.tsv" 2>/dev/null)
+  warn=$(grep -c 'warning: .*near the box edge' "$D.err")
+  note "alpha = $a, T0 = 1e5 (solve): rc=$rc T_st = $Th KINSOL $Tk rel $(awk -v a="$Th" -v b="$Tk" 'BEGIN{printf "%.2g", a/b-1}') stop $stop max|mass_err| $mh edge warning $warn wall $w s"
+  [ $rc -eq 0 ] || bad "alpha = $a, T0 = 1e5 exited $rc: $(tail -1 "$D.err")"
+  [ "$stop" = '"steady"' ] || bad "alpha = $a, T0 = 1e5: stopped by $stop, not at the steady state"
+  rel_ok "$Th" "$Tk" 1e-6 || bad "alpha = $a, T0 = 1e5: T_st = $Th, KINSOL $Tk"
+  abs_ok "${mh:-1}" 1e-12 || bad "alpha = $a, T0 = 1e5: mass error $mh"
+  finite_files "$D"
+  D=$T/cold_$a; w0=$(now)
+  "$KS" coldstart --alpha $a --T0 1e-3 --steady-tol 1e-10 --json --out "$D" >"$D.json" 2>"$D.err"; rc=$?
+  w=$(echo "$(now) $w0" | awk '{printf "%.1f", $1-$2}')
+  Tc=$(jv "$D.json" T_st 1); mc=$(jv "$D.json" mass_err_max 1); th=$(jv "$D.json" t_handoff 1)
+  note "alpha = $a, T0 = 1e-3 (coldstart, hand-off at t = $th): rc=$rc T_st = $Tc KINSOL $Tk rel $(awk -v a="$Tc" -v b="$Tk" 'BEGIN{printf "%.2g", a/b-1}') max|mass_err| $mc edge max $(jv "$D.json" tail_max 1) wall $w s"
+  [ $rc -eq 0 ] || bad "alpha = $a, T0 = 1e-3 exited $rc: $(grep -m1 'coldstart T0' "$D.err")"
+  [ "$(jv "$D.json" steady 1)" = true ] || bad "alpha = $a, T0 = 1e-3: steady state not reached"
+  rel_ok "$Tc" "$Tk" 1e-6 || bad "alpha = $a, T0 = 1e-3: T_st = $Tc, KINSOL $Tk"
+  abs_ok "${mc:-1}" 1e-12 || bad "alpha = $a, T0 = 1e-3: mass error $mc"
+  finite_files "$D"
+done
 
 [ $fail -eq 0 ] && echo PASSED || echo FAILED
 exit $fail
