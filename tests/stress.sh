@@ -123,8 +123,10 @@ done
 
 # 7. T0 in {1e-3, 1e5} x alpha in {0.1, 0.5, 0.9, 0.99} (issue 12, item 4),
 #    d = 2, the default grid (N = 64) of all three commands.  Each run goes
-#    to |dlnT/ds| < 1e-10, so its remaining relaxation |zeta| T/lambda is
-#    < 1e-8 T even at alpha = 0.99 (lambda ~ 0.02), far inside the 1e-6 asked;
+#    to |dlnT/ds| < 1e-9, so its remaining relaxation |zeta| T/lambda is
+#    < 1e-7 T even at alpha = 0.99 (lambda of (3.22) 0.0125), inside the 1e-6
+#    asked (1e-10 is not a reliable stop: the atol noise of zeta at N = 64 is
+#    ~1e-10, see 5; alpha = 0.9 from T0 = 1e5 wandered past s = 7000);
 #    it must equal KINSOL's T_st (kinsolve steady, an independent Newton
 #    solve of J = 0 on the same grid) to 1e-6, keep its mass to 1e-12 (the
 #    projection holds it at round-off, measured <= 2.5e-14) and write no NaN.
@@ -142,7 +144,7 @@ for a in 0.1 0.5 0.9 0.99; do
   Tk=$(jv "$D.json" T_st 1)
   [ -n "$Tk" ] || { bad "alpha = $a: kinsolve steady gave no T_st: $(tail -1 "$D.err")"; continue; }
   D=$T/hot_$a; w0=$(now)
-  "$KS" --alpha $a --T0 1e5 --steady-tol 1e-10 --smax 1e5 --no-plot --json --out "$D" >"$D.json" 2>"$D.err"; rc=$?
+  "$KS" --alpha $a --T0 1e5 --steady-tol 1e-9 --smax 1e5 --no-plot --json --out "$D" >"$D.json" 2>"$D.err"; rc=$?
   w=$(echo "$(now) $w0" | awk '{printf "%.1f", $1-$2}')
   Th=$(jv "$D.json" T_st 1); stop=$(jv "$D.json" stop 1)
   mh=$(awk -F'\t' '!/^#/ && $1 != "t" {m=$8<0?-$8:$8; if(m>x)x=m} END{printf "%.2g", x}' "$D/run_0.tsv" 2>/dev/null)
@@ -154,7 +156,7 @@ for a in 0.1 0.5 0.9 0.99; do
   abs_ok "${mh:-1}" 1e-12 || bad "alpha = $a, T0 = 1e5: mass error $mh"
   finite_files "$D"
   D=$T/cold_$a; w0=$(now)
-  "$KS" coldstart --alpha $a --T0 1e-3 --steady-tol 1e-10 --json --out "$D" >"$D.json" 2>"$D.err"; rc=$?
+  "$KS" coldstart --alpha $a --T0 1e-3 --steady-tol 1e-9 --json --out "$D" >"$D.json" 2>"$D.err"; rc=$?
   w=$(echo "$(now) $w0" | awk '{printf "%.1f", $1-$2}')
   Tc=$(jv "$D.json" T_st 1); mc=$(jv "$D.json" mass_err_max 1); th=$(jv "$D.json" t_handoff 1)
   note "alpha = $a, T0 = 1e-3 (coldstart, hand-off at t = $th): rc=$rc T_st = $Tc KINSOL $Tk rel $(awk -v a="$Tc" -v b="$Tk" 'BEGIN{printf "%.2g", a/b-1}') max|mass_err| $mc edge max $(jv "$D.json" tail_max 1) wall $w s"
