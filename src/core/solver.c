@@ -1045,6 +1045,9 @@ static int advance(ks_solver *S, int by_t, double target, ks_solver_stop *why) {
     }
     S->s_cur = target;
     S->t_target = KS_NOT_A_TIME;
+    /* steps longer than the row spacing (alpha = 0.99 at the steady state)
+       must still see the steady test */
+    if (steady_now(S)) *why = KS_SOLVER_STEADY;
     return KS_OK;
   }
   for (;;) {
@@ -1066,6 +1069,7 @@ static int advance(ks_solver *S, int by_t, double target, ks_solver_stop *why) {
         return KS_ENUMERIC;
       }
       S->s_cur = target;
+      if (steady_now(S)) *why = KS_SOLVER_STEADY;
       break;
     }
     if (flag == CV_ROOT_RETURN) {
