@@ -35,8 +35,8 @@ typedef struct ks_coldstart_options {
   double T0;             /* Gaussian initial temperature */
   double tmax;           /* outputs at t_k = k tmax / nout, k = 0..nout */
   int nout;
-  int grid;              /* solver grid N (default 64 in 2D, 32 in 3D) */
-  double L;              /* 0: ks_solver_default_L */
+  int grid;              /* solver grid N (default 64 in 2D, 48 in 3D) */
+  double L;              /* 0: ks_solver_default_L in 2D, max(6, N/8) in 3D */
   double rtol;           /* 0: solver default */
   int threads;           /* 0: all */
   double handoff_dstar;  /* hand off at Delta* <= max(this, 1.15 Delta*_pilot(tmax))

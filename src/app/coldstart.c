@@ -260,8 +260,12 @@ int ks_coldstart_run(const ks_coldstart_options *o, ks_coldstart_result *r) {
   if (rc) return rc;
   const int d = o->model.dim;
   r->grid.dim = d;
-  r->grid.n = o->grid > 0 ? o->grid : (d == 2 ? 64 : 32);
-  r->grid.L = o->L > 0 ? o->L : ks_solver_default_L(d, r->grid.n);
+  r->grid.n = o->grid > 0 ? o->grid : (d == 2 ? 64 : 48);
+  /* 3D: the operator's box (1.28 sqrt(N)) is too coarse for the 2-cell
+     hand-off kernel (sigma <= 0.5); the isotropic hand-off state fits in
+     L = 6 (cell 0.25 at N = 48; docs/coldstart.md, 3D) */
+  r->grid.L = o->L > 0 ? o->L
+                       : (d == 2 ? ks_solver_default_L(d, r->grid.n) : fmax(6.0, r->grid.n / 8.0));
   r->status = KS_OK;
   ks_solver_options so;
   ks_solver_options_default(&r->grid, &so);
