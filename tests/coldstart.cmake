@@ -11,3 +11,7 @@ add_test(NAME coldstart_vs_dsmc
 set_tests_properties(coldstart_vs_dsmc PROPERTIES LABELS long TIMEOUT 1200)
 add_test(NAME cli_bad_input_coldstart COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input.sh ${KS_CLI} coldstart)
 set_tests_properties(cli_bad_input_coldstart PROPERTIES LABELS quick)
+# The 3D cold start (T0 = 0.1) against data/dsmc/coldstart_3d (tests/coldstart_3d.sh).
+add_test(NAME coldstart_3d_vs_dsmc
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/coldstart_3d.sh ${KS_CLI} ${CMAKE_CURRENT_BINARY_DIR} ${CMAKE_SOURCE_DIR}/data/dsmc/coldstart_3d)
+set_tests_properties(coldstart_3d_vs_dsmc PROPERTIES LABELS long TIMEOUT 3600)

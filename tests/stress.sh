@@ -155,11 +155,20 @@ for a in 0.1 0.5 0.9 0.99; do
   rel_ok "$Th" "$Tk" 1e-6 || bad "alpha = $a, T0 = 1e5: T_st = $Th, KINSOL $Tk"
   abs_ok "${mh:-1}" 1e-12 || bad "alpha = $a, T0 = 1e5: mass error $mh"
   finite_files "$D"
+  # alpha = 0.99 heats through a state with a2 = +0.09 at the hand-off: on
+  # N = 64 its first solver row has edge mass 1.16e-8 > 1e-8 (refused, "box
+  # too small"), N = 80 (L = 8.26) keeps it at 1.2e-9; so the user's next
+  # step, --grid 80, and KINSOL on that grid
+  g=64; [ "$a" = 0.99 ] && g=80
+  if [ $g -ne 64 ]; then
+    D=$T/kin_${a}_$g; "$KS" steady --alpha $a --grid $g --json --out "$D" >"$D.json" 2>"$D.err"
+    Tk=$(jv "$D.json" T_st 1)
+  fi
   D=$T/cold_$a; w0=$(now)
-  "$KS" coldstart --alpha $a --T0 1e-3 --steady-tol 1e-9 --json --out "$D" >"$D.json" 2>"$D.err"; rc=$?
+  "$KS" coldstart --alpha $a --T0 1e-3 --grid $g --steady-tol 1e-9 --json --out "$D" >"$D.json" 2>"$D.err"; rc=$?
   w=$(echo "$(now) $w0" | awk '{printf "%.1f", $1-$2}')
   Tc=$(jv "$D.json" T_st 1); mc=$(jv "$D.json" mass_err_max 1); th=$(jv "$D.json" t_handoff 1)
-  note "alpha = $a, T0 = 1e-3 (coldstart, hand-off at t = $th): rc=$rc T_st = $Tc KINSOL $Tk rel $(awk -v a="$Tc" -v b="$Tk" 'BEGIN{printf "%.2g", a/b-1}') max|mass_err| $mc edge max $(jv "$D.json" tail_max 1) wall $w s"
+  note "alpha = $a, T0 = 1e-3 (coldstart, N = $g, hand-off at t = $th): rc=$rc T_st = $Tc KINSOL $Tk rel $(awk -v a="$Tc" -v b="$Tk" 'BEGIN{printf "%.2g", a/b-1}') max|mass_err| $mc edge max $(jv "$D.json" tail_max 1) wall $w s"
   [ $rc -eq 0 ] || bad "alpha = $a, T0 = 1e-3 exited $rc: $(grep -m1 'coldstart T0' "$D.err")"
   [ "$(jv "$D.json" steady 1)" = true ] || bad "alpha = $a, T0 = 1e-3: steady state not reached"
   rel_ok "$Tc" "$Tk" 1e-6 || bad "alpha = $a, T0 = 1e-3: T_st = $Tc, KINSOL $Tk"

@@ -429,7 +429,7 @@ int ks_coldstart_run(const ks_coldstart_options *o, ks_coldstart_result *r) {
         rc = KS_EDOMAIN;
         snprintf(r->reason, sizeof r->reason,
                  "not resolved: mass %.2e near the box edge at t = %g (limit %.1e; grid L = %g, "
-                 "N = %d): the box is too small for this state",
+                 "N = %d): the box is too small for this state; a larger --grid (L grows with N) may resolve it",
                  st.tail_mass, r->t[k], o->tail_warn, r->grid.L, r->grid.n);
         break;
       }
