@@ -125,8 +125,7 @@ done
 #    d = 2, the default grid (N = 64) of all three commands.  Each run goes
 #    to |dlnT/ds| < 1e-9, so its remaining relaxation |zeta| T/lambda is
 #    < 1e-7 T even at alpha = 0.99 (lambda of (3.22) 0.0125), inside the 1e-6
-#    asked (1e-10 is not a reliable stop: the atol noise of zeta at N = 64 is
-#    ~1e-10, see 5; alpha = 0.9 from T0 = 1e5 wandered past s = 7000);
+#    asked (1e-10 is at the level of the atol noise of zeta at N = 64, see 5);
 #    it must equal KINSOL's T_st (kinsolve steady, an independent Newton
 #    solve of J = 0 on the same grid) to 1e-6, keep its mass to 1e-12 (the
 #    projection holds it at round-off, measured <= 2.5e-14) and write no NaN.
