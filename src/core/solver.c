@@ -90,8 +90,9 @@ void ks_solver_options_default(const ks_grid *g, ks_solver_options *o) {
      defaults are 24 and 1e-7): measured on the default scene, T(t) within
      5e-8 of the N = 96, rtol = 1e-10, 32-direction reference at about half
      the cost (README, solver performance) */
-  if (g->dim == 2) {
+  if (g->dim == 2) { /* offset set: 2 orbits of D4 instead of 3, same T(t) error (docs/bench.md) */
     o->collision.n_dirs = KS_SOLVER_DIRS_2D;
+    o->collision.dir_set = KS_DIRS_OFFSET;
     o->collision.lr_tol = KS_SOLVER_LR_TOL_2D;
   } else { /* offset set: 2 directions per orbit of the reflection group (docs/solver3d.md) */
     o->collision.n_dirs = KS_SOLVER_DIRS_3D;
@@ -177,17 +178,26 @@ static void solve_small(int k, double M[5][5], double *r, double *x) {
 
 /* The moment basis psi = (1, c_1, ..., c_d, c^2) at grid point i and
  * the combination sum_u x_u psi_u (k = d + 1 leaves out c^2). */
-static void basis_at(const ks_solver *S, size_t i, double *psi) {
-  const int d = S->g.dim, n = S->g.n;
+static inline void basis_at(const ks_solver *S, size_t i, double *psi) {
+  const int d = S->g.dim;
   psi[0] = 1.0;
   psi[d + 1] = S->c2[i];
-  for (int b = d - 1; b >= 0; b--) {
-    psi[b + 1] = S->c1[i % (size_t)n];
-    i /= (size_t)n;
-  }
+  for (int b = 0; b < d; b++) psi[b + 1] = S->cax[(size_t)b * S->np + i];
 }
 
-static double combo_at(const ks_solver *S, size_t i, int k, const double *x) {
+/* M += w psi psi^T on the upper triangle (gram_finish mirrors it): the same
+ * products as the full k x k loop, in the same order, so the same bits. */
+static inline void gram_add(int k, double M[5][5], const double *psi, double w) {
+  for (int u = 0; u < k; u++)
+    for (int v = u; v < k; v++) M[u][v] += psi[u] * psi[v] * w;
+}
+
+static void gram_finish(int k, double M[5][5]) {
+  for (int u = 0; u < k; u++)
+    for (int v = 0; v < u; v++) M[u][v] = M[v][u];
+}
+
+static inline double combo_at(const ks_solver *S, size_t i, int k, const double *x) {
   double psi[5], f = 0;
   basis_at(S, i, psi);
   for (int u = 0; u < k; u++) f += x[u] * psi[u];
@@ -204,11 +214,10 @@ static void conserve_fix(ks_solver *S, const double *phi, double *J) {
   for (size_t i = 0; i < S->np; i++) {
     double w = fabs(phi[i]);
     basis_at(S, i, psi);
-    for (int u = 0; u < k; u++) {
-      r[u] -= psi[u] * J[i];
-      for (int v = 0; v < k; v++) M[u][v] += psi[u] * psi[v] * w;
-    }
+    for (int u = 0; u < k; u++) r[u] -= psi[u] * J[i];
+    gram_add(k, M, psi, w);
   }
+  gram_finish(k, M);
   if (!(M[0][0] > 0)) return;
   solve_small(k, M, r, x);
   for (size_t i = 0; i < S->np; i++) {
@@ -238,9 +247,10 @@ static int project(sunrealtype s, N_Vector ycur, N_Vector corr, sunrealtype eps,
     for (int u = 0; u < k; u++) {
       r[u] -= psi[u] * Y[i];
       if (E) re[u] -= psi[u] * E[i];
-      for (int v = 0; v < k; v++) M[u][v] += psi[u] * psi[v] * w;
     }
+    gram_add(k, M, psi, w);
   }
+  gram_finish(k, M);
   if (!(M[0][0] > 0)) return 1;
   r[0] += 1.0 / S->cell;
   r[d + 1] += 0.5 * d / S->cell;
@@ -285,7 +295,7 @@ void ks_solver_moments(const ks_solver *S, const double *phi, ks_grid_moments *m
  * is not negligible at the box edge). */
 static void moment_fix(ks_solver *S, const double *phi, double *D, int exact_drift) {
   const size_t np = S->np;
-  const int d = S->g.dim, n = S->g.n;
+  const int d = S->g.dim;
   double p0 = 0, p2 = 0, p4 = 0, m2 = 0, d0 = 0, d2 = 0, pm[3] = {0, 0, 0},
          pmm[3] = {0, 0, 0}, dm[3] = {0, 0, 0};
   for (size_t i = 0; i < np; i++) {
@@ -296,10 +306,8 @@ static void moment_fix(ks_solver *S, const double *phi, double *D, int exact_dri
     m2 += c2 * phi[i];
     d0 += D[i];
     d2 += c2 * D[i];
-    size_t q = i;
     for (int b = d - 1; b >= 0; b--) {
-      double c = S->c1[q % (size_t)n];
-      q /= (size_t)n;
+      double c = S->cax[(size_t)b * np + i];
       pm[b] += c * phi[i];
       pmm[b] += c * c * f;
       dm[b] += c * D[i];
@@ -314,11 +322,7 @@ static void moment_fix(ks_solver *S, const double *phi, double *D, int exact_dri
     if (pmm[b] > 0) bm[b] = ((exact_drift ? -pm[b] : 0.0) - dm[b]) / pmm[b];
   for (size_t i = 0; i < np; i++) {
     double corr = b0 + b2 * S->c2[i];
-    size_t q = i;
-    for (int b = d - 1; b >= 0; b--) {
-      corr += bm[b] * S->c1[q % (size_t)n];
-      q /= (size_t)n;
-    }
+    for (int b = d - 1; b >= 0; b--) corr += bm[b] * S->cax[(size_t)b * np + i];
     D[i] += corr * fabs(phi[i]);
   }
 }
@@ -510,11 +514,11 @@ static int psolve(sunrealtype s, N_Vector y, N_Vector fy, N_Vector r, N_Vector z
     double w = 1.0 / (1.0 + gamma * (S->nu[i] + S->arate * S->absorb[i]));
     Z[i] = R[i] * w;
     basis_at(S, i, psi);
-    for (int u = 0; u < k; u++) {
+    for (int u = 0; u < k; u++)
       rhs[u] += psi[u] * ((u == d + 1 ? R[i] / (1.0 - gamma * S->last_zeta) : R[i]) - Z[i]);
-      for (int v = 0; v < k; v++) M[u][v] += psi[u] * psi[v] * w;
-    }
+    gram_add(k, M, psi, w);
   }
+  gram_finish(k, M);
   solve_small(k, M, rhs, beta);
   for (size_t i = 0; i < S->np; i++) {
     double corr = combo_at(S, i, d + 2, beta);
@@ -542,6 +546,7 @@ void ks_solver_free(ks_solver **pp) {
   fftw_free(S->fc);
   fftw_free(S->acc);
   free(S->cta);
+  free(S->cax);
   free(S->kax);
   free(S->kf);
   free(S->c1);
@@ -598,10 +603,11 @@ int ks_solver_create(const ks_grid *g, const ks_model *m, const ks_solver_option
   S->fc = fftw_malloc(S->nc * sizeof(fftw_complex));
   S->acc = fftw_malloc(S->nc * sizeof(fftw_complex));
   S->cta = malloc((size_t)d * np * sizeof(double));
+  S->cax = malloc((size_t)d * np * sizeof(double));
   S->kax = malloc((size_t)d * S->nc * sizeof(double));
   S->kf = malloc(S->nc * sizeof(double));
   if (!S->c1 || !S->ct || !S->kd || !S->sig || !S->sig0 || !S->c2 || !S->g0 || !S->nu || !S->absorb ||
-      !S->D || !S->wphi || !S->fr || !S->fc || !S->acc || !S->cta || !S->kax || !S->kf) {
+      !S->D || !S->wphi || !S->fr || !S->fc || !S->acc || !S->cta || !S->cax || !S->kax || !S->kf) {
     ks_solver_free(&S);
     return KS_ENOMEM;
   }
@@ -617,6 +623,9 @@ int ks_solver_create(const ks_grid *g, const ks_model *m, const ks_solver_option
      coefficient, filter / n^d per coefficient */
   for (int a = 0; a < d; a++) {
     for (size_t i = 0; i < np; i++) S->cta[(size_t)a * np + i] = ct_at(S, i, a);
+    size_t stride = 1; /* axis a varies with stride n^(d-1-a) (row-major) */
+    for (int b = d - 1; b > a; b--) stride *= (size_t)n;
+    for (size_t i = 0; i < np; i++) S->cax[(size_t)a * np + i] = S->c1[(i / stride) % (size_t)n];
     for (size_t k = 0; k < S->nc; k++) S->kax[(size_t)a * S->nc + k] = S->kd[kindex(S, k, a)];
   }
   for (size_t k = 0; k < S->nc; k++) S->kf[k] = kfilter(S, k);

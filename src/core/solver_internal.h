@@ -42,6 +42,7 @@ struct ks_solver {
   double *sig;        /* drift filter per index */
   double *sig0;       /* initial-data filter per index */
   double *cta;        /* [d][n^d] ct along each axis at each point */
+  double *cax;        /* [d][n^d] c along each axis at each point (no index arithmetic in the moment loops) */
   double *kax;        /* [d][nc] derivative wave number along each axis */
   double *kf;         /* [nc] drift filter / n^d */
   ks_collision *op;
