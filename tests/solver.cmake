@@ -24,3 +24,8 @@ set_tests_properties(solver_stress PROPERTIES LABELS "stress;long" TIMEOUT 3600)
 ks_add_test(test_solver_drift test_solver_drift.c quick 48 1.27)
 # The run driver, the lambda procedure, option checks, closed forms (issue 13).
 ks_add_test(test_solver_run test_solver_run.c quick)
+# --tol picks the cheapest measured configuration that meets the tolerance
+# (issue 11 item 4): the library's tables against the benchmark TSVs.
+ks_add_test(test_solver_tol test_solver_tol.c quick
+            ${PROJECT_SOURCE_DIR}/data/bench/solver3d_conv/solver3d_conv.tsv
+            ${PROJECT_SOURCE_DIR}/data/bench/solver2d_dirset/solver2d_dirset.tsv)

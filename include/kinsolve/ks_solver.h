@@ -111,12 +111,14 @@ int ks_solver_options_check(const ks_grid *g, const ks_model *m, const ks_solver
 double ks_solver_default_L(int dim, int n);
 
 /* Accuracy-driven configuration (`kinsolve --tol`): the cheapest measured
- * (grid, directions, rtol) whose T(t) error on the default scene (d = 2,
- * alpha = 0.8, T0 = 200 and 10, 40 times in (0, 10], against N = 96,
- * rtol = 1e-10, 32 directions) is below tol.  *err gets that measured error.
- * KS_EUNSUPPORTED for d = 3 (not calibrated), KS_EINVAL for tol outside
- * [1e-8, 1e-2].  The calibration is for one scene: a heating or strongly
- * inelastic scene may need a larger box (the tail-mass check tells). */
+ * (grid, directions, rtol) whose max relative T(t) error on the default
+ * scene (alpha = 0.8, T0 = 200 and 10) is <= tol.  d = 2: 40 times in
+ * (0, 10] against N = 96, rtol = 1e-10, 32 directions (below the best row:
+ * that reference itself, *err = 0).  d = 3: 40 times in (0, 4] against
+ * N = 64, rtol = 1e-9, lr_tol 1e-7 (data/bench/solver3d_conv; below the
+ * best row: KS_EUNSUPPORTED).  *err gets the measured error.  KS_EINVAL for
+ * tol outside [1e-8, 1e-2].  The calibration is for one scene: a heating or
+ * strongly inelastic scene may need a larger box (the tail-mass check tells). */
 int ks_solver_config_for_tol(int dim, double tol, int *n, int *dirs, double *rtol, double *err);
 
 typedef struct ks_solver ks_solver;

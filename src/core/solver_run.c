@@ -13,32 +13,44 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* Measured on the default scene with data/bench/solver_default/run.sh's
- * reference (max relative T(t) error over both runs); each row is also
- * faster than the next (median wall 0.79, 2.36, 4.67 s).  N = 40 with 12
- * directions (6.4e-6) was dropped: it took 4.3 s, more than N = 48. */
-static const struct {
+/* --tol tables, cheapest row first; each row is the cheapest measured
+ * configuration reaching its error, so the first row with err <= tol is the
+ * cheapest that meets tol (test_solver_tol checks this against the TSVs).
+ * 2D: data/bench/solver2d_dirset/solver2d_dirset.tsv, offset rows (the
+ * default scene against solver_default/run.sh's N = 96 reference; max
+ * relative T(t) error).  3D: data/bench/solver3d_conv/solver3d_conv.tsv
+ * (the default 3D scene, 40 times in (0, 4], against an N = 64 reference;
+ * 32 offset directions, lr_tol 1e-6). */
+typedef struct {
   int n, dirs;
   double rtol, err;
-} tol_table[] = {
-    {32, 12, 1e-6, 2.9e-4},
-    {48, 16, 1e-7, 6.8e-7},
-    {64, 16, 1e-8, 6.5e-8},
+} tol_row;
+
+static const tol_row tol_2d[] = {
+    {32, 12, 1e-6, 4.61e-4},
+    {48, 16, 1e-7, 9.68e-7},
+    {64, 16, 1e-8, 8.51e-8},
+};
+
+static const tol_row tol_3d[] = {
+    KS_TOL3D_ROWS
 };
 
 int ks_solver_config_for_tol(int dim, double tol, int *n, int *dirs, double *rtol, double *err) {
   if (!n || !dirs || !rtol || !(tol >= 1e-8 && tol <= 1e-2)) return KS_EINVAL;
-  if (dim != 2) return KS_EUNSUPPORTED;
-  const int m = (int)(sizeof tol_table / sizeof tol_table[0]);
+  if (dim != 2 && dim != 3) return KS_EUNSUPPORTED;
+  const tol_row *t = dim == 2 ? tol_2d : tol_3d;
+  const int m = dim == 2 ? (int)(sizeof tol_2d / sizeof tol_2d[0]) : (int)(sizeof tol_3d / sizeof tol_3d[0]);
   for (int k = 0; k < m; k++)
-    if (tol_table[k].err <= tol) {
-      *n = tol_table[k].n;
-      *dirs = tol_table[k].dirs;
-      *rtol = tol_table[k].rtol;
-      if (err) *err = tol_table[k].err;
+    if (t[k].err <= tol) {
+      *n = t[k].n;
+      *dirs = t[k].dirs;
+      *rtol = t[k].rtol;
+      if (err) *err = t[k].err;
       return KS_OK;
     }
-  *n = 96; /* the reference configuration itself */
+  if (dim == 3) return KS_EUNSUPPORTED; /* below the N = 48 row: not calibrated */
+  *n = 96; /* the 2D reference configuration itself */
   *dirs = 32;
   *rtol = 1e-10;
   if (err) *err = 0.0;
