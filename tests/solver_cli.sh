@@ -31,6 +31,9 @@ bad --method rk4
 bad --bogus
 bad steady --alpha 1
 bad steady --grid 9
+bad --tol 1e-9
+bad --dim 3 --tol 1e-8
+bad --tol 1e-3 --grid 32
 "$KS" --help >/dev/null || { echo "FAIL: --help"; fail=1; }
 "$KS" steady --help >/dev/null || { echo "FAIL: steady --help"; fail=1; }
 # small runs

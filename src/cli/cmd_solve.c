@@ -53,7 +53,8 @@ static const char help[] =
     "  --method M       bdf (BDF + GMRES, default) | adams (Adams + fixed point)\n"
     "  --rtol R         relative tolerance, 1e-14..1e-2 (default 1e-8)\n"
     "  --tol E          accuracy-driven: the cheapest grid/directions/rtol whose measured\n"
-    "                   T(t) error on the default scene is <= E, 1e-8..1e-2 (2D only)\n"
+    "                   T(t) error on the default scene is <= E, 1e-8..1e-2 (2D and 3D;\n"
+    "                   tables in data/bench/solver2d_dirset, data/bench/solver3d_conv)\n"
     "  --atol A         absolute tolerance on phi relative to max phi, 1e-18..1e-2 (default 1e-12)\n"
     "  --filter P       exponential drift filter order (even, 0 = off, default 0)\n"
     "  --absorb K       rate of the moment-free edge absorber, 0..1000 (default 1; 0 = off)\n"
@@ -268,9 +269,13 @@ int ks_cmd_solve(int argc, char **argv) {
     }
     double terr = 0;
     int trc = ks_solver_config_for_tol(m.dim, tol, &grid, &dirs, &rtol, &terr);
+    if (trc == KS_EUNSUPPORTED && m.dim == 3) {
+      ks_cli_error("option --tol: tol = %g is below the error of every calibrated 3D configuration "
+                   "(the most accurate, N = 48, has 1.6e-4; data/bench/solver3d_conv)", tol);
+      return KS_EXIT_USAGE;
+    }
     if (trc) {
-      ks_cli_error("option --tol: tol = %g: %s (1e-8 <= tol <= 1e-2, calibrated for --dim 2 only)", tol,
-                   ks_strerror(trc));
+      ks_cli_error("option --tol: tol = %g: %s (1e-8 <= tol <= 1e-2)", tol, ks_strerror(trc));
       return KS_EXIT_USAGE;
     }
     fprintf(stderr,

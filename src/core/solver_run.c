@@ -33,7 +33,9 @@ static const tol_row tol_2d[] = {
 };
 
 static const tol_row tol_3d[] = {
-    KS_TOL3D_ROWS
+    {32, 32, 1e-6, 9.79e-3},
+    {40, 32, 1e-6, 1.23e-3},
+    {48, 32, 1e-8, 1.59e-4},
 };
 
 int ks_solver_config_for_tol(int dim, double tol, int *n, int *dirs, double *rtol, double *err) {
