@@ -39,6 +39,12 @@ typedef int (*ks_solver_collision_fn)(void *ctx, const double *phi, double delta
 #define KS_SOLVER_DIRS_3D 32
 #define KS_SOLVER_LR_TOL_3D 1e-6
 #define KS_SOLVER_GRID_3D 48
+/* 3D integrator tolerances: the default 3D scene's T(t), a2(t) errors are
+ * set by the grid (N = 48: 1.6e-4 against N = 64 for rtol 1e-6 .. 1e-8,
+ * data/bench/solver3d_conv), and rtol 1e-7 with atol 1e-10 needs 1.7x fewer
+ * right-hand sides on the slower branch than 1e-8 / 1e-12 (docs/solver3d.md). */
+#define KS_SOLVER_RTOL_3D 1e-7
+#define KS_SOLVER_ATOL_3D 1e-10
 
 /* Default edge absorber: rate 1 + 400 max(0, -zeta) beyond |c| = 0.7 L
  * (src/solver.c). */

@@ -51,11 +51,12 @@ static const char help[] =
     "  --patient        FFTW_PATIENT planning (slower start, faster transforms)\n"
     "Integrator:\n"
     "  --method M       bdf (BDF + GMRES, default) | adams (Adams + fixed point)\n"
-    "  --rtol R         relative tolerance, 1e-14..1e-2 (default 1e-8)\n"
+    "  --rtol R         relative tolerance, 1e-14..1e-2 (default 1e-8 in 2D, 1e-7 in 3D)\n"
     "  --tol E          accuracy-driven: the cheapest grid/directions/rtol whose measured\n"
     "                   T(t) error on the default scene is <= E, 1e-8..1e-2 (2D and 3D;\n"
     "                   tables in data/bench/solver2d_dirset, data/bench/solver3d_conv)\n"
-    "  --atol A         absolute tolerance on phi relative to max phi, 1e-18..1e-2 (default 1e-12)\n"
+    "  --atol A         absolute tolerance on phi relative to max phi, 1e-18..1e-2 (default 1e-12 in\n"
+    "                   2D, 1e-10 in 3D)\n"
     "  --filter P       exponential drift filter order (even, 0 = off, default 0)\n"
     "  --absorb K       rate of the moment-free edge absorber, 0..1000 (default 1; 0 = off)\n"
     "  --absorb-r X     the absorber acts beyond |c| = X L, 0.1..1.4 (default 0.7)\n"
@@ -179,6 +180,7 @@ int ks_cmd_solve(int argc, char **argv) {
   int grid = 0, have_T0 = 0, hcs = 0, method = 1, nout = 200, have_smax = 0, have_nout = 0;
   int filter = 0, init_filter = 8, threads = 0, have_tmax = 0;
   long max_steps = 2000000;
+  int have_atol = 0;
   int max_order = 0, fp_accel = 0, dirs = 0, patient = 0, have_rtol = 0, sym = KS_SYM_AUTO,
       dir_set = KS_DIRS_AUTO;
   double lr_tol = 0, tol = 0, ds = 2.0;
@@ -220,7 +222,10 @@ int ks_cmd_solve(int argc, char **argv) {
       rc = rc ? rc : ks_cli_num("--rtol", v, &rtol);
       have_rtol = 1;
     } else if (OPT("--tol")) rc = rc ? rc : ks_cli_num("--tol", v, &tol);
-    else if (OPT("--atol")) rc = rc ? rc : ks_cli_num("--atol", v, &atol);
+    else if (OPT("--atol")) {
+      rc = rc ? rc : ks_cli_num("--atol", v, &atol);
+      have_atol = 1;
+    }
     else if (OPT("--filter")) rc = rc ? rc : ks_cli_int_value("--filter", v, &filter);
     else if (OPT("--absorb")) rc = rc ? rc : ks_cli_num("--absorb", v, &absorb);
     else if (OPT("--absorb-heat")) rc = rc ? rc : ks_cli_num("--absorb-heat", v, &absorb_heat);
@@ -262,6 +267,8 @@ int ks_cmd_solve(int argc, char **argv) {
   }
   (void)have_nout;
   /* cross-checks of the CLI's own options, all before anything is created */
+  if (m.dim == 3 && !have_rtol) rtol = KS_SOLVER_RTOL_3D; /* --tol may still pick its own */
+  if (m.dim == 3 && !have_atol) atol = KS_SOLVER_ATOL_3D;
   if (tol > 0 || tol < 0) {
     if (grid || dirs || have_rtol) {
       ks_cli_error("option --tol picks --grid, --dirs and --rtol; do not give them too");

@@ -98,6 +98,8 @@ void ks_solver_options_default(const ks_grid *g, ks_solver_options *o) {
     o->collision.n_dirs = KS_SOLVER_DIRS_3D;
     o->collision.dir_set = KS_DIRS_OFFSET;
     o->collision.lr_tol = KS_SOLVER_LR_TOL_3D;
+    o->rtol = KS_SOLVER_RTOL_3D;
+    o->atol = KS_SOLVER_ATOL_3D;
   }
   o->collision_fn = NULL;
   o->collision_ctx = NULL;

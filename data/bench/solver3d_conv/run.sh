@@ -2,7 +2,7 @@
 # 3D work-precision table (issue 11 item 4): the default 3D scene
 # (kinsolve --dim 3: alpha = 0.8, Gaussian T0 = 200 and 10, both runs in
 # parallel on 2 threads) at 40 times t = 0.1 .. 4 (the cooling transient
-# from T = 200 to within 1e-4 of T_st, and the heating branch), for several
+# from T = 200 to within 3e-4 of T_st, and the heating branch), for several
 # (N, rtol) against an N = 64, rtol = 1e-9, lr_tol = 1e-7 reference.
 # Columns: the max relative T(t) error and the max absolute a2(t) error over
 # the 40 times (per branch and the max of both), CVODE right-hand sides and
@@ -66,10 +66,10 @@ cat "$OUT/solver3d_conv.tsv"
 if command -v gnuplot >/dev/null 2>&1; then
   gnuplot -e "set terminal pngcairo size 800,560; set output '$OUT/solver3d_conv.png.tmp';
     set logscale xy; set grid; set key top right; set xlabel 'CPU time of kinsolve --dim 3 to t = 4 (s, user + sys, 2 threads, shared machine)';
-    set ylabel 'max error over t in (0, 4] vs N = 64'; set title '3D work-precision (alpha = 0.8, T0 = 200 and 10)';
+    set ylabel 'max error over t in (0, 4] vs N = 64'; set title '3D work-precision, alpha = 0.8, T0 = 200 and 10 (per N: rtol 1e-6..1e-8)';
     plot '$OUT/solver3d_conv.tsv' every ::1 using 6:13 with points pt 7 ps 1.5 title 'relative T(t) error',
          '' every ::1 using 6:14 with points pt 5 ps 1.5 title 'absolute a_2(t) error',
-         '' every ::1 using 6:13:(sprintf('N=%d rtol=%s', \$1, stringcolumn(3))) with labels offset 1,1 font ',8' notitle" \
+         '' every ::1 using 6:13:(stringcolumn(3) eq '1e-8' ? sprintf('N = %d', \$1) : '') with labels offset 0,-1.2 font ',9' notitle" \
     && mv "$OUT/solver3d_conv.png.tmp" "$OUT/solver3d_conv.png"
 fi
 rm -rf "$W"
