@@ -3,7 +3,8 @@
 # (kinsolve --dim 3: alpha = 0.8, Gaussian T0 = 200 and 10, both runs in
 # parallel on 2 threads) at 40 times t = 0.1 .. 4 (the cooling transient
 # from T = 200 to within 3e-4 of T_st, and the heating branch), for several
-# (N, rtol) against an N = 64, rtol = 1e-9, lr_tol = 1e-7 reference.
+# (N, rtol) against an N = 64, rtol = 1e-9, lr_tol = 1e-7 reference, all at
+# atol 1e-12 (the 3D default before session 4; now 1e-10).
 # Columns: the max relative T(t) error and the max absolute a2(t) error over
 # the 40 times (per branch and the max of both), CVODE right-hand sides and
 # the wall and CPU (user + sys, both threads) time of the whole command
@@ -18,7 +19,7 @@ load0=$(cut -d' ' -f1 /proc/loadavg)
 if [ -z "$REF" ]; then
   REF=$W/ref
   s=$(date +%s.%N)
-  /usr/bin/time -f "%U %S" -o "$W/cpu" "$KS" --dim 3 --grid 64 --rtol 1e-9 --lr-tol 1e-7 --times "$TIMES" --out "$REF" --no-plot --json >"$W/ref.json" 2>/dev/null
+  /usr/bin/time -f "%U %S" -o "$W/cpu" "$KS" --dim 3 --grid 64 --rtol 1e-9 --atol 1e-12 --lr-tol 1e-7 --times "$TIMES" --out "$REF" --no-plot --json >"$W/ref.json" 2>/dev/null
   e=$(date +%s.%N)
   refwall=$(echo "$s $e" | awk '{printf "%.1f s, CPU", $2-$1}')" $(awk '{printf "%.1f s", $1+$2}' "$W/cpu")"
 else
@@ -39,7 +40,7 @@ echo "$ROWS" | while read -r n rtol; do
   for k in $(seq "$K"); do
     rm -rf "$W/run"
     s=$(date +%s.%N)
-    /usr/bin/time -f "%U %S" -o "$W/cpu" "$KS" --dim 3 --grid "$n" --rtol "$rtol" --times "$TIMES" --out "$W/run" --no-plot --json >"$W/run.json" 2>/dev/null
+    /usr/bin/time -f "%U %S" -o "$W/cpu" "$KS" --dim 3 --grid "$n" --rtol "$rtol" --atol 1e-12 --times "$TIMES" --out "$W/run" --no-plot --json >"$W/run.json" 2>/dev/null
     e=$(date +%s.%N)
     echo "$s $e" | awk '{printf "%.3f\n", $2-$1}' >>"$W/walls"
     awk '{printf "%.2f\n", $1+$2}' "$W/cpu" >>"$W/cpus"
@@ -57,7 +58,7 @@ echo "$ROWS" | while read -r n rtol; do
   echo "N=$n rtol=$rtol: wall $med s, $err" >&2
 done
 {
-  echo "# kinsolve --dim 3 (default 3D scene: alpha=0.8, T0=200,10, 32 offset directions, symmetry auto) --times 0.1..4 (40 times); K=$K runs per row; $("$KS" --version | head -1)"
+  echo "# kinsolve --dim 3 (default 3D scene: alpha=0.8, T0=200,10, 32 offset directions, symmetry auto) --atol 1e-12 --times 0.1..4 (40 times); K=$K runs per row; $("$KS" --version | head -1)"
   echo "# reference: --grid 64 --rtol 1e-9 --lr-tol 1e-7 (wall $refwall); errors: max over the 40 times, relative in T, absolute in a2"
   echo "# machine: $(uname -srm), $(grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //'), $(nproc) cores, shared (load at start $load0, at end $(cut -d' ' -f1 /proc/loadavg))"
   cat "$W/table"
