@@ -33,11 +33,13 @@ set(KS_CORE_SOURCES
   src/core/solver.c src/core/solver_run.c src/core/solver_steady.c
   src/core/sonine.c src/core/dsmc.c src/core/version.c src/core/symmetry.c src/core/lebedev.c)
 set(KS_OUTPUT_SOURCES src/output/io.c src/output/solver_out.c)
-set(KS_APP_SOURCES src/app/scene.c src/app/scene_run.c src/app/solve.c src/app/table.c src/app/bench.c src/app/coldstart.c)
+set(KS_APP_SOURCES src/app/scene.c src/app/scene_run.c src/app/solve.c src/app/table.c src/app/bench.c src/app/coldstart.c
+  src/app/resources.c)
 set(KS_CLI_SOURCES
   src/cli/main.c src/cli/opts.c src/cli/cmd_solve.c src/cli/cmd_steady.c
   src/cli/cmd_operator.c src/cli/cmd_sonine.c src/cli/cmd_dsmc.c src/cli/cmd_scene.c
-  src/cli/cmd_table.c src/cli/cmd_bench.c src/cli/cmd_coldstart.c)
+  src/cli/cmd_table.c src/cli/cmd_bench.c src/cli/cmd_coldstart.c
+  src/cli/signals.c)
 
 # Flags, scoped to targets.  ks_target_flags(tgt): warnings and feature macros
 # for one of our own targets (libraries, CLI, tests, examples).

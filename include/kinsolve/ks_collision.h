@@ -152,6 +152,13 @@ typedef struct ks_collision ks_collision;
  * model->kernel selects hard spheres or the Maxwell validation kernel. */
 int ks_collision_create(const ks_grid *grid, const ks_model *model,
                         const ks_collision_options *opt, ks_collision **out);
+/* Bytes ks_collision_create would allocate at its peak (tables, work
+ * buffers per thread, low-rank factors), without allocating them: it
+ * computes the direction set, the symmetry reduction and the rank (an SVD
+ * with at most ~10 MB of scratch), so it takes milliseconds to a second.  Same
+ * argument checks as create. */
+int ks_collision_memory_estimate(const ks_grid *grid, const ks_model *model,
+                                 const ks_collision_options *opt, size_t *bytes);
 /* J = n* J_B[phi] times model->ge, for Delta* = delta_star >= 0.
  * phi and J may not alias.  No allocation.  Not reentrant: one apply at a
  * time per operator (it owns its work buffers); use one operator per thread

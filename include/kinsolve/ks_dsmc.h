@@ -128,6 +128,10 @@ typedef void (*ks_dsmc_progress_fn)(long done, long total, void *user);
  * e.g. "particles = 1: must be 2 <= particles <= 10000000". */
 int ks_dsmc_options_check(const ks_dsmc_options *opt, char *msg, size_t msglen);
 
+/* Bytes ks_dsmc_create would allocate (the particles in flight: threads x
+ * N x d velocities; block records; sums; histograms), without allocating.
+ * threads = 0: OpenMP's default count.  Checks the options like create. */
+int ks_dsmc_memory_estimate(const ks_dsmc_options *opt, size_t *bytes, char *msg, size_t msglen);
 /* Validates the options (ks_dsmc_options_check, message in msg) and
  * allocates every workspace. */
 int ks_dsmc_create(const ks_dsmc_options *opt, ks_dsmc **out, char *msg, size_t msglen);
@@ -135,6 +139,14 @@ int ks_dsmc_create(const ks_dsmc_options *opt, ks_dsmc **out, char *msg, size_t 
  * or free).  progress may be NULL. */
 int ks_dsmc_run(ks_dsmc *h, const ks_dsmc_results **res, ks_dsmc_progress_fn progress,
                 void *user);
+/* The stop path: fn (NULL = none) is called from the calling thread after
+ * each block of trajectories (the progress granularity, about 4e5
+ * particle-trajectories) with the runs done so far; any status but KS_OK
+ * stops the ensemble there.  ks_dsmc_run then returns that status with *res
+ * holding the statistics of the completed runs (res->runs of them; every
+ * output time present), or *res untouched if fewer than 2 runs completed. */
+typedef int (*ks_dsmc_check_fn)(long done, long total, void *user);
+int ks_dsmc_set_check(ks_dsmc *h, ks_dsmc_check_fn fn, void *user);
 void ks_dsmc_free(ks_dsmc **h);
 /* The handle's last error (one line), "no error" if none. */
 const char *ks_dsmc_error(const ks_dsmc *h);

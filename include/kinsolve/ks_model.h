@@ -27,7 +27,9 @@ enum ks_status {
   KS_ENUMERIC = 4,    /* NaN/Inf or a numerical failure */
   KS_ECONV = 5,       /* an iteration did not converge */
   KS_EUNSUPPORTED = 6, /* valid request that this build cannot do */
-  KS_EDOMAIN = 7       /* the velocity box is too small for the distribution */
+  KS_EDOMAIN = 7,      /* the velocity box is too small for the distribution */
+  KS_ESTOPPED = 8      /* stopped on request: an observer or check function asked
+                          (e.g. on SIGINT); results so far are kept */
 };
 const char *ks_strerror(int status);
 

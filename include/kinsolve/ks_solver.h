@@ -123,6 +123,13 @@ typedef struct ks_solver ks_solver;
 
 int ks_solver_create(const ks_grid *g, const ks_model *m, const ks_solver_options *o,
                      ks_solver **out);
+/* Bytes one solver needs at its peak (create + init: grid arrays, CVODE and
+ * its nonlinear/linear solver vectors (BDF: gmres_maxl + 1 Krylov vectors),
+ * the collision operator by ks_collision_memory_estimate, the initial data),
+ * without allocating any of it.  Threads: o->threads operator threads.  Runs
+ * side by side need this each.  Measured against peak RSS: docs/reliability.md. */
+int ks_solver_memory_estimate(const ks_grid *g, const ks_model *m, const ks_solver_options *o,
+                              size_t *bytes);
 void ks_solver_free(ks_solver **s);
 
 /* Initial state at s = t = 0 with temperature T0 (T0 = 1 in HCS mode).

@@ -11,6 +11,7 @@
 #include "kinsolve/ks_dsmc.h"
 #include "kinsolve/ks_io.h"
 #include "kinsolve/ks_model.h"
+#include "kinsolve/ks_resources.h"
 #include "kinsolve/ks_solver.h"
 #include "kinsolve/ks_sonine.h"
 
@@ -188,6 +189,17 @@ static int open_tsv(bctx *c, const char *name, int ncols, const char *const *col
   int rc = ks_tsv_open(t, path, ncols, cols, com);
   free(com);
   if (rc) set_msg(c, "cannot write %s", path);
+  return rc;
+}
+
+/* One row; then the stop path: after an interruption (ks_stop_requested) the
+ * part ends here and its file is finished "# INCOMPLETE" (close_tsv). */
+static int bench_row(bctx *c, ks_tsv *t, const double *row) {
+  int rc = ks_tsv_row(t, row);
+  if (!rc && ks_stop_requested()) {
+    set_msg(c, "interrupted: the rows above are complete");
+    rc = KS_ESTOPPED;
+  }
   return rc;
 }
 
@@ -436,7 +448,7 @@ static int part_operator_sym(bctx *c) {
     double row[21] = {cf[k].d, cf[k].N, used.n_dirs, cf[k].set, used.n_rank, order, fund, wf.med, wr.med,
                       cfu.med, cr.med, ff, fr, fms, ff * fms, fr * fms, wf.med / wr.med, ef, er, dv / jm,
                       used.lr_tol};
-    rc = ks_tsv_row(t, row);
+    rc = bench_row(c, t, row);
     say(c, "operator sym: d=%d N=%d dirs=%d (%s) rank=%d |H|=%d fund=%d: full %.3f ms (CPU %.3f), reduced "
            "%.3f ms (CPU %.3f, x%.1f); FFT bounds %.3f / %.3f ms; Gauss err %.2e / %.2e; reduced vs full %.1e",
         cf[k].d, cf[k].N, used.n_dirs, ks_dir_set_name(cf[k].set), used.n_rank, order, fund, wf.med, cfu.med,
@@ -600,7 +612,7 @@ static int part_operator(bctx *c) {
         double ratio = tm.fft_ms > 0 ? tm.wall.med / tm.fft_ms : 0;
         double row[16] = {d, N, g.L, KS_BENCH_ALPHA, tm.dirs, tm.rank, tm.wall.med, tm.wall.min,
                           tm.wall.max, tm.cpu.med, tm.ffts, tm.fft_ms, ratio, eg, er, tm.order};
-        rc = ks_tsv_row(t, row);
+        rc = bench_row(c, t, row);
         say(c, "operator: d=%d N=%d dirs=%d rank=%d: %.3f ms (min %.3f, max %.3f; FFT bound %.3f) "
                "err_gauss %.2e err_ref %.2e", d, N, tm.dirs, tm.rank, tm.wall.med, tm.wall.min,
             tm.wall.max, tm.fft_ms, eg, er);
@@ -708,7 +720,7 @@ static int part_scaling(bctx *c) {
       double nd = pow(N, d) * log((double)N);
       double row[13] = {d, N, g.L, tm.dirs, tm.rank, tm.wall.med, tm.wall.min, tm.wall.max,
                         tm.cpu.med, tm.ffts, tm.fft_ms, tm.wall.med * 1e6 / nd, tm.order};
-      rc = ks_tsv_row(t, row);
+      rc = bench_row(c, t, row);
       lx[np] = log((double)N);
       ly[np] = log(tm.wall.med);
       le[np++] = log(nd);
@@ -722,7 +734,7 @@ static int part_scaling(bctx *c) {
     fit_slope(lx, ly, np, &p, &pse);
     fit_slope(lx, le, np, &pe, &pese);
     double row[7] = {d, p, pse, pe, Ns[0], Ns[nN - 1], np};
-    rc = ks_tsv_row(tf, row);
+    rc = bench_row(c, tf, row);
     say(c, "scaling: d=%d fitted p = %.3f +- %.3f (N^d ln N on the same N: %.3f)", d, p, pse, pe);
     sb_printf(&mdf, "| %d | %.3f ± %.3f | %.3f | %d–%d |\n", d, p, pse, pe, Ns[0], Ns[nN - 1]);
     if (d == 2) {
@@ -837,7 +849,7 @@ static int part_threads(bctx *c) {
       if (th == 1) t1 = w.med;
       double sp = t1 / w.med;
       double row[9] = {cases[k].kind, cases[k].dim, cases[k].N, th, w.med, w.min, w.max, cp.med, sp};
-      rc = ks_tsv_row(t, row);
+      rc = bench_row(c, t, row);
       const char *what = cases[k].kind ? "FFT c2r" : "operator apply";
       say(c, "threads: %s d=%d N=%d threads=%d: %.3f ms (speedup %.2f)", what, cases[k].dim, cases[k].N,
           th, w.med, sp);
@@ -1009,10 +1021,10 @@ static int ref_make(bctx *c, int nref, const double *T0s, int ns, solve_out *ref
   for (int s = 0; s < ns && !rc; s++) {
     for (int k = 0; k < KS_BENCH_NT && !rc; k++) {
       double row[5] = {T0s[s], 0, out_time(k), ref[s].T[k], ref[s].a2[k]};
-      rc = ks_tsv_row(t, row);
+      rc = bench_row(c, t, row);
     }
     double row[5] = {T0s[s], 1, 0, ref[s].Tst, ref[s].a2st};
-    if (!rc) rc = ks_tsv_row(t, row);
+    if (!rc) rc = bench_row(c, t, row);
   }
   return close_tsv(c, &t, rc, path);
 }
@@ -1105,7 +1117,7 @@ static int part_solver(bctx *c) {
         stat3 w = stat_of(ws, rep), sw = stat_of(su, rep);
         double row[16] = {Ns[iN], ks_solver_default_L(2, Ns[iN]), Rs[iR], T0s[s], w.med, w.min, w.max, sw.med,
                           wtot, ctot, (double)r->rhs, e[0], e[1], e[2], e[3], nref};
-        rc = ks_tsv_row(t, row);
+        rc = bench_row(c, t, row);
         say(c, "solver: N=%d rtol=%g T0=%g: %.2f s (min %.2f max %.2f), err T %.2e a2 %.2e T_st %.2e a2_st %.2e%s",
             Ns[iN], Rs[iR], T0s[s], w.med, w.min, w.max, e[0], e[1], e[2], e[3],
             r->steady_reached ? "" : " (steady_tol not reached)");
@@ -1186,10 +1198,12 @@ static int dsmc_one(bctx *c, long N, long R, uint64_t seed, double T0, double tm
     return rc;
   }
   double w0 = ks_wall_seconds(), c0 = ks_cpu_seconds();
+  ks_dsmc_set_check(*h, ks_stop_check, NULL);
   rc = ks_dsmc_run(*h, res, NULL, NULL);
   *cpu = ks_cpu_seconds() - c0;
   *wall = ks_wall_seconds() - w0;
-  if (rc) set_msg(c, "DSMC N=%ld R=%ld: %s", N, R, ks_strerror(rc));
+  if (rc == KS_ESTOPPED) set_msg(c, "interrupted: the rows above are complete");
+  else if (rc) set_msg(c, "DSMC N=%ld R=%ld: %s", N, R, ks_strerror(rc));
   return rc;
 }
 
@@ -1252,7 +1266,7 @@ static int part_dsmc(bctx *c) {
       double wc = sw.med * (sse.med / Tend) * (sse.med / Tend);
       double row[13] = {Ns[iN], Rs[iR], thr, sw.med, sw.min, sw.max, sc.med, scs.med, Tend, sse.med, srs.med,
                         sa.med, wc};
-      rc = ks_tsv_row(t, row);
+      rc = bench_row(c, t, row);
       say(c, "dsmc: N=%ld R=%ld: %.3f s (min %.3f max %.3f), se(T) at t=4 %.3g, work const %.3g", Ns[iN], Rs[iR],
           sw.med, sw.min, sw.max, sse.med, wc);
       sb_printf(&md, "| %ld | %ld | %.3g | %.3g | %.2g | %.2g | %.2g |\n", Ns[iN], Rs[iR], sw.med, scs.med,
@@ -1327,7 +1341,7 @@ static int part_dsmc(bctx *c) {
       double seT = sqrt(vT / rep), sea = sqrt(va / rep);
       stat3 sw = stat_of(w, rep);
       double row[8] = {BN[iN], R, rep, mT, seT, ma, sea, sw.med};
-      rc = ks_tsv_row(tb, row);
+      rc = bench_row(c, tb, row);
       x[iN] = 1.0 / BN[iN];
       y[iN] = mT;
       wgt[iN] = 1.0 / (seT * seT > 0 ? seT * seT : 1e-30);
@@ -1503,7 +1517,7 @@ static int part_sonine(bctx *c) {
     double el = isfinite(r.lambda) ? (st.lambda - r.lambda) / r.lambda : -1;
     double row[15] = {As[k], st.T_st, r.T, eT, st.a2_st, r.a2, ea, st.lambda, isfinite(r.lambda) ? r.lambda : -1,
                       isfinite(r.lambda_se) ? r.lambda_se : -1, el, r.zeta_floor, r.fit_points, r.wall, sus.med};
-    rc = ks_tsv_row(t, row);
+    rc = bench_row(c, t, row);
     say(c, "sonine: alpha = %g: T_st %.8g (Sonine %.6g, %+.2e), a2_st %.6f (Sonine %.6f), lambda %.6g +- %.2g "
            "(Sonine %.6g; %d points), zeta floor %.1e, %.1f s",
         As[k], r.T, st.T_st, eT, r.a2, st.a2_st, r.lambda, r.lambda_se, st.lambda, r.fit_points,
@@ -1627,7 +1641,7 @@ int ks_bench_run(const ks_bench_options *o, ks_bench_summary *sum, char *msg, si
     rc = parts[k].fn(&c);
     say(&c, "== %s: %s (%.1f s) ==", parts[k].name, rc ? "FAILED" : "done", ks_wall_seconds() - p0);
   }
-  int trc = write_tables(&c);
+  int trc = rc == KS_ESTOPPED ? KS_OK : write_tables(&c); /* no summary of a part run */
   if (!rc) rc = trc;
   sum->wall_s = ks_wall_seconds() - w0;
   return rc;

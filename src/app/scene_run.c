@@ -5,6 +5,7 @@
  * where the three answers meet. */
 #include "kinsolve/ks_dsmc.h"
 #include "kinsolve/ks_io.h"
+#include "kinsolve/ks_resources.h"
 #include "kinsolve/ks_scene.h"
 #include "kinsolve/ks_solver.h"
 #include "kinsolve/ks_sonine.h"
@@ -177,7 +178,7 @@ static int solver_row_out(const ks_solver *S, const ks_solver_sample *smp, void 
   char what[96];
   snprintf(what, sizeof what, "s = %.4g, T = %.6g", s->s, s->T);
   ks_progress_update(&w->pg, smp->elapsed, smp->progress, what);
-  if (!w->f) return KS_OK;
+  if (!w->f) return ks_stop_observe(S, smp, NULL);
   double row[12];
   int k = 0;
   row[k++] = s->t;
@@ -189,7 +190,8 @@ static int solver_row_out(const ks_solver *S, const ks_solver_sample *smp, void 
   row[k++] = s->zeta_star;
   row[k++] = s->mass_err;
   row[k++] = s->min_phi;
-  return ks_tsv_row(w->f, row);
+  int rc = ks_tsv_row(w->f, row);
+  return rc ? rc : ks_stop_observe(S, smp, NULL); /* interruption: this row is kept */
 }
 
 /* Runs the solver on an n-point grid; T[], a2[] at the output times
@@ -255,9 +257,10 @@ static int run_solver(run_ctx *c, const ks_scene_state *st, int n, const char *p
   ks_solver_run_result rr;
   const double t0 = ks_wall_seconds();
   const char *why = NULL;
+  char stopbuf[200];
   if (!rc) {
     rc = ks_solver_run(S, &ro, &rr);
-    if (rc) why = ks_solver_error(S);
+    if (rc) why = rc == KS_ESTOPPED ? ks_stop_reason(stopbuf, sizeof stopbuf, &rr.fin) : ks_solver_error(S);
     /* the starting row is sample 0; without t[0] = 0 it is not an output */
     for (int i = 0; !rc && i < c->nt; i++) {
       T[i] = rr.rows[i + 1 - skip].T;
@@ -407,7 +410,14 @@ static int run_dsmc(run_ctx *c, const ks_scene_state *st, int k, const char *lab
   if (rc) return fail(c, rc, "DSMC set-up for %s: %s", label, m);
   const ks_dsmc_results *res = NULL;
   dsmc_progress pr = {c, label, ks_wall_seconds(), ks_wall_seconds()};
+  ks_dsmc_set_check(h, ks_stop_check, NULL);
   rc = ks_dsmc_run(h, &res, on_progress, &pr);
+  char stopped[200] = ""; /* interrupted: the completed runs are written, marked */
+  if (rc == KS_ESTOPPED && res) {
+    snprintf(stopped, sizeof stopped, "interrupted after %ld of %ld runs: every row averages the %ld completed runs",
+             res->runs, o.runs, res->runs);
+    rc = KS_OK;
+  }
   if (rc) {
     int r2 = fail(c, rc, "DSMC run for %s failed: %s", label, ks_dsmc_error(h));
     ks_dsmc_free(&h);
@@ -471,7 +481,7 @@ static int run_dsmc(run_ctx *c, const ks_scene_state *st, int k, const char *lab
     a2[i] = res->a2[i];
     a2se[i] = res->a2_se[i];
   }
-  if (!rc) rc = ks_tsv_finish(f, NULL);
+  if (!rc) rc = ks_tsv_finish(f, stopped[0] ? stopped : NULL);
   ks_tsv_free(&f);
   r->T_dsmc = res->T[res->nt - 1];
   r->T_dsmc_se = res->T_se[res->nt - 1];
@@ -483,6 +493,7 @@ static int run_dsmc(run_ctx *c, const ks_scene_state *st, int k, const char *lab
   logf_(c, "  dsmc %s: %.3g collisions in %.2f s (%.3g per second)", label, res->collisions,
         res->wall_seconds, res->collisions / res->wall_seconds);
   ks_dsmc_free(&h);
+  if (!rc && stopped[0]) return fail(c, KS_ESTOPPED, "DSMC for %s %s", label, stopped);
   return rc ? fail(c, rc, "writing DSMC output for %s failed", label) : KS_OK;
 }
 

@@ -6,6 +6,7 @@
  * (sonine_<i>.tsv) and temperature.png.  Rows come back to the caller. */
 #include "app_log.h"
 #include "kinsolve/ks_io.h"
+#include "kinsolve/ks_resources.h"
 #include "kinsolve/ks_scene.h"
 #include "kinsolve/ks_solver.h"
 #include "kinsolve/ks_sonine.h"
@@ -246,7 +247,9 @@ int ks_solve(const ks_solve_config *c, ks_solve_result *res, ks_scene_log_fn log
     ob[i].user[0] = wr[i];
     ob[i].fn[1] = ks_progress_observe;
     ob[i].user[1] = &pg[i];
-    ob[i].n = 2;
+    ob[i].fn[2] = ks_stop_observe; /* after the writer: the row is kept, then the run stops */
+    ob[i].user[2] = NULL;
+    ob[i].n = 3;
     ks_solver_run_options_default(&ro[i]);
     ro[i].times = c->times;
     ro[i].ntimes = c->ntimes;
@@ -267,7 +270,8 @@ int ks_solve(const ks_solve_config *c, ks_solve_result *res, ks_scene_log_fn log
     if (!sv[i]) continue;
     r->status = ks_solver_run(sv[i], &ro[i], &r->rr);
     int frc = ks_run_writer_finish(wr[i], sv[i], &r->rr, ro[i].tail_warn, 1);
-    if (r->status) snprintf(r->error, sizeof r->error, "%s", ks_solver_error(sv[i]));
+    if (r->status == KS_ESTOPPED) ks_stop_reason(r->error, sizeof r->error, &r->rr.fin);
+    else if (r->status) snprintf(r->error, sizeof r->error, "%s", ks_solver_error(sv[i]));
     else if (frc) {
       r->status = frc;
       snprintf(r->error, sizeof r->error, "out: cannot publish %.400s", r->tsv);

@@ -8,6 +8,7 @@
 #include "kinsolve/ks_collision.h"
 #include "kinsolve/ks_dsmc.h"
 #include "kinsolve/ks_io.h"
+#include "kinsolve/ks_resources.h"
 #include "kinsolve/ks_scene.h"
 #include "kinsolve/ks_solver.h"
 #include "kinsolve/ks_sonine.h"
@@ -205,8 +206,9 @@ static int solver_row(const ks_model *m, const ks_steady_table_options *o, doubl
   char label[64];
   snprintf(label, sizeof label, "  alpha = %g solver", m->alpha);
   ks_progress_init(&pg, label, !o->quiet);
-  ro.observer = ks_progress_observe;
-  ro.user = &pg;
+  ks_observers ob = {{ks_progress_observe, ks_stop_observe}, {&pg, NULL}, 2}; /* + the stop path */
+  ro.observer = ks_observers_call;
+  ro.user = &ob;
   ks_solver_run_result rr;
   memset(&rr, 0, sizeof rr);
   if (!rc) {
@@ -348,6 +350,7 @@ static int dsmc_row(const ks_model *m, const ks_steady_table_options *o, double 
     snprintf(label, sizeof label, "  alpha = %g DSMC batch %d/%d", m->alpha, b + 1, B);
     dsmc_progress pg = {ks_wall_seconds(), {{0}, 0, 0, 0}};
     ks_progress_init(&pg.p, label, !o->quiet);
+    if (!rc) ks_dsmc_set_check(h, ks_stop_check, NULL);
     if (!rc) rc = ks_dsmc_run(h, &res, dsmc_progress_fn, &pg);
     ks_progress_done(&pg.p);
     if (!rc && res->nt != nt) rc = KS_EINVAL;
@@ -472,6 +475,13 @@ static int dsmc_row(const ks_model *m, const ks_steady_table_options *o, double 
   return KS_OK;
 }
 
+/* Interrupted in row k: rows k.. get alpha = NaN (not done), msg the reason. */
+static int table_stopped(ks_steady_row *rows, int k, int n, char *msg, size_t msglen) {
+  snprintf(msg, msglen, "interrupted at alpha = %g; the %d row(s) above are complete", rows[k].alpha, k);
+  for (int j = k; j < n; j++) rows[j].alpha = NAN;
+  return KS_ESTOPPED;
+}
+
 int ks_steady_table(const double *alphas, int n, const ks_steady_table_options *o, ks_steady_row *rows,
                     ks_scene_log_fn log, void *user, char *msg, size_t msglen) {
   if (!alphas || n < 1 || !o || !rows) return KS_EINVAL;
@@ -508,6 +518,7 @@ int ks_steady_table(const double *alphas, int n, const ks_steady_table_options *
     r->mc_chi2_dof = r->mc_T_fit = NAN;
     if (o->modules & KS_SCENE_SOLVER) {
       rc = solver_row(&m, o, T0, st.lambda, r, msg, msglen);
+      if (rc == KS_ESTOPPED) return table_stopped(rows, k, n, msg, msglen);
       if (rc) return rc;
       app_say(log, user,
           "alpha = %g solver: T_st = %.8g, a2_st = %.6g, lambda = %.6g +- %.2g (%d points, zeta floor %.2g; "
@@ -517,6 +528,7 @@ int ks_steady_table(const double *alphas, int n, const ks_steady_table_options *
     }
     if (o->modules & KS_SCENE_DSMC) {
       rc = dsmc_row(&m, o, T0, st.T_st, st.lambda, r, msg, msglen);
+      if (rc == KS_ESTOPPED) return table_stopped(rows, k, n, msg, msglen);
       if (rc) return rc;
       app_say(log, user,
           "alpha = %g DSMC: T_st = %.6g +- %.2g (fit %.6g), a2_st = %.5g +- %.2g, lambda = %.5g +- %.2g "

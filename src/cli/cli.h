@@ -76,6 +76,52 @@ const char *ks_cli_flag_of(const char *msg);
 /* "kinsolve arg1 arg2 ..." on one line, for file headers (argv[0] is the command name). */
 void ks_cli_command_line(int argc, char **argv, char *buf, size_t len);
 
+/* Strict sizes and durations (--max-memory, --max-time): digits with an
+ * optional fraction and one unit letter, nothing else.  Sizes: bytes or
+ * K/M/G/T (powers of 1024), 1M .. 1048576G.  Durations: seconds or s/m/h/d,
+ * 1 s .. 37000 d, or "none" (HUGE_VAL).  Message and KS_EXIT_USAGE on
+ * failure. */
+int ks_cli_size(const char *opt, const char *s, size_t *out);
+int ks_cli_duration(const char *opt, const char *s, double *out);
+
+/* ---- src/cli/signals.c: interruption and resource guards ---- */
+/* Global options, accepted before or after the command and removed from argv
+ * before it is parsed: --max-memory SIZE, --max-time DURATION. */
+int ks_cli_global_options(int *argc, char **argv);
+extern const char ks_cli_global_help[];
+/* SIGINT/SIGTERM handlers that only set a flag (registered with
+ * ks_stop_watch): the run stops at its next output row and keeps its rows.
+ * A second signal kills at once (default action).  For the commands whose
+ * runs check the flag: solve, dsmc, scene, table, bench, figures. */
+void ks_cli_signals_install(void);
+/* The signal received (0 if none). */
+int ks_cli_signal(void);
+/* 128 + signal (130 SIGINT, 143 SIGTERM) after an interruption, else status. */
+int ks_cli_exit(int status);
+/* Refuses (message with estimate and limit, KS_EXIT_USAGE) a run whose
+ * estimated peak memory (KS_MEM_BASE added) exceeds --max-memory or, without
+ * it, the memory available; `what` describes the run. 0 if it fits. */
+int ks_cli_memory_guard(const char *cmd, const char *what, size_t estimate);
+/* The limit the guard applies (0 if unknown); src names its origin. */
+size_t ks_cli_memory_limit(char *src, size_t len);
+/* Prints the estimated time when over 5 minutes ("how": its method) and
+ * refuses (KS_EXIT_USAGE) one over --max-time (default 7 days). */
+int ks_cli_time_guard(const char *cmd, double seconds, const char *how);
+
+/* Memory (ks_dsmc_memory_estimate) and time (ks_dsmc_time_estimate, for
+ * particles x runs >= 1e8) guards of a DSMC ensemble. */
+struct ks_dsmc_options;
+int ks_cli_dsmc_guard(const char *cmd, const struct ks_dsmc_options *o);
+/* Memory guard of a scene (its solver grid, its DSMC ensemble). */
+struct ks_scene;
+int ks_cli_scene_guard(const struct ks_scene *sc);
+/* The "# INCOMPLETE:" reason after an interruption (NULL before):
+ * ks_cli_dsmc_incomplete sets it for an ensemble stopped after `done` of
+ * `total` runs and returns KS_OK; ks_cli_set_incomplete for a given text. */
+int ks_cli_dsmc_incomplete(long done, long total);
+void ks_cli_set_incomplete(const char *reason);
+const char *ks_cli_incomplete(void);
+
 /* Unknown option or argument: message and KS_EXIT_USAGE. */
 int ks_cli_unknown(const char *cmd, const char *arg);
 

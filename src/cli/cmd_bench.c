@@ -149,6 +149,7 @@ int ks_cmd_bench(int argc, char **argv) {
   if (rc) return rc;
   if (!a.quiet) a.o.log = progress;
   if (ks_cli_make_outdir(a.o.out)) return KS_EXIT_FAIL;
+  ks_cli_signals_install(); /* SIGINT/SIGTERM: the part running ends after its current row */
   ks_bench_summary s;
   char msg[512];
   rc = ks_bench_run(&a.o, &s, msg, sizeof msg);

@@ -5,6 +5,7 @@
 
 #include "kinsolve/ks_dsmc.h"
 #include "kinsolve/ks_io.h"
+#include "kinsolve/ks_resources.h"
 
 #include <gsl/gsl_sf_gamma.h>
 #include <math.h>
@@ -154,7 +155,7 @@ static int write_main(const char *path, const char *meta, const ks_dsmc_results 
                             r->coll[k], r->coll_se[k], r->s[k], r->s_se[k]};
     rc = ks_tsv_row(f, row);
   }
-  if (!rc) rc = ks_tsv_finish(f, NULL);
+  if (!rc) rc = ks_tsv_finish(f, ks_cli_incomplete()); /* NULL unless interrupted */
   ks_tsv_free(&f);
   return rc;
 }
@@ -175,7 +176,7 @@ static int write_hist(const char *path, const char *meta, int dim, const ks_dsmc
                              r->hist_se[(size_t)k * nb + b], pg};
       rc = ks_tsv_row(f, row);
     }
-  if (!rc) rc = ks_tsv_finish(f, NULL);
+  if (!rc) rc = ks_tsv_finish(f, ks_cli_incomplete()); /* NULL unless interrupted */
   ks_tsv_free(&f);
   return rc;
 }
@@ -240,6 +241,7 @@ int ks_cmd_dsmc(int argc, char **argv) {
     ks_cli_error("option --out: folder name too long");
     return KS_EXIT_USAGE;
   }
+  if ((rc = ks_cli_dsmc_guard("dsmc", &a.o))) return rc; /* memory and time, before anything */
   char msg[256];
   ks_dsmc *h = NULL;
   int st = ks_dsmc_create(&a.o, &h, msg, sizeof msg);
@@ -262,8 +264,11 @@ int ks_cmd_dsmc(int argc, char **argv) {
   ks_progress_init(&ps.pg, "dsmc", !a.quiet);
   const ks_dsmc_results *r = NULL;
   const clock_t cpu0 = clock(); /* process CPU time, all threads */
+  ks_cli_signals_install();
+  ks_dsmc_set_check(h, ks_stop_check, NULL);
   st = ks_dsmc_run(h, &r, progress, &ps);
   ks_progress_done(&ps.pg);
+  if (st == KS_ESTOPPED && r) st = ks_cli_dsmc_incomplete(r->runs, a.o.runs); /* keep the runs done */
   const double cpu_s = (double)(clock() - cpu0) / CLOCKS_PER_SEC;
   if (st) {
     ks_cli_error("dsmc: run failed: %s", ks_dsmc_error(h));

@@ -145,6 +145,8 @@ int ks_cmd_scene(int argc, char **argv) {
     off += snprintf(sc.command + off, sizeof sc.command - off, " %s", argv[i]);
   ks_scene_result res;
   fprintf(stderr, "kinsolve: scene %s -> %s\n", sc.name, sc.out);
+  if ((rc = ks_cli_scene_guard(&sc))) return rc;
+  ks_cli_signals_install();
   rc = ks_scene_run(&sc, &res, to_stderr, NULL, msg, sizeof msg);
   if (rc) {
     ks_cli_error("scene %s: %s", sc.name, msg);
@@ -223,6 +225,8 @@ int ks_cmd_figures(int argc, char **argv) {
     char msg[1024];
     ks_scene_result res;
     fprintf(stderr, "kinsolve figures: %s -> %s\n", figs[k], sc.out);
+    if (ks_cli_scene_guard(&sc)) return KS_EXIT_USAGE;
+    ks_cli_signals_install();
     if (ks_scene_run(&sc, &res, to_stderr, NULL, msg, sizeof msg)) {
       ks_cli_error("figure %s: %s", figs[k], msg);
       return KS_EXIT_FAIL;

@@ -7,6 +7,7 @@
 #include "cli.h"
 
 #include "kinsolve/ks_io.h"
+#include "kinsolve/ks_resources.h"
 #include "kinsolve/ks_scene.h"
 #include "kinsolve/ks_solver.h"
 #include "kinsolve/ks_sonine.h"
@@ -90,7 +91,7 @@ static void log_line(const char *line, void *user) {
 }
 
 static const char *stop_name(const ks_solve_run *r) {
-  return r->status ? "failed" : r->rr.stop == KS_SOLVER_STEADY ? "steady"
+  return r->status == KS_ESTOPPED ? "stopped" : r->status ? "failed" : r->rr.stop == KS_SOLVER_STEADY ? "steady"
                              : r->rr.stop == KS_SOLVER_SMAX ? "s_max" : "t_end";
 }
 
@@ -105,7 +106,7 @@ static void summary(const ks_solve_config *c, const ks_solve_result *res) {
     const ks_solve_run *r = &res->run[i];
     fprintf(stderr, "%10g %14.9g %10.2g %10.7f %12.8f %10.2g %10.6f %10.6f %10.2g %7s %8ld %8.2f\n", r->T0,
             r->rr.fin.T, r->rr.T_err, r->rr.fin.delta_star, r->rr.fin.a2, r->rr.a2_err, r->rr.fin.a3,
-            r->rr.lambda.lambda, r->rr.lambda.err, r->status ? "FAILED" : stop_name(r) + 0,
+            r->rr.lambda.lambda, r->rr.lambda.err, r->status && r->status != KS_ESTOPPED ? "FAILED" : stop_name(r),
             r->rr.stats.rhs_evals, r->rr.wall);
   }
   const ks_sonine_steady *sst = &res->sst;
@@ -356,6 +357,14 @@ int ks_cmd_solve(int argc, char **argv) {
   if (ks_solver_options_check(&c.grid, &c.model, &chk, msg, sizeof msg) ||
       ks_solve_config_check(&c, msg, sizeof msg))
     return ks_cli_lib_error(msg);
+  size_t mem = 0;
+  char src[128];
+  if (ks_solve_memory_estimate(&c, ks_cli_memory_limit(src, sizeof src), &mem) == KS_OK) {
+    char what[160];
+    snprintf(what, sizeof what, "%d run(s) on a %d^%d grid", c.nT0, c.grid.n, c.grid.dim);
+    if ((rc = ks_cli_memory_guard("solve", what, mem))) return rc;
+  }
+  ks_cli_signals_install();
   if (c.init.kind == KS_INIT_FILE) {
     /* validate the file on the grid before creating anything */
     double *phi = malloc(ks_grid_size(&c.grid) * sizeof(double));

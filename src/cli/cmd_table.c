@@ -104,7 +104,12 @@ int ks_cmd_table(int argc, char **argv) {
   if (curves) o.curves_dir = out;
   ks_steady_row rows[32];
   char msg[1024];
-  if (ks_steady_table(alphas, na, &o, rows, to_stderr, NULL, msg, sizeof msg)) {
+  ks_cli_signals_install();
+  int trc = ks_steady_table(alphas, na, &o, rows, to_stderr, NULL, msg, sizeof msg);
+  if (trc == KS_ESTOPPED) { /* keep the completed rows (alpha NaN: not done) */
+    ks_cli_set_incomplete(msg);
+    while (na > 0 && isnan(rows[na - 1].alpha)) na--;
+  } else if (trc) {
     ks_cli_error("table: %s", msg);
     return KS_EXIT_FAIL;
   }
@@ -149,7 +154,8 @@ int ks_cmd_table(int argc, char **argv) {
                     r->son_a2, r->sol_a2, r->mc_a2, r->mc_a2_se, r->son_lambda, r->sol_lambda, r->sol_lambda_err,
                     r->mc_lambda, r->mc_lambda_se);
   }
-  if (!rc) rc = ks_tsv_finish(f, NULL);
+  if (!rc) rc = ks_tsv_finish(f, ks_cli_incomplete()); /* NULL unless interrupted */
+  if (md && ks_cli_incomplete()) off += snprintf(md + off, 65536 - off, "\nINCOMPLETE: %s\n", ks_cli_incomplete());
   ks_tsv_free(&f);
   if (!rc) {
     ks_path_join(path, sizeof path, out, "steady_table.md");

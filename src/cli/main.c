@@ -37,12 +37,20 @@ static void usage(FILE *fp) {
         fp);
   for (const ks_command *c = commands; c->name; c++) fprintf(fp, "  %-9s %s\n", c->name, c->what);
   fputs("\nWithout a command, kinsolve runs 'solve' (e.g. 'kinsolve --grid 64').\n"
-        "'kinsolve COMMAND --help' lists the options of a command.\n",
+        "'kinsolve COMMAND --help' lists the options of a command.\n\n",
         fp);
+  fputs(ks_cli_global_help, fp);
 }
+
+static int dispatch(int argc, char **argv);
 
 int main(int argc, char **argv) {
   gsl_set_error_handler_off();
+  if (ks_cli_global_options(&argc, argv)) return KS_EXIT_USAGE;
+  return ks_cli_exit(dispatch(argc, argv)); /* 130/143 after SIGINT/SIGTERM */
+}
+
+static int dispatch(int argc, char **argv) {
   if (argc >= 2 && strcmp(argv[1], "--version") == 0) {
     char buf[512];
     ks_version_full(buf, sizeof buf);

@@ -308,3 +308,87 @@ void ks_cli_command_line(int argc, char **argv, char *buf, size_t len) {
   for (char *p = buf; *p; p++) /* one header line */
     if (*p == '\n' || *p == '\r') *p = ' ';
 }
+
+/* Strict "digits[.digits][unit]": no sign, exponent, space or trailing text.
+ * Returns the number and sets *unit to the rest (0 or 1 character). */
+static int unit_number(const char *s, double *v, const char **unit) {
+  const char *p = s;
+  int digits = 0;
+  while (*p >= '0' && *p <= '9') p++, digits++;
+  if (*p == '.') {
+    p++;
+    while (*p >= '0' && *p <= '9') p++, digits++;
+  }
+  if (!digits || (p[0] && p[1])) return -1;
+  char num[64];
+  size_t n = (size_t)(p - s);
+  if (n >= sizeof num) return -1;
+  memcpy(num, s, n);
+  num[n] = '\0';
+  errno = 0;
+  *v = strtod(num, NULL);
+  if (errno == ERANGE || !isfinite(*v)) return -1;
+  *unit = p;
+  return 0;
+}
+
+int ks_cli_size(const char *opt, const char *s, size_t *out) {
+  double v = 0;
+  const char *u = NULL;
+  if (!s || unit_number(s, &v, &u) != 0) {
+    ks_cli_error("option %s: '%s' is not a size; give bytes or a number with K, M, G or T "
+                 "(powers of 1024), e.g. 512M, 2G, 1.5G",
+                 opt, s ? s : "");
+    return KS_EXIT_USAGE;
+  }
+  double mult = 1;
+  switch (*u) {
+  case '\0': break;
+  case 'K': case 'k': mult = 1024.0; break;
+  case 'M': case 'm': mult = 1024.0 * 1024; break;
+  case 'G': case 'g': mult = 1024.0 * 1024 * 1024; break;
+  case 'T': case 't': mult = 1024.0 * 1024 * 1024 * 1024; break;
+  default:
+    ks_cli_error("option %s: '%s': unknown unit '%c'; valid units: K, M, G, T", opt, s, *u);
+    return KS_EXIT_USAGE;
+  }
+  const double b = floor(v * mult);
+  if (!(b >= 1048576.0 && b <= 1125899906842624.0)) { /* 1 MiB .. 1 PiB */
+    ks_cli_error("option %s: value %s is out of range; valid range: 1M <= size <= 1048576G", opt, s);
+    return KS_EXIT_USAGE;
+  }
+  *out = (size_t)b;
+  return KS_EXIT_OK;
+}
+
+int ks_cli_duration(const char *opt, const char *s, double *out) {
+  if (s && strcmp(s, "none") == 0) {
+    *out = HUGE_VAL;
+    return KS_EXIT_OK;
+  }
+  double v = 0;
+  const char *u = NULL;
+  if (!s || unit_number(s, &v, &u) != 0) {
+    ks_cli_error("option %s: '%s' is not a duration; give seconds or a number with s, m, h or d, "
+                 "e.g. 90m, 12h, 7d, or 'none'",
+                 opt, s ? s : "");
+    return KS_EXIT_USAGE;
+  }
+  double mult = 1;
+  switch (*u) {
+  case '\0': case 's': break;
+  case 'm': mult = 60; break;
+  case 'h': mult = 3600; break;
+  case 'd': mult = 86400; break;
+  default:
+    ks_cli_error("option %s: '%s': unknown unit '%c'; valid units: s, m, h, d", opt, s, *u);
+    return KS_EXIT_USAGE;
+  }
+  const double t = v * mult;
+  if (!(t >= 1 && t <= 3.2e9)) { /* 1 s .. ~100 years */
+    ks_cli_error("option %s: value %s is out of range; valid range: 1s <= time <= 37000d, or none", opt, s);
+    return KS_EXIT_USAGE;
+  }
+  *out = t;
+  return KS_EXIT_OK;
+}

@@ -665,8 +665,45 @@ int ks_collision_fft_stats(const ks_collision *op, int *ffts, double *sec) {
   return KS_OK;
 }
 
+/* Bytes the operator allocates at its peak (inside create: the tables, the
+ * per-thread buffers, the low-rank factors and the table scratch), from the
+ * sizes fixed before the tables are allocated. */
+static size_t collision_bytes(const ks_collision *op, const lr_fac *f) {
+  const size_t nh = op->nh, ntot = op->ntot, T = (size_t)op->nthr, P = (size_t)f->P;
+  const size_t cz = sizeof(fftw_complex), r8 = sizeof(double);
+  const size_t nbuf = op->sym > KS_SYM_NONE ? 2 : 4;
+  size_t b = 2 * (size_t)op->nrep * P * nh * cz;             /* A, W */
+  b += nh * r8 + 2 * ntot * r8 + 2 * nh * cz;                 /* lossk, rin, lossr, F, S0 */
+  b += T * (2 * nh * cz + nbuf * (nh * cz + ntot * r8) + 3 * (size_t)op->n * cz + ntot * r8);
+  if (op->sym > KS_SYM_NONE) b += nh * cz + ntot * r8;        /* lossc, symtmp */
+  b += (size_t)op->n * (size_t)op->nl * sizeof(int);          /* modemap (2D) */
+  b += (size_t)op->nrot * (size_t)op->n * (size_t)op->n * sizeof(int); /* rowmap (3D) */
+  b += (size_t)op->ndir * 4 * r8;                             /* dir, dw */
+  b += 2 * (size_t)f->Q * P * r8;                             /* ca, cw */
+  b += T * 2 * (size_t)f->Q * (size_t)op->d * (size_t)op->n * cz; /* ea, eb scratch */
+  return b;
+}
+
+static int collision_build(const ks_grid *grid, const ks_model *model,
+                           const ks_collision_options *opt, ks_collision **out, size_t *estimate);
+
 int ks_collision_create(const ks_grid *grid, const ks_model *model,
                         const ks_collision_options *opt, ks_collision **out) {
+  return collision_build(grid, model, opt, out, NULL);
+}
+
+int ks_collision_memory_estimate(const ks_grid *grid, const ks_model *model,
+                                 const ks_collision_options *opt, size_t *bytes) {
+  if (!bytes) return KS_EINVAL;
+  *bytes = 0;
+  ks_collision *op = NULL;
+  return collision_build(grid, model, opt, &op, bytes);
+}
+
+/* With estimate != NULL: sizes only (the directions and the low-rank
+ * factors are computed, no table is allocated); *out stays NULL. */
+static int collision_build(const ks_grid *grid, const ks_model *model,
+                           const ks_collision_options *opt, ks_collision **out, size_t *estimate) {
   if (!out) return KS_EINVAL;
   *out = NULL;
   if (ks_grid_check(grid) != KS_OK || !model || ks_model_check(model, NULL, 0) != KS_OK)
@@ -747,6 +784,12 @@ int ks_collision_create(const ks_grid *grid, const ks_model *model,
   if ((rc = lr_build(op, &f))) { lr_free(&f); goto fail; }
   if (f.P > 512) { lr_free(&f); rc = KS_EINVAL; goto fail; }
   op->rank = f.P;
+  if (estimate) {
+    *estimate = collision_bytes(op, &f);
+    lr_free(&f);
+    ks_collision_free(&op);
+    return KS_OK;
+  }
   const size_t nh = op->nh, ntot = op->ntot;
   const size_t tsz = (size_t)op->nrep * f.P * nh;
   op->A = fftw_alloc_complex(tsz);

@@ -74,6 +74,8 @@ struct ks_dsmc {
   double *rec;            /* block x nt x NQ */
   uint64_t *rcoll, *rcand, *rrest;
   int *rbad;
+  ks_dsmc_check_fn check; /* ks_dsmc_set_check: asked after each block */
+  void *check_user;
   /* Welford accumulators per output time */
   double *mean;           /* nt x NQ */
   double *com;            /* nt x NQ x NQ */
@@ -285,6 +287,36 @@ void ks_dsmc_free(ks_dsmc **hp) {
   *hp = NULL;
 }
 
+/* Trajectories per block: bounded record memory, progress reported about
+ * every 4e5 particle-trajectories, at least 8 per thread (load balance). */
+static int block_size(const ks_dsmc_options *opt, int nthreads) {
+  long b = 400000L / opt->particles;
+  if (b > 256) b = 256;
+  if (b < 8L * nthreads) b = 8L * nthreads;
+  const long bmem = 4000000L / ((long)(opt->nout + 1) * NQ);
+  if (b > bmem) b = bmem;
+  if (b < nthreads) b = nthreads;
+  if (b > opt->runs) b = opt->runs;
+  return (int)b;
+}
+
+int ks_dsmc_memory_estimate(const ks_dsmc_options *opt, size_t *bytes, char *msg, size_t msglen) {
+  if (!opt || !bytes) return KS_EINVAL;
+  *bytes = 0;
+  int rc = ks_dsmc_options_check(opt, msg, msglen);
+  if (rc) return rc;
+  int T = opt->threads > 0 ? opt->threads : omp_get_max_threads();
+  if (T < 1) T = 1;
+  const size_t nt = (size_t)opt->nout + 1, nb = (size_t)opt->hist_bins, r8 = sizeof(double);
+  const size_t blk = (size_t)block_size(opt, T);
+  /* per thread: the particles in flight (N d velocities), a histogram, a generator */
+  size_t b = (size_t)T * ((size_t)opt->particles * (size_t)opt->model.dim * r8 + nt * nb * 8 + 4096);
+  b += blk * (nt * NQ * r8 + 4 * 8);                       /* block records */
+  b += nt * (1 + NQ + NQ * NQ + 12) * r8 + 2 * nt * nb * r8; /* times, sums, results */
+  *bytes = b;
+  return KS_OK;
+}
+
 int ks_dsmc_create(const ks_dsmc_options *opt, ks_dsmc **out, char *msg, size_t msglen) {
   if (!opt || !out) return KS_EINVAL;
   *out = NULL;
@@ -296,16 +328,7 @@ int ks_dsmc_create(const ks_dsmc_options *opt, ks_dsmc **out, char *msg, size_t 
   h->nt = opt->nout + 1;
   h->nthreads = opt->threads > 0 ? opt->threads : omp_get_max_threads();
   if (h->nthreads < 1) h->nthreads = 1;
-  /* trajectories per block: bounded record memory, progress reported about
-   * every 4e5 particle-trajectories, at least 8 per thread (load balance) */
-  long b = 400000L / opt->particles;
-  if (b > 256) b = 256;
-  if (b < 8L * h->nthreads) b = 8L * h->nthreads;
-  const long bmem = 4000000L / ((long)h->nt * NQ);
-  if (b > bmem) b = bmem;
-  if (b < h->nthreads) b = h->nthreads;
-  if (b > opt->runs) b = opt->runs;
-  h->block = (int)b;
+  h->block = block_size(opt, h->nthreads);
   const size_t nt = (size_t)h->nt, nb = (size_t)opt->hist_bins;
   const size_t nv = (size_t)opt->particles * (size_t)opt->model.dim;
   h->tk = malloc(nt * sizeof *h->tk);
@@ -585,9 +608,10 @@ int ks_dsmc_run(ks_dsmc *h, const ks_dsmc_results **res, ks_dsmc_progress_fn pro
   for (int i = 0; i < h->nthreads; i++)
     if (nb) memset(h->ws[i].hist, 0, (size_t)nt * nb * sizeof(uint64_t));
   double ncoll = 0.0, ncand = 0.0, nrest = 0.0;
-  int failed = 0;
+  int failed = 0, stop = KS_OK;
+  long done = 0;
 
-  for (long b0 = 0; b0 < R && !failed; b0 += h->block) {
+  for (long b0 = 0; b0 < R && !failed && !stop; b0 += h->block) {
     const long nblk = (R - b0 < h->block) ? R - b0 : h->block;
 #pragma omp parallel for schedule(dynamic, 1) num_threads(h->nthreads)
     for (long r = 0; r < nblk; r++) {
@@ -605,18 +629,25 @@ int ks_dsmc_run(ks_dsmc *h, const ks_dsmc_results **res, ks_dsmc_progress_fn pro
       ncand += (double)h->rcand[r];
       nrest += (double)h->rrest[r];
     }
-    if (progress) progress(b0 + nblk, R, user);
+    done = b0 + nblk;
+    if (progress) progress(done, R, user);
+    if (h->check && done < R) stop = h->check(done, R, h->check_user);
   }
   if (failed) {
     snprintf(h->err, sizeof h->err, "trajectory: non-finite velocities (runs %ld..%ld); no results", 0L, R - 1);
     return KS_ENUMERIC;
+  }
+  if (stop) {
+    snprintf(h->err, sizeof h->err, "stopped on request after %ld of %ld runs%s", done, R,
+             done < 2 ? "; no results (fewer than 2 runs)" : "");
+    if (done < 2) return stop;
   }
 
   double *A = h->out;
   double *t = A, *T = A + nt, *Tse = A + 2 * nt, *ds = A + 3 * nt, *a2 = A + 4 * nt,
          *a2se = A + 5 * nt, *a3 = A + 6 * nt, *a3se = A + 7 * nt, *cl = A + 8 * nt,
          *clse = A + 9 * nt, *s = A + 10 * nt, *sse = A + 11 * nt;
-  const double Rd = (double)R, k6 = (double)d * d / ((d + 2.0) * (d + 4.0));
+  const double Rd = (double)done, k6 = (double)d * d / ((d + 2.0) * (d + 4.0));
   for (int k = 0; k < nt; k++) {
     const double *m = h->mean + k * NQ, *c = h->com + (size_t)k * NQ * NQ;
     const double M2 = m[0], M4 = m[1], M6 = m[2];
@@ -666,12 +697,19 @@ int ks_dsmc_run(ks_dsmc *h, const ks_dsmc_results **res, ks_dsmc_progress_fn pro
   o_res->hist = nb ? h->hist : NULL;
   o_res->hist_se = nb ? h->hist_se : NULL;
   o_res->particles = o->particles;
-  o_res->runs = R;
+  o_res->runs = done; /* < o->runs when stopped */
   o_res->collisions = ncoll;
   o_res->candidates = ncand;
   o_res->restarts = nrest;
   o_res->wall_seconds = omp_get_wtime() - t_start;
   o_res->threads = h->nthreads;
   *res = o_res;
+  return stop;
+}
+
+int ks_dsmc_set_check(ks_dsmc *h, ks_dsmc_check_fn fn, void *user) {
+  if (!h) return KS_EINVAL;
+  h->check = fn;
+  h->check_user = user;
   return KS_OK;
 }

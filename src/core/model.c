@@ -20,6 +20,7 @@ const char *ks_strerror(int status) {
   case KS_ECONV: return "no convergence";
   case KS_EUNSUPPORTED: return "not supported by this build";
   case KS_EDOMAIN: return "velocity box too small for the tails";
+  case KS_ESTOPPED: return "stopped on request";
   default: return "unknown error";
   }
 }

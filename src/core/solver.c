@@ -868,12 +868,12 @@ static int sym_setup(ks_solver *S, const double *phi) {
   ks_collision_options co = S->o.collision;
   if (S->o.threads > 0) co.threads = S->o.threads;
   co.symmetry = grp;
-  ks_collision *op = NULL;
-  int rc = ks_collision_create(&S->g, &S->m, &co, &op);
-  if (rc) return rc;
+  /* the full operator goes first, so that the two never coexist (peak memory:
+     ks_solver_memory_estimate) */
   ks_collision_free(&S->op);
-  S->op = op;
-  return KS_OK;
+  int rc = ks_collision_create(&S->g, &S->m, &co, &S->op);
+  if (rc) set_err(S, "symmetry = auto: the reduced operator could not be created (%s)", ks_strerror(rc));
+  return rc;
 }
 
 int ks_solver_init(ks_solver *S, const ks_init *init, double T0) {
@@ -1164,4 +1164,50 @@ int ks_solver_radial(const ks_solver *S, int nbins, double *r, double *f, long *
 
 double ks_solver_default_L(int dim, int n) {
   return dim == 2 ? 2.0 + 0.7 * sqrt((double)n) : ks_grid_default_L(dim, n);
+}
+
+/* ---- memory estimate ---- */
+
+int ks_solver_memory_estimate(const ks_grid *g, const ks_model *m, const ks_solver_options *o,
+                              size_t *bytes) {
+  if (!bytes) return KS_EINVAL;
+  *bytes = 0;
+  if (!g || !m || !o || ks_solver_options_check(g, m, o, NULL, 0) != KS_OK) return KS_EINVAL;
+  const int n = g->n, d = g->dim;
+  const size_t np = ks_grid_size(g), nc = np / (size_t)n * (size_t)(n / 2 + 1);
+  const size_t r8 = sizeof(double), cz = 2 * sizeof(double);
+  /* the handle's grid arrays (ks_solver_create) */
+  size_t b = (7 + (size_t)d) * np * r8 + 2 * nc * cz + ((size_t)d + 1) * nc * r8 + 5 * (size_t)n * r8;
+  /* N_Vectors of np + 2: y, dky, atol; CVODE's Nordsieck array (qmax + 1) and
+     its 7 work vectors; the nonlinear solver; GMRES (maxl + 1 Krylov vectors,
+     2 of its own, 2 of CVLS) and the projection (3) for BDF */
+  const int bdf = o->method == KS_SOLVER_BDF;
+  const int qmax = o->max_order > 0 ? o->max_order : (bdf ? 5 : 12);
+  size_t nvec = 3 + (size_t)qmax + 1 + 7;
+  if (bdf) nvec += 1 + (size_t)o->gmres_maxl + 1 + 2 + 2 + (o->project ? 3 : 0);
+  else nvec += 4 + 4 * (size_t)o->fp_accel;
+  b += nvec * (np + 2) * r8;
+  /* ks_solver_init: the initial data (np) and the square's moment basis (3 np) */
+  b += 4 * np * r8;
+  /* FFTW plan buffers (allowance, 2 transforms of nc complex values) */
+  b += 2 * nc * cz;
+  if (!o->collision_fn) {
+    /* auto symmetry: the full operator is replaced by the reduced one (never
+       both at once, sym_setup), so the peak is the larger of the two */
+    ks_collision_options co = o->collision;
+    if (o->threads > 0) co.threads = o->threads;
+    const int want = co.symmetry;
+    const int cand[3] = {want, KS_SYM_REFLECT, KS_SYM_FULL};
+    size_t top = 0;
+    for (int k = 0; k < (want == KS_SYM_AUTO ? 3 : 1); k++) {
+      size_t ob = 0;
+      co.symmetry = cand[k];
+      int rc = ks_collision_memory_estimate(g, m, &co, &ob);
+      if (rc) return rc;
+      if (ob > top) top = ob;
+    }
+    b += top;
+  }
+  *bytes = b;
+  return KS_OK;
 }

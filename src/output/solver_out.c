@@ -250,7 +250,12 @@ int ks_run_writer_finish(ks_run_writer *w, const ks_solver *S, const ks_solver_r
       ks_run_row(&r->fin, row);
       ks_tsv_row(w->tsv, row);
     }
-    rc = ks_tsv_finish(w->tsv, S ? ks_solver_error(S) : ks_strerror(r->status));
+    char why[160];
+    if (r->status == KS_ESTOPPED) /* the stop path (e.g. SIGINT): the rows above are complete */
+      snprintf(why, sizeof why, "interrupted at t = %.17g (s = %.17g)", r->fin.t, r->fin.s);
+    rc = ks_tsv_finish(w->tsv, r->status == KS_ESTOPPED ? why
+                               : S                      ? ks_solver_error(S)
+                                                        : ks_strerror(r->status));
   } else {
     ks_tsv_comment(w->tsv, r->stop == KS_SOLVER_STEADY ? "stopped: steady state (|zeta| < tol)"
                            : r->stop == KS_SOLVER_SMAX ? "stopped: s_max"
