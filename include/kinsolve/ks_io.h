@@ -1,7 +1,8 @@
 /* ks_io.h — output shared by every module: atomic TSV files (header line of
  * column names, '#' metadata lines), atomic whole-file writes, directory
  * creation and gnuplot PNG rendering.  Every file appears under its final
- * name only when complete (temp file + rename). */
+ * name only when complete (temp file PATH.tmp-PID-XXXXXX + rename; a killed
+ * run leaves only such temp files, removed by the next run writing PATH). */
 #ifndef KS_IO_H
 #define KS_IO_H
 
@@ -46,6 +47,10 @@ int ks_table_read(const char *path, ks_table **out, char *msg, size_t msglen);
 /* Index of the named column, or -1. */
 int ks_table_col(const ks_table *t, const char *name);
 void ks_table_free(ks_table **t);
+
+/* The reason (strerror) of this thread's last failed file write, open or
+ * rename in this module, e.g. "No space left on device". */
+const char *ks_io_error(void);
 
 /* Writes len bytes atomically to path. */
 int ks_write_file_atomic(const char *path, const void *data, size_t len);

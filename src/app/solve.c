@@ -271,10 +271,13 @@ int ks_solve(const ks_solve_config *c, ks_solve_result *res, ks_scene_log_fn log
     r->status = ks_solver_run(sv[i], &ro[i], &r->rr);
     int frc = ks_run_writer_finish(wr[i], sv[i], &r->rr, ro[i].tail_warn, 1);
     if (r->status == KS_ESTOPPED) ks_stop_reason(r->error, sizeof r->error, &r->rr.fin);
+    else if (r->status == KS_EIO) /* a row could not be written (e.g. disk full) */
+      snprintf(r->error, sizeof r->error, "cannot write %.400s: %s", r->tsv, ks_io_error());
     else if (r->status) snprintf(r->error, sizeof r->error, "%s", ks_solver_error(sv[i]));
     else if (frc) {
       r->status = frc;
-      snprintf(r->error, sizeof r->error, "out: cannot publish %.400s", r->tsv);
+      snprintf(r->error, sizeof r->error, "out: cannot publish %.400s (or its final snapshot): %s", r->tsv,
+               ks_io_error());
     }
     ks_progress_done(&pg[i]);
     ks_solver_free(&sv[i]);
@@ -283,7 +286,14 @@ int ks_solve(const ks_solve_config *c, ks_solve_result *res, ks_scene_log_fn log
   for (int i = 0; i < n; i++) {
     ks_run_writer_free(&wr[i]);
     ks_solve_run *r = &res->run[i];
-    if (son && !c->so.hcs && !r->status) r->have_sonine = sonine_curve(c, i, r, son) == KS_OK;
+    if (son && !c->so.hcs && !r->status) {
+      int src = sonine_curve(c, i, r, son);
+      r->have_sonine = src == KS_OK;
+      if (src == KS_EIO) { /* a file that cannot be written is an error, not a gap */
+        r->status = src;
+        snprintf(r->error, sizeof r->error, "cannot write %.400s/sonine_%d.tsv: %s", c->out, i, ks_io_error());
+      }
+    }
   }
   if (c->plot) {
     int prc = plot(c, res);

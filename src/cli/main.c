@@ -4,6 +4,7 @@
 
 #include <gsl/gsl_errno.h>
 #include <json-c/json_c_version.h>
+#include <errno.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -47,7 +48,12 @@ static int dispatch(int argc, char **argv);
 int main(int argc, char **argv) {
   gsl_set_error_handler_off();
   if (ks_cli_global_options(&argc, argv)) return KS_EXIT_USAGE;
-  return ks_cli_exit(dispatch(argc, argv)); /* 130/143 after SIGINT/SIGTERM */
+  int rc = dispatch(argc, argv);
+  if (fflush(stdout) != 0 || ferror(stdout)) { /* e.g. --json > /dev/full */
+    ks_cli_error("cannot write the standard output: %s", strerror(errno));
+    if (rc == KS_EXIT_OK) rc = KS_EXIT_FAIL;
+  }
+  return ks_cli_exit(rc); /* 130/143 after SIGINT/SIGTERM */
 }
 
 static int dispatch(int argc, char **argv) {

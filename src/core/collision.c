@@ -848,12 +848,15 @@ static int collision_build(const ks_grid *grid, const ks_model *model,
     {
       double complex *ea = malloc(sizeof(double complex) * esz);
       double complex *eb = malloc(sizeof(double complex) * esz);
-      if (!ea || !eb) {
-#pragma omp atomic write
-        err = 1;
-      } else {
+      /* every thread meets the worksharing loop (its barrier), also one
+         whose scratch allocation failed: skipping it would deadlock */
 #pragma omp for schedule(dynamic)
-        for (int i = 0; i < op->nrep; i++) fill_tables(op, &f, i, ea, eb);
+      for (int i = 0; i < op->nrep; i++) {
+        if (ea && eb) fill_tables(op, &f, i, ea, eb);
+        else {
+#pragma omp atomic write
+          err = 1;
+        }
       }
       free(ea);
       free(eb);

@@ -711,6 +711,19 @@ static int correct_moments(ks_solver *S, double *phi) {
   return KS_OK;
 }
 
+/* N_Vectors CVODE allocates: the Nordsieck array (qmax + 1) and 7 work
+ * vectors; the nonlinear solver (Newton: 1, replaced for Adams by the fixed
+ * point: 4 + 4 m); BDF: GMRES (maxl + 1 Krylov vectors, 2 of its own, 2 of
+ * CVLS) and the projection (3). */
+static size_t cvode_vectors(const ks_solver_options *o) {
+  const int bdf = o->method == KS_SOLVER_BDF;
+  const int qmax = o->max_order > 0 ? o->max_order : (bdf ? 5 : 12);
+  size_t nvec = (size_t)qmax + 1 + 7 + 1;
+  if (bdf) nvec += (size_t)o->gmres_maxl + 1 + 2 + 2 + (o->project ? 3 : 0);
+  else nvec += 4 + 4 * (size_t)o->fp_accel;
+  return nvec;
+}
+
 /* Error weights 1/(rtol |y_i| + atol_i), with Delta* and t weighted
  * sqrt(n^d) x KS_SOLVER_DSTAR_WEIGHT more: in the WRMS norm a single
  * component may otherwise carry sqrt(n^d) times the tolerance, and the
@@ -742,6 +755,16 @@ int ks_solver_restart(ks_solver *S, const double *phi, double delta_star, double
   A[S->np + 1] = 1e-14;
   int flag;
   if (!S->cv_ready) {
+    /* SUNDIALS 6.4 does not check every N_VClone inside CVodeInit and the
+       linear/nonlinear solver constructors (a failed clone is dereferenced:
+       SIGSEGV).  Probe that their vectors fit before creating them, so that
+       exhausted memory is KS_ENOMEM here (docs/reliability.md). */
+    void *probe = malloc(cvode_vectors(&S->o) * (S->np + 2) * sizeof(double));
+    if (!probe) {
+      set_err(S, "out of memory for CVODE's %zu vectors of %zu values", cvode_vectors(&S->o), S->np + 2);
+      return KS_ENOMEM;
+    }
+    free(probe);
     S->cv = CVodeCreate(S->o.method == KS_SOLVER_BDF ? CV_BDF : CV_ADAMS, S->ctx);
     if (!S->cv) return KS_ENOMEM;
 #if SUNDIALS_VERSION_MAJOR < 7
@@ -1178,15 +1201,8 @@ int ks_solver_memory_estimate(const ks_grid *g, const ks_model *m, const ks_solv
   const size_t r8 = sizeof(double), cz = 2 * sizeof(double);
   /* the handle's grid arrays (ks_solver_create) */
   size_t b = (7 + (size_t)d) * np * r8 + 2 * nc * cz + ((size_t)d + 1) * nc * r8 + 5 * (size_t)n * r8;
-  /* N_Vectors of np + 2: y, dky, atol; CVODE's Nordsieck array (qmax + 1) and
-     its 7 work vectors; the nonlinear solver; GMRES (maxl + 1 Krylov vectors,
-     2 of its own, 2 of CVLS) and the projection (3) for BDF */
-  const int bdf = o->method == KS_SOLVER_BDF;
-  const int qmax = o->max_order > 0 ? o->max_order : (bdf ? 5 : 12);
-  size_t nvec = 3 + (size_t)qmax + 1 + 7;
-  if (bdf) nvec += 1 + (size_t)o->gmres_maxl + 1 + 2 + 2 + (o->project ? 3 : 0);
-  else nvec += 4 + 4 * (size_t)o->fp_accel;
-  b += nvec * (np + 2) * r8;
+  /* N_Vectors of np + 2: y, dky, atol and CVODE's (cvode_vectors) */
+  b += (3 + cvode_vectors(o)) * (np + 2) * r8;
   /* ks_solver_init: the initial data (np) and the square's moment basis (3 np) */
   b += 4 * np * r8;
   /* FFTW plan buffers (allowance, 2 transforms of nc complex values) */

@@ -13,6 +13,7 @@
 #include <spawn.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
+#include <dirent.h>
 #include <unistd.h>
 
 extern char **environ;
@@ -25,13 +26,54 @@ struct ks_tsv {
   char *tmp;
 };
 
+/* errno of the last failed write, open or rename of this thread (ks_io_error). */
+static _Thread_local int io_errno;
+
+const char *ks_io_error(void) { return io_errno ? strerror(io_errno) : "no error"; }
+
+/* Temp files are PATH.tmp-PID-XXXXXX.  A run killed (SIGKILL, power loss)
+ * leaves its temp files behind, never a partial file under PATH; the next
+ * run that writes PATH removes those of processes that no longer exist. */
+static void remove_stale_temps(const char *path) {
+  const char *slash = strrchr(path, '/');
+  const char *base = slash ? slash + 1 : path;
+  char dir[4096];
+  if (slash) {
+    size_t dl = (size_t)(slash - path);
+    if (dl >= sizeof dir) return;
+    memcpy(dir, path, dl);
+    dir[dl] = '\0';
+    if (!dl) strcpy(dir, "/");
+  } else {
+    strcpy(dir, ".");
+  }
+  DIR *d = opendir(dir);
+  if (!d) return;
+  const size_t bl = strlen(base);
+  struct dirent *e;
+  while ((e = readdir(d)) != NULL) {
+    const char *nm = e->d_name;
+    if (strncmp(nm, base, bl) != 0 || strncmp(nm + bl, ".tmp-", 5) != 0) continue;
+    char *end = NULL;
+    long pid = strtol(nm + bl + 5, &end, 10);
+    if (pid <= 0 || !end || *end != '-' || strlen(end + 1) != 6) continue;
+    if (kill((pid_t)pid, 0) == 0 || errno != ESRCH) continue; /* alive, or not ours to judge */
+    char full[4096 + 256];
+    if (snprintf(full, sizeof full, "%s/%s", dir, nm) < (int)sizeof full) unlink(full);
+  }
+  closedir(d);
+}
+
 static int open_temp(const char *path, char **tmp_out, FILE **fp_out) {
-  size_t n = strlen(path) + 16;
+  size_t n = strlen(path) + 40;
   char *tmp = malloc(n);
   if (!tmp) return KS_ENOMEM;
-  snprintf(tmp, n, "%s.tmpXXXXXX", path);
+  io_errno = 0;
+  remove_stale_temps(path);
+  snprintf(tmp, n, "%s.tmp-%ld-XXXXXX", path, (long)getpid());
   int fd = mkstemp(tmp);
   if (fd < 0) {
+    io_errno = errno;
     free(tmp);
     return KS_EIO;
   }
@@ -49,12 +91,14 @@ static int open_temp(const char *path, char **tmp_out, FILE **fp_out) {
 
 /* Flushes, syncs and renames the temp file into place; closes fp. */
 static int publish(FILE *fp, const char *tmp, const char *path) {
-  int bad = fflush(fp) != 0;
-  if (!bad) bad = fsync(fileno(fp)) != 0;
-  bad |= fclose(fp) != 0;
+  int bad = ferror(fp) != 0; /* an earlier buffered write failed (ENOSPC, EIO) */
+  if (bad && !io_errno) io_errno = EIO;
+  if (!bad && (bad = fflush(fp) != 0)) io_errno = errno;
+  if (!bad && (bad = fsync(fileno(fp)) != 0)) io_errno = errno;
+  if (fclose(fp) != 0 && !bad) bad = 1, io_errno = errno;
   if (!bad) {
     chmod(tmp, 0644);
-    bad = rename(tmp, path) != 0;
+    if ((bad = rename(tmp, path) != 0)) io_errno = errno;
   }
   if (bad) unlink(tmp);
   return bad ? KS_EIO : KS_OK;
@@ -65,7 +109,7 @@ static int write_comment_lines(FILE *fp, const char *comment) {
   while (p && *p) {
     const char *e = strchr(p, '\n');
     size_t n = e ? (size_t)(e - p) : strlen(p);
-    if (fprintf(fp, "# %.*s\n", (int)n, p) < 0) return KS_EIO;
+    if (fprintf(fp, "# %.*s\n", (int)n, p) < 0) return io_errno = errno, KS_EIO;
     p = e ? e + 1 : NULL;
   }
   return KS_OK;
@@ -106,8 +150,8 @@ int ks_tsv_row(ks_tsv *t, const double *vals) {
   for (int i = 0; i < t->ncols; i++)
     if (!isfinite(vals[i])) return KS_ENUMERIC;
   for (int i = 0; i < t->ncols; i++)
-    if (fprintf(t->fp, "%s%.17g", i ? "\t" : "", vals[i]) < 0) return KS_EIO;
-  return fputc('\n', t->fp) == EOF ? KS_EIO : KS_OK;
+    if (fprintf(t->fp, "%s%.17g", i ? "\t" : "", vals[i]) < 0) return io_errno = errno, KS_EIO;
+  return fputc('\n', t->fp) == EOF ? (io_errno = errno, KS_EIO) : KS_OK;
 }
 
 int ks_tsv_comment(ks_tsv *t, const char *line) {
@@ -144,6 +188,7 @@ int ks_write_file_atomic(const char *path, const void *data, size_t len) {
   int rc = open_temp(path, &tmp, &fp);
   if (rc) return rc;
   if (len && fwrite(data, 1, len, fp) != len) {
+    io_errno = errno;
     fclose(fp);
     unlink(tmp);
     free(tmp);
