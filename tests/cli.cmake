@@ -21,3 +21,17 @@ set_tests_properties(cli_bad_input_scene PROPERTIES LABELS quick)
 # Outside text is data: hostile folder names and scene values never run (issue 15.4).
 add_test(NAME cli_hostile COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_hostile.sh ${KS_CLI})
 set_tests_properties(cli_hostile PROPERTIES LABELS quick)
+
+# Issue 15: memory guards (refusals, strict --max-memory/--max-time; the
+# ulimit -v sweep is long), interruption (SIGKILL/SIGINT/SIGTERM at random
+# moments: 3 per command long, 20 stress) and a full disk (small tmpfs).
+add_test(NAME cli_memory COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_memory.sh ${KS_CLI})
+set_tests_properties(cli_memory PROPERTIES LABELS quick)
+add_test(NAME cli_memory_sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_memory.sh ${KS_CLI} --sweep)
+set_tests_properties(cli_memory_sweep PROPERTIES LABELS long)
+add_test(NAME cli_kill_quick COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_kill.sh ${KS_CLI} 3)
+set_tests_properties(cli_kill_quick PROPERTIES LABELS long)
+add_test(NAME cli_kill COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_kill.sh ${KS_CLI} 20)
+set_tests_properties(cli_kill PROPERTIES LABELS stress)
+add_test(NAME cli_full_disk COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_full_disk.sh ${KS_CLI})
+set_tests_properties(cli_full_disk PROPERTIES LABELS quick SKIP_RETURN_CODE 77)

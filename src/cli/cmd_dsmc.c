@@ -295,9 +295,10 @@ int ks_cmd_dsmc(int argc, char **argv) {
            a.o.tmax, a.o.nout, r->threads, r->collisions, r->candidates, r->restarts,
            r->wall_seconds);
   st = write_main(path_main, meta, r);
+  const char *failed = st ? path_main : path_hist;
   if (!st && a.hist) st = write_hist(path_hist, meta, a.o.model.dim, r);
   if (st) {
-    ks_cli_error("dsmc: cannot write output in '%s': %s", a.out, ks_strerror(st));
+    ks_cli_error("dsmc: cannot write %s: %s", failed, st == KS_EIO ? ks_io_error() : ks_strerror(st));
     ks_dsmc_free(&h);
     return KS_EXIT_FAIL;
   }

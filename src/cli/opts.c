@@ -313,13 +313,14 @@ void ks_cli_command_line(int argc, char **argv, char *buf, size_t len) {
  * Returns the number and sets *unit to the rest (0 or 1 character). */
 static int unit_number(const char *s, double *v, const char **unit) {
   const char *p = s;
-  int digits = 0;
+  int digits = 0, frac = 1;
   while (*p >= '0' && *p <= '9') p++, digits++;
-  if (*p == '.') {
+  if (*p == '.') { /* digits on both sides */
     p++;
-    while (*p >= '0' && *p <= '9') p++, digits++;
+    frac = 0;
+    while (*p >= '0' && *p <= '9') p++, frac++;
   }
-  if (!digits || (p[0] && p[1])) return -1;
+  if (!digits || !frac || (p[0] && p[1])) return -1;
   char num[64];
   size_t n = (size_t)(p - s);
   if (n >= sizeof num) return -1;
