@@ -363,6 +363,9 @@ int ks_cmd_solve(int argc, char **argv) {
     char what[160];
     snprintf(what, sizeof what, "%d run(s) on a %d^%d grid", c.nT0, c.grid.n, c.grid.dim);
     if ((rc = ks_cli_memory_guard("solve", what, mem))) return rc;
+    if (verbose)
+      fprintf(stderr, "kinsolve: memory estimate %.1f MiB + %.0f MiB process base (limit: %s)\n",
+              mem / 1048576.0, KS_MEM_BASE / 1048576.0, src);
   }
   ks_cli_signals_install();
   if (c.init.kind == KS_INIT_FILE) {

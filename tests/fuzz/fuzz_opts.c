@@ -10,6 +10,7 @@
  *   mode 5: the rest split at NUL bytes into argv and walked like a
  *           command does: ks_cli_model_option, ks_cli_out_threads_option,
  *           ks_cli_match + ks_cli_int / ks_cli_double_list, ks_cli_flag
+ *   bytes 'S' / 'D': ks_cli_size / ks_cli_duration (--max-memory, --max-time)
  * Checks beyond the sanitizers: an accepted value is finite, inside its
  * range (ends open per flags) and equal to strtod/strtol of the text; the
  * JSON number ks_cli_json_num writes for it reads back to the same double. */
@@ -95,10 +96,44 @@ static void walk_argv(int argc, char **argv) {
   }
 }
 
+/* 'S': ks_cli_size, 'D': ks_cli_duration.  Accepted text is digits,
+ * optionally '.' digits, and at most one unit letter; the value is in range
+ * and equals the number times the unit. */
+static void check_size_duration(int size_mode, const char *s) {
+  if (size_mode) {
+    size_t b = 0;
+    if (ks_cli_size("--max-memory", s, &b) != KS_EXIT_OK) return;
+    FZ_CHECK(b >= 1048576 && b <= (size_t)1125899906842624ULL);
+  } else {
+    double t = 0;
+    if (ks_cli_duration("--max-time", s, &t) != KS_EXIT_OK) return;
+    if (!strcmp(s, "none")) {
+      FZ_CHECK(t == HUGE_VAL);
+      return;
+    }
+    FZ_CHECK(t >= 1 && t <= 3.2e9);
+  }
+  const char *p = s;
+  while (*p >= '0' && *p <= '9') p++;
+  FZ_CHECK(p > s);
+  if (*p == '.') {
+    const char *q = ++p;
+    while (*p >= '0' && *p <= '9') p++;
+    FZ_CHECK(p > q);
+  }
+  FZ_CHECK(strlen(p) <= 1);
+  FZ_CHECK(*p == '\0' || strchr(size_mode ? "KkMmGgTt" : "smhd", *p));
+}
+
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   if (size < 2 || size > 8192) return 0;
   const int mode = data[0] % 6, which = data[1];
   char *s = fz_cstr(data + 2, size - 2);
+  if (data[0] == 'S' || data[0] == 'D') { /* --max-memory / --max-time (signals.c) */
+    check_size_duration(data[0] == 'S', s);
+    free(s);
+    return 0;
+  }
   switch (mode) {
   case 0: {
     const drange *r = &dr[which % NDR];

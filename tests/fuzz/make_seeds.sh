@@ -32,6 +32,14 @@ printf 'dim=2\0state=gauss 1e-3\0solver.L=0\0dsmc.data=stored\0compare.sigma=100
 printf 'figure.translate_sonine=1\0figure.logy=0\0solver.grid=512\0nout=100000' | seed scene ';' -
 printf 'sonine.closures=kinetic\0tmax=1e6\0ge=1e6\0dsmc.hist_bins=0\0compare.finite_n_T=0' | seed scene '>' -
 
+# opts: --max-memory ('S') and --max-time ('D') values
+for v in 512M 2G 1.5G 1048576 3T 2X 1e9 -1G 0.5K 1.G .5G 2GB 99999999999999999999G 1M5; do
+  printf '%s' "$v" | seed opts 'S_' -
+done
+for v in 90m 12h 7d none 3600 0 1x 1e3 40000d nan 1.5h; do
+  printf '%s' "$v" | seed opts 'D_' -
+done
+
 # init: mode '0' spec, '1' snapshot d=2 n=8, '2' d=2 n=16, '3' d=3 n=8
 for s in gauss square bigauss:1.5,0.5 bigauss:1,2,3 bigauss:1,2 bigauss:0.5,1e-3,2 file:snap.tsv \
          bigauss:1e400,1 bigauss:-1,2 bigauss:1,,2 'bigauss:1,2,' bigauss:nan,1 bigauss:0x1p3,1 file:; do
