@@ -263,6 +263,24 @@ int ks_solve(const ks_solve_config *c, ks_solve_result *res, ks_scene_log_fn log
     if (c->verbose)
       app_say(log, user, "run %d: T0 = %g on %d^%d, L = %g ...", i, r->T0, c->grid.n, c->grid.dim, c->grid.L);
   }
+  /* rough time estimate before the runs: FFTs per collision evaluation x a
+     timed FFT x ~1200 evaluations per run (the default scene's count to the
+     steady state, measured at N = 32 and 64) / the operator's threads */
+  for (int i = 0; i < n; i++) {
+    const ks_collision *op0 = sv[i] ? ks_solver_collision(sv[i]) : NULL;
+    if (!op0) continue;
+    int ffts = 0;
+    double sec = 0;
+    if (ks_collision_time_fft((ks_collision *)op0, 3, &sec) == KS_OK &&
+        ks_collision_fft_stats(op0, &ffts, NULL) == KS_OK) {
+      const double est = ffts * sec * 1200.0 / inner * ((n + outer - 1) / outer);
+      if (est > 300)
+        app_say(log, user, "estimated run time %.3g %s (%d FFTs per collision evaluation x %.3g s per FFT, "
+                "timed, x ~1200 evaluations per run, the default scene's count; a rough guide)",
+                est < 7200 ? est / 60 : est / 3600, est < 7200 ? "min" : "h", ffts, sec);
+    }
+    break;
+  }
   const double wall0 = ks_wall_seconds();
 #pragma omp parallel for schedule(dynamic, 1) num_threads(outer)
   for (int i = 0; i < n; i++) {
