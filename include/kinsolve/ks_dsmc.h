@@ -83,6 +83,9 @@ typedef struct ks_dsmc_options {
                        stays exactly Gaussian (pooled a2(0) = 0 exactly) */
   int hist_bins;    /* 0 = no histograms; else bins of |c| on [0, hist_cmax] */
   double hist_cmax;
+  double t_switch;        /* > 0: alpha becomes alpha_switch at t = t_switch (a
+                             protocol of the Kovacs scene); 0 (default): never */
+  double alpha_switch;    /* 0 < alpha_switch <= 1 when t_switch > 0 */
   double majorant_factor; /* 1 .. 100 (default 1): G is multiplied by it; any
                              value gives the same process (thinning), only
                              slower — used to test that exactness */
@@ -150,6 +153,27 @@ int ks_dsmc_set_check(ks_dsmc *h, ks_dsmc_check_fn fn, void *user);
 void ks_dsmc_free(ks_dsmc **h);
 /* The handle's last error (one line), "no error" if none. */
 const char *ks_dsmc_error(const ks_dsmc *h);
+
+/* Sharing one ensemble between processes (ranks 0..size-1 of an MPI job;
+ * the message layer is the caller's: src/app/par.c).  Each rank creates the
+ * same handle (same options), sets the partition and calls ks_dsmc_run; in
+ * each block of n trajectories rank p runs those of
+ * ks_dsmc_partition_range(n, p, size), then allgather(buf, n, len, user)
+ * must leave on every rank the whole buf (n records of len doubles, record i
+ * filled by the rank owning i); allsum(v, n, user) sums n counts over the
+ * ranks in place.  Every rank then accumulates all records in trajectory
+ * order, so the results are bitwise those of one process, on every rank.
+ * Both functions return 0 on success.  size 1 (the default): alone. */
+typedef struct ks_dsmc_partition {
+  int rank, size;
+  int (*allgather)(double *buf, long n, size_t len, void *user);
+  int (*allsum)(uint64_t *v, size_t n, void *user);
+  void *user;
+} ks_dsmc_partition;
+/* The items [*lo, *hi) of n that rank `rank` of `size` owns (contiguous,
+ * sizes differ by at most one). */
+void ks_dsmc_partition_range(long n, int rank, int size, long *lo, long *hi);
+int ks_dsmc_set_partition(ks_dsmc *h, const ks_dsmc_partition *p);
 
 /* Building blocks, exposed for the unit tests. */
 /* One collision of the pair (v1, v2) with unit n from 1 to 2 and g.n > 0

@@ -8,6 +8,7 @@
 #include "kinsolve/ks_collision.h"
 #include "kinsolve/ks_dsmc.h"
 #include "kinsolve/ks_io.h"
+#include "kinsolve/ks_par.h"
 #include "kinsolve/ks_resources.h"
 #include "kinsolve/ks_scene.h"
 #include "kinsolve/ks_solver.h"
@@ -191,7 +192,7 @@ static int solver_row(const ks_model *m, const ks_steady_table_options *o, doubl
   ks_solver *S = NULL;
   int rc = ks_solver_options_check(&g, m, &so, msg, msglen);
   if (!rc) rc = ks_solver_create(&g, m, &so, &S);
-  ks_init gauss = {KS_INIT_GAUSS, {1, 1, 1}, ""};
+  ks_init gauss = {.kind = KS_INIT_GAUSS, .temp = {1, 1, 1}};
   if (!rc) {
     rc = ks_solver_init(S, &gauss, T0);
     if (rc) snprintf(msg, msglen, "solver: %s", ks_solver_error(S));
@@ -482,11 +483,14 @@ static int table_stopped(ks_steady_row *rows, int k, int n, char *msg, size_t ms
   return KS_ESTOPPED;
 }
 
-int ks_steady_table(const double *alphas, int n, const ks_steady_table_options *o, ks_steady_row *rows,
-                    ks_scene_log_fn log, void *user, char *msg, size_t msglen) {
+/* This process's rows (all of them with one rank). */
+static int steady_table_local(const double *alphas, int n, const ks_steady_table_options *o,
+                              ks_steady_row *rows, ks_scene_log_fn log, void *user, char *msg,
+                              size_t msglen, int *at) {
   if (!alphas || n < 1 || !o || !rows) return KS_EINVAL;
   for (int k = 0; k < n; k++) {
     ks_steady_row *r = &rows[k];
+    *at = k; /* the row that fails, if one does */
     memset(r, 0, sizeof *r);
     r->alpha = alphas[k];
     ks_model m = {o->dim, alphas[k], 1.0, KS_KERNEL_HARD};
@@ -516,6 +520,7 @@ int ks_steady_table(const double *alphas, int n, const ks_steady_table_options *
     r->mc_T_se = r->mc_a2_se = r->mc_lambda_se = NAN;
     r->sol_lambda_tfit = r->sol_zeta_floor = r->mc_lambda_jk_se = r->mc_lambda_fit_se = NAN;
     r->mc_chi2_dof = r->mc_T_fit = NAN;
+    if (ks_par_owner_cyclic(k) != ks_par_rank()) continue; /* MPI: another rank's row */
     if (o->modules & KS_SCENE_SOLVER) {
       rc = solver_row(&m, o, T0, st.lambda, r, msg, msglen);
       if (rc == KS_ESTOPPED) return table_stopped(rows, k, n, msg, msglen);
@@ -538,4 +543,26 @@ int ks_steady_table(const double *alphas, int n, const ks_steady_table_options *
     }
   }
   return KS_OK;
+}
+
+/* MPI (ks_par.h): the alpha rows are dealt round-robin to the ranks (their
+ * costs grow with alpha); the message of the first failing row reaches every
+ * rank, as in a serial run; then every rank gets every row, and rank 0
+ * writes the curve files (--curves) of the other ranks. */
+int ks_steady_table(const double *alphas, int n, const ks_steady_table_options *o, ks_steady_row *rows,
+                    ks_scene_log_fn log, void *user, char *msg, size_t msglen) {
+  int at = 0;
+  const int par = ks_par_size() > 1;
+  if (par) ks_io_set_capture(1);
+  int rc = steady_table_local(alphas, n, o, rows, log, user, msg, msglen, &at);
+  if (rc == KS_EINVAL && (!alphas || n < 1 || !o || !rows)) return rc; /* same on every rank */
+  rc = ks_par_agree_key(rc, at, msg, msglen, NULL);
+  if (!rc) rc = ks_par_allgather_cyclic(rows, n, sizeof *rows);
+  if (!rc && par && (rc = ks_par_flush_files())) snprintf(msg, msglen, "writing the curves of the other ranks failed");
+  if (par) {
+    ks_io_set_capture(0);
+    ks_io_captured_clear();
+    rc = ks_par_agree(rc, msg, msglen, NULL);
+  }
+  return rc;
 }

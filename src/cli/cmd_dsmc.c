@@ -5,6 +5,7 @@
 
 #include "kinsolve/ks_dsmc.h"
 #include "kinsolve/ks_io.h"
+#include "kinsolve/ks_par.h"
 #include "kinsolve/ks_resources.h"
 
 #include <gsl/gsl_sf_gamma.h>
@@ -23,7 +24,7 @@ static const char help[] =
     "%s"
     "Other options:\n"
     "  --T0 T          initial temperature, 0 < T <= 1e12 (default 200)\n"
-    "  --init S        gauss | square | bigauss:TX,TY[,TZ] (default gauss)\n"
+    "  --init S        gauss | square | bigauss:TX,TY[,TZ] | sonine:A2 (0 <= A2 <= 4/(d+2)) (default gauss)\n"
     "  --particles N   particles per trajectory, 2 <= N <= 1e7 (default 1000)\n"
     "  --runs R        trajectories, 2 <= R <= 1e9 (default 5000)\n"
     "  --tmax T        end time, 0 < T <= 1e9 (default 4)\n"
@@ -33,6 +34,7 @@ static const char help[] =
     "                  results are bitwise identical for any T\n"
     "  --delta D       Delta in units of Delta: 1 = the model, 0 = switched off\n"
     "                  (validation), 0 <= D <= 1e6 (default 1)\n"
+    "  --switch-t T --switch-alpha A   alpha becomes A at time T (Kovacs protocol)\n"
     "  --rescale       rescale each trajectory so that T(0) = T0 exactly (default:\n"
     "                  <T(0)> = T0 and the initial state keeps its exact shape)\n"
     "  --hist          also write |c| histograms at the output times\n"
@@ -100,6 +102,10 @@ static int parse(int argc, char **argv, dsmc_args *a) {
         ks_cli_error("option --out: empty folder name");
         rc = KS_EXIT_USAGE;
       } else a->out = v;
+    } else if ((r = ks_cli_match(argc, argv, &i, "--switch-t", &v)) != 0) {
+      rc = r < 0 ? KS_EXIT_USAGE : ks_cli_num("--switch-t", v, &a->o.t_switch);
+    } else if ((r = ks_cli_match(argc, argv, &i, "--switch-alpha", &v)) != 0) {
+      rc = r < 0 ? KS_EXIT_USAGE : ks_cli_num("--switch-alpha", v, &a->o.alpha_switch);
     } else if (ks_cli_flag(argv, i, "--rescale")) {
       a->o.rescale_T0 = 1;
     } else if (ks_cli_flag(argv, i, "--hist")) {
@@ -121,7 +127,7 @@ static int parse(int argc, char **argv, dsmc_args *a) {
     return KS_EXIT_USAGE;
   }
   if (a->o.init.kind == KS_INIT_FILE) {
-    ks_cli_error("option --init: '%s': DSMC supports gauss, square, bigauss:TX,TY[,TZ]", a->init);
+    ks_cli_error("option --init: '%s': DSMC supports gauss, square, bigauss:TX,TY[,TZ], sonine:A2", a->init);
     return KS_EXIT_USAGE;
   }
   if (!a->hist) a->o.hist_bins = 0;
@@ -245,6 +251,8 @@ int ks_cmd_dsmc(int argc, char **argv) {
   char msg[256];
   ks_dsmc *h = NULL;
   int st = ks_dsmc_create(&a.o, &h, msg, sizeof msg);
+  if (!st) st = ks_par_dsmc_attach(h); /* MPI: the ranks share the runs */
+  st = ks_par_agree(st, msg, sizeof msg, NULL);
   if (st == KS_EINVAL) {
     ks_cli_error("dsmc: %s", msg);
     return KS_EXIT_USAGE;
@@ -254,14 +262,15 @@ int ks_cmd_dsmc(int argc, char **argv) {
     return KS_EXIT_FAIL;
   }
   /* All input is valid: create the output folder. */
-  if ((rc = ks_cli_make_outdir(a.out))) {
+  rc = ks_cli_make_outdir(a.out); /* rank 0 only (ks_io_set_writer) */
+  if ((rc = ks_par_agree(rc, NULL, 0, NULL))) {
     ks_dsmc_free(&h);
     return rc;
   }
 
   progress_state ps;
   ps.start = ks_wall_seconds();
-  ks_progress_init(&ps.pg, "dsmc", !a.quiet);
+  ks_progress_init(&ps.pg, "dsmc", !a.quiet && ks_par_rank() == 0);
   const ks_dsmc_results *r = NULL;
   const clock_t cpu0 = clock(); /* process CPU time, all threads */
   ks_cli_signals_install();
@@ -269,7 +278,9 @@ int ks_cmd_dsmc(int argc, char **argv) {
   st = ks_dsmc_run(h, &r, progress, &ps);
   ks_progress_done(&ps.pg);
   if (st == KS_ESTOPPED && r) st = ks_cli_dsmc_incomplete(r->runs, a.o.runs); /* keep the runs done */
-  const double cpu_s = (double)(clock() - cpu0) / CLOCKS_PER_SEC;
+  double cpu_s = (double)(clock() - cpu0) / CLOCKS_PER_SEC;
+  st = ks_par_agree(st, NULL, 0, NULL);
+  cpu_s = ks_par_sum(cpu_s); /* all ranks */
   if (st) {
     ks_cli_error("dsmc: run failed: %s", ks_dsmc_error(h));
     ks_dsmc_free(&h);
@@ -287,22 +298,25 @@ int ks_cmd_dsmc(int argc, char **argv) {
            "%s\n"
            "kinsolve %s; DSMC of the Delta model (paper Sec. IV), exact continuous-time sampling\n"
            "seed %llu; dim %d; alpha %.17g; ge %.17g; delta %.17g; T0 %.17g; init %s; rescale %d\n"
+           "alpha switch: t_switch %.17g; alpha_switch %.17g (t_switch 0: none)\n"
            "particles %ld; runs %ld; tmax %.17g; nout %d; threads %d (output independent of threads)\n"
            "units: m = Delta = 1, T in m Delta^2, t in l/Delta; Delta_star = 1/sqrt(2T); s = int sqrt(2T) dt\n"
-           "collisions %.0f; candidates %.0f; restarts %.0f; wall %.3f s",
+           "collisions %.0f; candidates %.0f; restarts %.0f; wall %.3f s; MPI ranks %d",
            cmd, ks_version(), (unsigned long long)a.o.seed, a.o.model.dim, a.o.model.alpha,
-           a.o.model.ge, a.o.delta, a.o.T0, a.init, a.o.rescale_T0, a.o.particles, a.o.runs,
+           a.o.model.ge, a.o.delta, a.o.T0, a.init, a.o.rescale_T0, a.o.t_switch, a.o.alpha_switch,
+           a.o.particles, a.o.runs,
            a.o.tmax, a.o.nout, r->threads, r->collisions, r->candidates, r->restarts,
-           r->wall_seconds);
+           r->wall_seconds, ks_par_size());
   st = write_main(path_main, meta, r);
   const char *failed = st ? path_main : path_hist;
   if (!st && a.hist) st = write_hist(path_hist, meta, a.o.model.dim, r);
+  st = ks_par_agree(st, NULL, 0, NULL); /* rank 0 wrote */
   if (st) {
     ks_cli_error("dsmc: cannot write %s: %s", failed, st == KS_EIO ? ks_io_error() : ks_strerror(st));
     ks_dsmc_free(&h);
     return KS_EXIT_FAIL;
   }
-  if (a.plot) {
+  if (a.plot && ks_par_rank() == 0) {
     const int p = plot_all(a.out, path_main, a.hist ? path_hist : NULL, &a.o, r);
     if (p == KS_EUNSUPPORTED)
       fprintf(stderr, "kinsolve: warning: gnuplot not installed, figures not drawn\n");
@@ -310,7 +324,7 @@ int ks_cmd_dsmc(int argc, char **argv) {
       fprintf(stderr, "kinsolve: warning: figures not drawn: %s\n", ks_strerror(p));
   }
 
-  if (a.json) {
+  if (a.json && ks_par_rank() == 0) {
     json_object *o = json_object_new_object();
     const int e = r->nt - 1;
     json_object_object_add(o, "command", json_object_new_string("dsmc"));
@@ -321,12 +335,21 @@ int ks_cmd_dsmc(int argc, char **argv) {
     json_object_object_add(o, "ge", num(a.o.model.ge));
     json_object_object_add(o, "delta", num(a.o.delta));
     json_object_object_add(o, "T0", num(a.o.T0));
+    if (a.o.t_switch > 0) {
+      json_object_object_add(o, "t_switch", num(a.o.t_switch));
+      json_object_object_add(o, "alpha_switch", num(a.o.alpha_switch));
+    }
     json_object_object_add(o, "init", json_object_new_string(a.init));
     json_object_object_add(o, "particles", json_object_new_int64(a.o.particles));
     json_object_object_add(o, "runs", json_object_new_int64(a.o.runs));
     json_object_object_add(o, "tmax", num(a.o.tmax));
     json_object_object_add(o, "nout", json_object_new_int(a.o.nout));
     json_object_object_add(o, "threads", json_object_new_int(r->threads));
+    json_object_object_add(o, "ranks", json_object_new_int(ks_par_size()));
+    if (ks_par_enabled()) {
+      json_object_object_add(o, "mpi_comm_seconds", num(ks_par_comm_seconds()));
+      json_object_object_add(o, "mpi_wait_seconds", num(ks_par_wait_seconds()));
+    }
     json_object_object_add(o, "collisions", num(r->collisions));
     json_object_object_add(o, "candidates", num(r->candidates));
     json_object_object_add(o, "restarts", num(r->restarts));

@@ -3,6 +3,8 @@
  * solver-against-DSMC comparison.  The work is done by ks_scene_run. */
 #include "cli.h"
 
+#include "kinsolve/ks_par.h"
+
 #include "kinsolve/ks_io.h"
 #include "kinsolve/ks_scene.h"
 
@@ -33,6 +35,7 @@ static json_object *result_json(const ks_scene *sc, const ks_scene_result *r) {
   json_object_object_add(o, "scene", json_object_new_string(sc->name));
   json_object_object_add(o, "out", json_object_new_string(sc->out));
   json_object_object_add(o, "wall_s", ks_cli_json_num(r->wall_total));
+  json_object_object_add(o, "ranks", json_object_new_int(ks_par_size()));
   json_object *arr = json_object_new_array();
   for (int k = 0; k < r->n_states; k++) {
     const ks_scene_state_result *s = &r->st[k];
@@ -94,7 +97,7 @@ int ks_cmd_scene(int argc, char **argv) {
       return KS_EXIT_OK;
     } else if (ks_cli_flag(argv, i, "--list")) {
       for (const char *const *n = ks_scene_builtin_names(); *n; n++) printf("%s\n", *n);
-      printf("coldstart\n");
+      printf("coldstart\nmpemba\nkovacs\n");
       return KS_EXIT_OK;
     } else if ((r = ks_cli_match(argc, argv, &i, "--set", &v)) != 0) {
       if (r < 0) return KS_EXIT_USAGE;
@@ -124,6 +127,8 @@ int ks_cmd_scene(int argc, char **argv) {
   }
   if (!strcmp(which, "coldstart")) /* issue 12: the hand-off scene (cmd_coldstart.c) */
     return ks_cmd_coldstart_scene(out, threads, nsets, sets, json);
+  if (!strcmp(which, "mpemba") || !strcmp(which, "kovacs")) /* issue 16 (cmd_memory.c) */
+    return ks_cmd_memory_scene(which, out, threads > 0 ? threads : 0, nsets, sets, json);
   if ((rc = load_scene(which, &sc))) return rc;
   int reset = 0;
   char msg[1024];
@@ -139,12 +144,16 @@ int ks_cmd_scene(int argc, char **argv) {
   }
   if (out) snprintf(sc.out, sizeof sc.out, "%s", out);
   if (threads >= 0) sc.threads = threads;
-  sc.quiet = quiet;
+  sc.quiet = quiet || ks_par_rank() != 0;
   int off = snprintf(sc.command, sizeof sc.command, "kinsolve scene");
   for (int i = 1; i < argc && off < (int)sizeof sc.command; i++)
     off += snprintf(sc.command + off, sizeof sc.command - off, " %s", argv[i]);
   ks_scene_result res;
-  fprintf(stderr, "kinsolve: scene %s -> %s\n", sc.name, sc.out);
+  if (ks_par_rank() == 0) fprintf(stderr, "kinsolve: scene %s -> %s\n", sc.name, sc.out);
+  /* MPI: the states, or each DSMC ensemble, are split over the ranks; rank 0
+   * writes (ks_scene_run).  A failure that ks_scene_run did not agree on
+   * (with shared ensembles) makes ks_par_finish abort the job, as the other
+   * ranks may wait in an exchange. */
   if ((rc = ks_cli_scene_guard(&sc))) return rc;
   ks_cli_signals_install();
   rc = ks_scene_run(&sc, &res, to_stderr, NULL, msg, sizeof msg);
@@ -152,6 +161,9 @@ int ks_cmd_scene(int argc, char **argv) {
     ks_cli_error("scene %s: %s", sc.name, msg);
     return KS_EXIT_FAIL;
   }
+  const int ex = (res.compared && !res.pass) ? KS_EXIT_FAIL : KS_EXIT_OK;
+  ks_par_agree(ex, NULL, 0, NULL); /* the same on every rank */
+  if (ks_par_rank() != 0) return ex;
   fprintf(stderr, "scene %s done in %.1f s%s\n", sc.name, res.wall_total,
           res.compared ? (res.pass ? "; solver and DSMC agree" : "; solver and DSMC DISAGREE") : "");
   if (json) ks_cli_print_json(result_json(&sc, &res));

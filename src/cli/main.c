@@ -2,6 +2,8 @@
  * calls the library; it alone chooses exit statuses. */
 #include "cli.h"
 
+#include "kinsolve/ks_par.h"
+
 #include <gsl/gsl_errno.h>
 #include <json-c/json_c_version.h>
 #include <errno.h>
@@ -25,7 +27,10 @@ static const ks_command commands[] = {
     {"compare", ks_cmd_compare, "solver against a DSMC file, pass/fail at 3 sigma"},
     {"table", ks_cmd_table, "steady states and lambda across alpha: Sonine, solver, DSMC"},
     {"bench", ks_cmd_bench, "run time against error of every module (TSV, PNG, tables)"},
+    {"spectrum", ks_cmd_spectrum, "relaxation spectrum of the steady state (ARPACK, linearised flow)"},
     {"coldstart", ks_cmd_coldstart, "cold start (large Delta*_0) by a DSMC hand-off: COUPLED to DSMC"},
+    {"mpemba", ks_cmd_mpemba, "Mpemba pairs: do two starts' T(t) cross? (solver, Sonine, DSMC)"},
+    {"kovacs", ks_cmd_kovacs, "Kovacs protocol: alpha switch at T = T_st(alpha2), the hump of T(t)"},
     {NULL, NULL, NULL}};
 
 static void usage(FILE *fp) {
@@ -45,7 +50,7 @@ static void usage(FILE *fp) {
 
 static int dispatch(int argc, char **argv);
 
-int main(int argc, char **argv) {
+static int run(int argc, char **argv) {
   gsl_set_error_handler_off();
   if (ks_cli_global_options(&argc, argv)) return KS_EXIT_USAGE;
   int rc = dispatch(argc, argv);
@@ -78,4 +83,13 @@ static int dispatch(int argc, char **argv) {
     if (strcmp(argv[i], "--scene") == 0 || strncmp(argv[i], "--scene=", 8) == 0)
       return ks_cmd_scene(argc, argv);
   return ks_cmd_solve(argc, argv);
+}
+
+/* In an MPI build every rank runs the command (ks_par.h); one rank otherwise. */
+int main(int argc, char **argv) {
+  if (ks_par_init(&argc, &argv) != 0) {
+    ks_cli_error("MPI could not be initialised");
+    return KS_EXIT_FAIL;
+  }
+  return ks_par_finish(run(argc, argv));
 }

@@ -71,9 +71,10 @@ struct ks_dsmc {
   int nt, nthreads, block;
   double *tk;
   workspace *ws;
-  double *rec;            /* block x nt x NQ */
-  uint64_t *rcoll, *rcand, *rrest;
-  int *rbad;
+  double *rec;            /* block x rs: per trajectory nt x NQ, then coll, cand, restarts, bad */
+  size_t rs;              /* doubles per trajectory record */
+  uint64_t *hcnt;         /* nt x bins histogram counts, all threads (and ranks) */
+  ks_dsmc_partition part; /* ranks sharing the ensemble (size 1: alone) */
   ks_dsmc_check_fn check; /* ks_dsmc_set_check: asked after each block */
   void *check_user;
   /* Welford accumulators per output time */
@@ -239,12 +240,21 @@ int ks_dsmc_options_check(const ks_dsmc_options *o, char *msg, size_t len) {
     snprintf(w, sizeof w, "nout = %d: must be 1 <= nout <= %d", o->nout, KS_DSMC_NOUT_MAX);
   else if (o->init.kind == KS_INIT_FILE)
     snprintf(w, sizeof w, "init = file:%.400s: DSMC initial states are gauss, square, bigauss", o->init.path);
-  else if (o->init.kind != KS_INIT_GAUSS && o->init.kind != KS_INIT_SQUARE && o->init.kind != KS_INIT_BIGAUSS)
+  else if (o->init.kind != KS_INIT_GAUSS && o->init.kind != KS_INIT_SQUARE && o->init.kind != KS_INIT_BIGAUSS &&
+           o->init.kind != KS_INIT_SONINE)
     snprintf(w, sizeof w, "init = %d: unknown initial state", (int)o->init.kind);
   else if (o->init.kind == KS_INIT_BIGAUSS &&
            !(o->init.temp[0] > 0 && o->init.temp[1] > 0 && (o->model.dim == 2 || o->init.temp[2] > 0)))
     snprintf(w, sizeof w, "init = bigauss:%g,%g,%g: temperatures must be > 0", o->init.temp[0],
              o->init.temp[1], o->init.temp[2]);
+  else if (!(o->t_switch >= 0.0 && o->t_switch <= 1e9))
+    snprintf(w, sizeof w, "t_switch = %g: must be 0 (none) or 0 < t_switch <= 1e9", o->t_switch);
+  else if (o->t_switch > 0 && !(o->alpha_switch > 0.0 && o->alpha_switch <= 1.0))
+    snprintf(w, sizeof w, "alpha_switch = %g: must be 0 < alpha_switch <= 1", o->alpha_switch);
+  else if (o->init.kind == KS_INIT_SONINE &&
+           !(o->init.a2 >= 0.0 && o->init.a2 <= ks_init_sonine_a2_max(o->model.dim)))
+    snprintf(w, sizeof w, "init = sonine:%g: A2 must be 0 <= A2 <= %g (the distribution is negative elsewhere)",
+             o->init.a2, ks_init_sonine_a2_max(o->model.dim));
   else if (!(o->T0 > 0.0 && o->T0 <= 1e12)) snprintf(w, sizeof w, "T0 = %g: must be 0 < T0 <= 1e12", o->T0);
   else if (o->hist_bins < 0 || o->hist_bins > KS_DSMC_HIST_BINS_MAX)
     snprintf(w, sizeof w, "hist_bins = %d: must be 0 <= hist_bins <= %d", o->hist_bins, KS_DSMC_HIST_BINS_MAX);
@@ -274,10 +284,7 @@ void ks_dsmc_free(ks_dsmc **hp) {
   }
   free(h->tk);
   free(h->rec);
-  free(h->rcoll);
-  free(h->rcand);
-  free(h->rrest);
-  free(h->rbad);
+  free(h->hcnt);
   free(h->mean);
   free(h->com);
   free(h->out);
@@ -287,15 +294,19 @@ void ks_dsmc_free(ks_dsmc **hp) {
   *hp = NULL;
 }
 
-/* Trajectories per block: bounded record memory, progress reported about
- * every 4e5 particle-trajectories, at least 8 per thread (load balance). */
-static int block_size(const ks_dsmc_options *opt, int nthreads) {
+/* Trajectories per block (all ranks together): bounded record memory,
+ * progress reported about every 4e5 particle-trajectories per rank, at least
+ * 8 per thread (load balance).  The block size changes no result: the
+ * ensemble sums run over the trajectories in order whatever it is. */
+static int block_size(const ks_dsmc *h, int ranks) {
+  const ks_dsmc_options *opt = &h->o;
   long b = 400000L / opt->particles;
   if (b > 256) b = 256;
-  if (b < 8L * nthreads) b = 8L * nthreads;
-  const long bmem = 4000000L / ((long)(opt->nout + 1) * NQ);
+  if (b < 8L * h->nthreads) b = 8L * h->nthreads;
+  b *= ranks;
+  const long bmem = 4000000L / (long)h->rs;
   if (b > bmem) b = bmem;
-  if (b < nthreads) b = nthreads;
+  if (b < (long)h->nthreads * ranks) b = (long)h->nthreads * ranks;
   if (b > opt->runs) b = opt->runs;
   return (int)b;
 }
@@ -308,12 +319,45 @@ int ks_dsmc_memory_estimate(const ks_dsmc_options *opt, size_t *bytes, char *msg
   int T = opt->threads > 0 ? opt->threads : omp_get_max_threads();
   if (T < 1) T = 1;
   const size_t nt = (size_t)opt->nout + 1, nb = (size_t)opt->hist_bins, r8 = sizeof(double);
-  const size_t blk = (size_t)block_size(opt, T);
+  const size_t rs = nt * NQ + 4; /* one trajectory record, as ks_dsmc_create sets it */
+  long blk = 400000L / opt->particles; /* block_size with one rank */
+  if (blk > 256) blk = 256;
+  if (blk < 8L * T) blk = 8L * T;
+  if (blk > 4000000L / (long)rs) blk = 4000000L / (long)rs;
+  if (blk < T) blk = T;
+  if (blk > opt->runs) blk = opt->runs;
   /* per thread: the particles in flight (N d velocities), a histogram, a generator */
   size_t b = (size_t)T * ((size_t)opt->particles * (size_t)opt->model.dim * r8 + nt * nb * 8 + 4096);
-  b += blk * (nt * NQ * r8 + 4 * 8);                       /* block records */
-  b += nt * (1 + NQ + NQ * NQ + 12) * r8 + 2 * nt * nb * r8; /* times, sums, results */
+  b += (size_t)blk * rs * r8;                                 /* block records */
+  b += nt * (1 + NQ + NQ * NQ + 12) * r8 + 3 * nt * nb * r8;  /* times, sums, results, counts */
   *bytes = b;
+  return KS_OK;
+}
+
+void ks_dsmc_partition_range(long n, int rank, int size, long *lo, long *hi) {
+  if (size < 1) size = 1;
+  *lo = (long)((long long)n * rank / size);
+  *hi = (long)((long long)n * (rank + 1) / size);
+}
+
+int ks_dsmc_set_partition(ks_dsmc *h, const ks_dsmc_partition *p) {
+  if (!h || !p || p->size < 1 || p->rank < 0 || p->rank >= p->size ||
+      (p->size > 1 && (!p->allgather || !p->allsum))) {
+    if (h) snprintf(h->err, sizeof h->err, "partition: rank %d of %d or missing exchange functions",
+                    p ? p->rank : -1, p ? p->size : 0);
+    return KS_EINVAL;
+  }
+  const int b = block_size(h, p->size);
+  if (b != h->block) {
+    double *r = realloc(h->rec, (size_t)b * h->rs * sizeof *r);
+    if (!r) {
+      snprintf(h->err, sizeof h->err, "partition: out of memory for %d trajectory records", b);
+      return KS_ENOMEM;
+    }
+    h->rec = r;
+    h->block = b;
+  }
+  h->part = *p;
   return KS_OK;
 }
 
@@ -328,25 +372,25 @@ int ks_dsmc_create(const ks_dsmc_options *opt, ks_dsmc **out, char *msg, size_t 
   h->nt = opt->nout + 1;
   h->nthreads = opt->threads > 0 ? opt->threads : omp_get_max_threads();
   if (h->nthreads < 1) h->nthreads = 1;
-  h->block = block_size(opt, h->nthreads);
+  h->part.rank = 0;
+  h->part.size = 1;
+  h->rs = (size_t)h->nt * NQ + 4;
+  h->block = block_size(h, 1);
   const size_t nt = (size_t)h->nt, nb = (size_t)opt->hist_bins;
   const size_t nv = (size_t)opt->particles * (size_t)opt->model.dim;
   h->tk = malloc(nt * sizeof *h->tk);
   h->ws = calloc((size_t)h->nthreads, sizeof *h->ws);
-  h->rec = malloc((size_t)h->block * nt * NQ * sizeof *h->rec);
-  h->rcoll = malloc((size_t)h->block * sizeof *h->rcoll);
-  h->rcand = malloc((size_t)h->block * sizeof *h->rcand);
-  h->rrest = malloc((size_t)h->block * sizeof *h->rrest);
-  h->rbad = malloc((size_t)h->block * sizeof *h->rbad);
+  h->rec = malloc((size_t)h->block * h->rs * sizeof *h->rec);
   h->mean = malloc(nt * NQ * sizeof *h->mean);
   h->com = malloc(nt * NQ * NQ * sizeof *h->com);
   h->out = malloc(12 * nt * sizeof *h->out);
   if (nb) {
     h->hist = malloc(nt * nb * sizeof *h->hist);
     h->hist_se = malloc(nt * nb * sizeof *h->hist_se);
+    h->hcnt = malloc(nt * nb * sizeof *h->hcnt);
   }
-  int bad = !h->tk || !h->ws || !h->rec || !h->rcoll || !h->rcand || !h->rrest || !h->rbad || !h->mean ||
-            !h->com || !h->out || (nb && (!h->hist || !h->hist_se));
+  int bad = !h->tk || !h->ws || !h->rec || !h->mean ||
+            !h->com || !h->out || (nb && (!h->hist || !h->hist_se || !h->hcnt));
   for (int i = 0; !bad && i < h->nthreads; i++) {
     h->ws[i].v = malloc(nv * sizeof(double));
     h->ws[i].aux = gsl_rng_alloc(&aux_type);
@@ -417,6 +461,33 @@ static double sample_component(const ks_dsmc *h, gsl_rng *r, int k) {
   }
 }
 
+/* sonine:A2 in scaled units: x = c^2 has density ~ x^{h-1} e^{-x} (b0 - b1 x + b2 x^2),
+ * h = d/2, the Gamma(h) density times 1 + A2 S^(2)(x).  Exact rejection from
+ * the mixture of Gamma(h) and Gamma(h+2) with weights b0 Gamma(h) : b2 Gamma(h+2),
+ * accepted with probability (b0 - b1 x + b2 x^2)/(b0 + b2 x^2) (in [0, 1] for
+ * 0 <= A2 <= 4/(d+2)); the direction is uniform.  Writes d components. */
+static void sample_sonine(const ks_dsmc *h, gsl_rng *r, double *c) {
+  const int d = h->o.model.dim;
+  const double hh = 0.5 * d, a = h->o.init.a2;
+  const double b0 = 1.0 + a * hh * (hh + 1.0) / 2.0, b1 = a * (hh + 1.0), b2 = 0.5 * a;
+  const double p2 = b2 * hh * (hh + 1.0) / (b0 + b2 * hh * (hh + 1.0)); /* Gamma(h+2)/Gamma(h) = h(h+1) */
+  double x;
+  for (;;) {
+    x = gsl_ran_gamma(r, gsl_rng_uniform(r) < p2 ? hh + 2.0 : hh, 1.0);
+    if (gsl_rng_uniform(r) * (b0 + b2 * x * x) <= b0 - b1 * x + b2 * x * x) break;
+  }
+  double n2 = 0.0;
+  do {
+    n2 = 0.0;
+    for (int k = 0; k < d; k++) {
+      c[k] = gsl_ran_gaussian_ziggurat(r, 1.0);
+      n2 += c[k] * c[k];
+    }
+  } while (!(n2 > 0.0));
+  const double f = sqrt(x / n2);
+  for (int k = 0; k < d; k++) c[k] *= f;
+}
+
 /* Top-two speed bounds: s1 >= s2 are speeds (not squared). */
 static void top_two_exact(const double *v, long N, int d, double *s1, double *s2) {
   double a = 0.0, b = 0.0;
@@ -441,7 +512,9 @@ static int run_trajectory(const ks_dsmc *h, workspace *w, long traj, double *rec
   const ks_dsmc_options *o = &h->o;
   const int d = o->model.dim, nb = o->hist_bins;
   const long N = o->particles;
-  const double alpha = o->model.alpha, delta = o->delta, ge = o->model.ge;
+  double alpha = o->model.alpha;
+  const double delta = o->delta, ge = o->model.ge;
+  int switched = !(o->t_switch > 0);
   const int hard = o->model.kernel == KS_KERNEL_HARD;
   const double mfac = o->majorant_factor;
   double *v = w->v;
@@ -450,12 +523,15 @@ static int run_trajectory(const ks_dsmc *h, workspace *w, long traj, double *rec
   /* initial state: scaled c with <c^2> = d/2, times v0; momentum removed */
   const double v0 = sqrt(2.0 * o->T0);
   double V[KS_DIM_MAX] = {0.0, 0.0, 0.0};
-  for (long i = 0; i < N; i++)
+  for (long i = 0; i < N; i++) {
+    double cs[KS_DIM_MAX];
+    if (o->init.kind == KS_INIT_SONINE) sample_sonine(h, w->aux, cs);
     for (int k = 0; k < d; k++) {
-      const double x = v0 * sample_component(h, w->aux, k);
+      const double x = v0 * (o->init.kind == KS_INIT_SONINE ? cs[k] : sample_component(h, w->aux, k));
       v[i * d + k] = x;
       V[k] += x;
     }
+  }
   for (int k = 0; k < d; k++) V[k] /= (double)N;
   double E = 0.0;
   for (long i = 0; i < N; i++)
@@ -486,7 +562,10 @@ static int run_trajectory(const ks_dsmc *h, workspace *w, long traj, double *rec
   int bad = 0;
 
   for (int ko = 1; ko < h->nt; ko++) {
-    const double t_end = h->tk[ko];
+    const double t_out = h->tk[ko];
+   segment: ;
+    /* the alpha switch is a break point like an output time */
+    const double t_end = !switched && o->t_switch < t_out ? o->t_switch : t_out;
     while (t < t_end) {
       const double G = hard ? mfac * (s1 + s2) : 1.0;
       const double G2 = G * G, lam = rate_per_G * G;
@@ -563,6 +642,11 @@ static int run_trajectory(const ks_dsmc *h, workspace *w, long traj, double *rec
         if (hard) top_two_exact(v, N, d, &s1, &s2);
       }
     }
+    if (t_end < t_out) {
+      switched = 1;
+      alpha = o->alpha_switch;
+      goto segment;
+    }
     double *r = rec + (size_t)ko * NQ;
     record_moments(h, v, r, nb ? w->hist + (size_t)ko * nb : NULL);
     r[3] = 2.0 * (double)C / (double)N;
@@ -611,23 +695,38 @@ int ks_dsmc_run(ks_dsmc *h, const ks_dsmc_results **res, ks_dsmc_progress_fn pro
   int failed = 0, stop = KS_OK;
   long done = 0;
 
+  const size_t rs = h->rs, nq = (size_t)nt * NQ;
+  const ks_dsmc_partition *P = &h->part;
   for (long b0 = 0; b0 < R && !failed && !stop; b0 += h->block) {
     const long nblk = (R - b0 < h->block) ? R - b0 : h->block;
+    long lo, hi; /* this rank's share of the block */
+    ks_dsmc_partition_range(nblk, P->rank, P->size, &lo, &hi);
 #pragma omp parallel for schedule(dynamic, 1) num_threads(h->nthreads)
-    for (long r = 0; r < nblk; r++) {
+    for (long r = lo; r < hi; r++) {
       workspace *w = &h->ws[omp_get_thread_num()];
-      h->rbad[r] = run_trajectory(h, w, b0 + r, h->rec + (size_t)r * nt * NQ, &h->rcoll[r],
-                                  &h->rcand[r], &h->rrest[r]);
+      double *rec = h->rec + (size_t)r * rs;
+      uint64_t c = 0, ca = 0, re = 0;
+      const int bad = run_trajectory(h, w, b0 + r, rec, &c, &ca, &re);
+      rec[nq] = (double)c;
+      rec[nq + 1] = (double)ca;
+      rec[nq + 2] = (double)re;
+      rec[nq + 3] = bad;
+    }
+    /* every rank gets the whole block, then sums it in trajectory order */
+    if (P->size > 1 && P->allgather(h->rec, nblk, rs, P->user)) {
+      snprintf(h->err, sizeof h->err, "partition: exchange of trajectories %ld..%ld failed", b0,
+               b0 + nblk - 1);
+      return KS_EIO;
     }
     for (long r = 0; r < nblk; r++) {
-      if (h->rbad[r]) failed = 1;
+      const double *rec = h->rec + (size_t)r * rs;
+      if (rec[nq + 3] != 0.0) failed = 1;
       const double n = (double)(b0 + r + 1);
       for (int k = 0; k < nt; k++)
-        welford_add(h->mean + k * NQ, h->com + (size_t)k * NQ * NQ, n,
-                    h->rec + ((size_t)r * nt + k) * NQ);
-      ncoll += (double)h->rcoll[r];
-      ncand += (double)h->rcand[r];
-      nrest += (double)h->rrest[r];
+        welford_add(h->mean + k * NQ, h->com + (size_t)k * NQ * NQ, n, rec + (size_t)k * NQ);
+      ncoll += rec[nq];
+      ncand += rec[nq + 1];
+      nrest += rec[nq + 2];
     }
     done = b0 + nblk;
     if (progress) progress(done, R, user);
@@ -671,11 +770,20 @@ int ks_dsmc_run(ks_dsmc *h, const ks_dsmc_results **res, ks_dsmc_progress_fn pro
   }
   if (nb) {
     const double width = o->hist_cmax / nb, norm = 1.0 / ((double)o->particles * Rd * width);
-    for (size_t q = 0; q < (size_t)nt * nb; q++) {
+    const size_t nh = (size_t)nt * nb;
+    for (size_t q = 0; q < nh; q++) {
       uint64_t cnt = 0;
       for (int i = 0; i < h->nthreads; i++) cnt += h->ws[i].hist[q];
-      h->hist[q] = (double)cnt * norm;
-      h->hist_se[q] = sqrt((double)cnt) * norm;
+      h->hcnt[q] = cnt;
+    }
+    /* integer counts: the sum over ranks is exact in any order */
+    if (P->size > 1 && P->allsum(h->hcnt, nh, P->user)) {
+      snprintf(h->err, sizeof h->err, "partition: exchange of the histogram counts failed");
+      return KS_EIO;
+    }
+    for (size_t q = 0; q < nh; q++) {
+      h->hist[q] = (double)h->hcnt[q] * norm;
+      h->hist_se[q] = sqrt((double)h->hcnt[q]) * norm;
     }
   }
   ks_dsmc_results *o_res = &h->res;

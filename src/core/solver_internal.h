@@ -54,12 +54,14 @@ struct ks_solver {
   int cv_ready;
   double s_cur;
   double t_target;
+  double dstar_stop;  /* > 0: advances stop where Delta* reaches it (T = T_stop) */
   double gamma;       /* BDF preconditioner gamma */
   double last_zeta;
   double arate;       /* current absorber rate (absorb + absorb_heat max(0,-zeta)) */
   long ncoll;
   long roots;
   double z0;          /* |zeta| at the start of a run (progress estimate) */
+  const double *wref; /* frozen weights of the conservative fixes (ks_solver_rhs), else NULL */
   char err[KS_MSG_MAX];
 };
 
