@@ -6,6 +6,7 @@
  * (sonine_<i>.tsv) and temperature.png.  Rows come back to the caller. */
 #include "app_log.h"
 #include "kinsolve/ks_io.h"
+#include "kinsolve/ks_resources.h"
 #include "kinsolve/ks_scene.h"
 #include "kinsolve/ks_solver.h"
 #include "kinsolve/ks_sonine.h"
@@ -246,7 +247,9 @@ int ks_solve(const ks_solve_config *c, ks_solve_result *res, ks_scene_log_fn log
     ob[i].user[0] = wr[i];
     ob[i].fn[1] = ks_progress_observe;
     ob[i].user[1] = &pg[i];
-    ob[i].n = 2;
+    ob[i].fn[2] = ks_stop_observe; /* after the writer: the row is kept, then the run stops */
+    ob[i].user[2] = NULL;
+    ob[i].n = 3;
     ks_solver_run_options_default(&ro[i]);
     ro[i].times = c->times;
     ro[i].ntimes = c->ntimes;
@@ -260,6 +263,24 @@ int ks_solve(const ks_solve_config *c, ks_solve_result *res, ks_scene_log_fn log
     if (c->verbose)
       app_say(log, user, "run %d: T0 = %g on %d^%d, L = %g ...", i, r->T0, c->grid.n, c->grid.dim, c->grid.L);
   }
+  /* rough time estimate before the runs: FFTs per collision evaluation x a
+     timed FFT x ~1200 evaluations per run (the default scene's count to the
+     steady state, measured at N = 32 and 64) / the operator's threads */
+  for (int i = 0; i < n; i++) {
+    const ks_collision *op0 = sv[i] ? ks_solver_collision(sv[i]) : NULL;
+    if (!op0) continue;
+    int ffts = 0;
+    double sec = 0;
+    if (ks_collision_time_fft((ks_collision *)op0, 3, &sec) == KS_OK &&
+        ks_collision_fft_stats(op0, &ffts, NULL) == KS_OK) {
+      const double est = ffts * sec * 1200.0 / inner * ((n + outer - 1) / outer);
+      if (est > 300)
+        app_say(log, user, "estimated run time %.3g %s (%d FFTs per collision evaluation x %.3g s per FFT, "
+                "timed, x ~1200 evaluations per run, the default scene's count; a rough guide)",
+                est < 7200 ? est / 60 : est / 3600, est < 7200 ? "min" : "h", ffts, sec);
+    }
+    break;
+  }
   const double wall0 = ks_wall_seconds();
 #pragma omp parallel for schedule(dynamic, 1) num_threads(outer)
   for (int i = 0; i < n; i++) {
@@ -267,10 +288,14 @@ int ks_solve(const ks_solve_config *c, ks_solve_result *res, ks_scene_log_fn log
     if (!sv[i]) continue;
     r->status = ks_solver_run(sv[i], &ro[i], &r->rr);
     int frc = ks_run_writer_finish(wr[i], sv[i], &r->rr, ro[i].tail_warn, 1);
-    if (r->status) snprintf(r->error, sizeof r->error, "%s", ks_solver_error(sv[i]));
+    if (r->status == KS_ESTOPPED) ks_stop_reason(r->error, sizeof r->error, &r->rr.fin);
+    else if (r->status == KS_EIO) /* a row could not be written (e.g. disk full) */
+      snprintf(r->error, sizeof r->error, "cannot write %.400s: %s", r->tsv, ks_io_error());
+    else if (r->status) snprintf(r->error, sizeof r->error, "%s", ks_solver_error(sv[i]));
     else if (frc) {
       r->status = frc;
-      snprintf(r->error, sizeof r->error, "out: cannot publish %.400s", r->tsv);
+      snprintf(r->error, sizeof r->error, "out: cannot publish %.400s (or its final snapshot): %s", r->tsv,
+               ks_io_error());
     }
     ks_progress_done(&pg[i]);
     ks_solver_free(&sv[i]);
@@ -279,7 +304,14 @@ int ks_solve(const ks_solve_config *c, ks_solve_result *res, ks_scene_log_fn log
   for (int i = 0; i < n; i++) {
     ks_run_writer_free(&wr[i]);
     ks_solve_run *r = &res->run[i];
-    if (son && !c->so.hcs && !r->status) r->have_sonine = sonine_curve(c, i, r, son) == KS_OK;
+    if (son && !c->so.hcs && !r->status) {
+      int src = sonine_curve(c, i, r, son);
+      r->have_sonine = src == KS_OK;
+      if (src == KS_EIO) { /* a file that cannot be written is an error, not a gap */
+        r->status = src;
+        snprintf(r->error, sizeof r->error, "cannot write %.400s/sonine_%d.tsv: %s", c->out, i, ks_io_error());
+      }
+    }
   }
   if (c->plot) {
     int prc = plot(c, res);

@@ -6,6 +6,7 @@
 #include "kinsolve/ks_dsmc.h"
 #include "kinsolve/ks_io.h"
 #include "kinsolve/ks_par.h"
+#include "kinsolve/ks_resources.h"
 
 #include <gsl/gsl_sf_gamma.h>
 #include <math.h>
@@ -160,7 +161,7 @@ static int write_main(const char *path, const char *meta, const ks_dsmc_results 
                             r->coll[k], r->coll_se[k], r->s[k], r->s_se[k]};
     rc = ks_tsv_row(f, row);
   }
-  if (!rc) rc = ks_tsv_finish(f, NULL);
+  if (!rc) rc = ks_tsv_finish(f, ks_cli_incomplete()); /* NULL unless interrupted */
   ks_tsv_free(&f);
   return rc;
 }
@@ -181,7 +182,7 @@ static int write_hist(const char *path, const char *meta, int dim, const ks_dsmc
                              r->hist_se[(size_t)k * nb + b], pg};
       rc = ks_tsv_row(f, row);
     }
-  if (!rc) rc = ks_tsv_finish(f, NULL);
+  if (!rc) rc = ks_tsv_finish(f, ks_cli_incomplete()); /* NULL unless interrupted */
   ks_tsv_free(&f);
   return rc;
 }
@@ -246,6 +247,7 @@ int ks_cmd_dsmc(int argc, char **argv) {
     ks_cli_error("option --out: folder name too long");
     return KS_EXIT_USAGE;
   }
+  if ((rc = ks_cli_dsmc_guard("dsmc", &a.o))) return rc; /* memory and time, before anything */
   char msg[256];
   ks_dsmc *h = NULL;
   int st = ks_dsmc_create(&a.o, &h, msg, sizeof msg);
@@ -271,8 +273,11 @@ int ks_cmd_dsmc(int argc, char **argv) {
   ks_progress_init(&ps.pg, "dsmc", !a.quiet && ks_par_rank() == 0);
   const ks_dsmc_results *r = NULL;
   const clock_t cpu0 = clock(); /* process CPU time, all threads */
+  ks_cli_signals_install();
+  ks_dsmc_set_check(h, ks_stop_check, NULL);
   st = ks_dsmc_run(h, &r, progress, &ps);
   ks_progress_done(&ps.pg);
+  if (st == KS_ESTOPPED && r) st = ks_cli_dsmc_incomplete(r->runs, a.o.runs); /* keep the runs done */
   double cpu_s = (double)(clock() - cpu0) / CLOCKS_PER_SEC;
   st = ks_par_agree(st, NULL, 0, NULL);
   cpu_s = ks_par_sum(cpu_s); /* all ranks */
@@ -303,10 +308,11 @@ int ks_cmd_dsmc(int argc, char **argv) {
            a.o.tmax, a.o.nout, r->threads, r->collisions, r->candidates, r->restarts,
            r->wall_seconds, ks_par_size());
   st = write_main(path_main, meta, r);
+  const char *failed = st ? path_main : path_hist;
   if (!st && a.hist) st = write_hist(path_hist, meta, a.o.model.dim, r);
   st = ks_par_agree(st, NULL, 0, NULL); /* rank 0 wrote */
   if (st) {
-    ks_cli_error("dsmc: cannot write output in '%s': %s", a.out, ks_strerror(st));
+    ks_cli_error("dsmc: cannot write %s: %s", failed, st == KS_EIO ? ks_io_error() : ks_strerror(st));
     ks_dsmc_free(&h);
     return KS_EXIT_FAIL;
   }

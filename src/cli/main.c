@@ -6,6 +6,7 @@
 
 #include <gsl/gsl_errno.h>
 #include <json-c/json_c_version.h>
+#include <errno.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -42,12 +43,25 @@ static void usage(FILE *fp) {
         fp);
   for (const ks_command *c = commands; c->name; c++) fprintf(fp, "  %-9s %s\n", c->name, c->what);
   fputs("\nWithout a command, kinsolve runs 'solve' (e.g. 'kinsolve --grid 64').\n"
-        "'kinsolve COMMAND --help' lists the options of a command.\n",
+        "'kinsolve COMMAND --help' lists the options of a command.\n\n",
         fp);
+  fputs(ks_cli_global_help, fp);
 }
+
+static int dispatch(int argc, char **argv);
 
 static int run(int argc, char **argv) {
   gsl_set_error_handler_off();
+  if (ks_cli_global_options(&argc, argv)) return KS_EXIT_USAGE;
+  int rc = dispatch(argc, argv);
+  if (fflush(stdout) != 0 || ferror(stdout)) { /* e.g. --json > /dev/full */
+    ks_cli_error("cannot write the standard output: %s", strerror(errno));
+    if (rc == KS_EXIT_OK) rc = KS_EXIT_FAIL;
+  }
+  return ks_cli_exit(rc); /* 130/143 after SIGINT/SIGTERM */
+}
+
+static int dispatch(int argc, char **argv) {
   if (argc >= 2 && strcmp(argv[1], "--version") == 0) {
     char buf[512];
     ks_version_full(buf, sizeof buf);
