@@ -6,6 +6,7 @@
  * rows, with dT/dt = -zeta* g_e T / Delta* from (2.11) (solver rows carry
  * zeta; DSMC and Sonine use centred differences). */
 #include "kinsolve/ks_memory.h"
+#include "app_log.h"
 #include "kinsolve/ks_dsmc.h"
 #include "kinsolve/ks_io.h"
 #include "kinsolve/ks_solver.h"
@@ -18,17 +19,6 @@
 #include <string.h>
 
 #define RESOLVE_TOL 1e-6 /* crossings must open to |dT|/T_st > this (solver, Sonine) */
-
-static void say(ks_scene_log_fn log, void *user, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
-static void say(ks_scene_log_fn log, void *user, const char *fmt, ...) {
-  if (!log) return;
-  char line[512];
-  va_list ap;
-  va_start(ap, fmt);
-  vsnprintf(line, sizeof line, fmt, ap);
-  va_end(ap);
-  log(line, user);
-}
 
 static int err(char *msg, size_t len, int rc, const char *fmt, ...) __attribute__((format(printf, 4, 5)));
 static int err(char *msg, size_t len, int rc, const char *fmt, ...) {
@@ -428,7 +418,7 @@ int ks_mpemba_pair(const ks_mpemba_options *o, ks_mpemba_result *r, ks_scene_log
     ks_table_free(&tb);
     if (!rc) find_crossing(&r->dsmc.hot, &r->dsmc.cold, 0.0, r->T_st, &r->dsmc);
   } else if (!rc && o->num.dsmc) {
-    say(log, user, "mpemba: DSMC %ld x %ld, two starts", o->num.particles, o->num.runs);
+    app_say(log, user, "mpemba: DSMC %ld x %ld, two starts", o->num.particles, o->num.runs);
     const double dt = o->dsmc_tmax > 0 ? o->dsmc_tmax : o->tmax;
     const int dn = o->dsmc_nout > 0 ? o->dsmc_nout : o->nout;
     rc = dsmc_curve(o->dim, o->alpha, o->ge, &o->num, o->a2_hot, o->T0_hot, dt, dn, 0, 0, &r->dsmc.hot, msg, len);
@@ -489,7 +479,7 @@ int ks_mpemba_map(const ks_mpemba_options *base, const double *xs, int nx, const
   for (int j = 0; !rc && j <= nd; j++) {
     const double a = j == nd ? 0.0 : (das[j] < 0 ? -das[j] : -1);
     if (a < 0) continue;
-    say(log, user, "mpemba map: cold start sonine:%g at %g T_st", a, cold_ratio);
+    app_say(log, user, "mpemba map: cold start sonine:%g at %g T_st", a, cold_ratio);
     rc = solver_curve(o.dim, o.alpha, o.ge, &o.num, a, cold_ratio * Ts, t, o.nout, &cold[j], msg, len);
     if (!rc) rc = sonine_curve(so, a, cold_ratio * Ts, t, o.nout, &cold_so[j]); /* the same absolute starts */
   }
@@ -522,7 +512,7 @@ int ks_mpemba_map(const ks_mpemba_options *base, const double *xs, int nx, const
       }
       ks_memory_curve_free(&ms.hot);
       ks_memory_curve_free(&mo.hot);
-      say(log, user, "mpemba map: %d/%d (x %g, da2 %g): solver %s %.4g, Sonine %s %.4g", ++done, nx * nd, xs[i],
+      app_say(log, user, "mpemba map: %d/%d (x %g, da2 %g): solver %s %.4g, Sonine %s %.4g", ++done, nx * nd, xs[i],
           das[j], ms.crossed ? "crossed at" : "no crossing", ms.t_cross, mo.crossed ? "crossed at" : "no crossing",
           mo.t_cross);
     }
@@ -708,7 +698,7 @@ static int kovacs_dsmc(const ks_kovacs_options *o, ks_kovacs_result *r, ks_scene
   ks_memory_curve pilot;
   const double tp = fmin(o->tmax, 1.5 * r->solver.t_w);
   const int np = o->nout;
-  say(log, user, "kovacs: DSMC pilot at alpha1 to t = %g", tp);
+  app_say(log, user, "kovacs: DSMC pilot at alpha1 to t = %g", tp);
   int rc = dsmc_curve(o->dim, o->alpha1, o->ge, &o->num, o->a2_0, o->T0, tp, np, 0, 0, &pilot, msg, len);
   if (rc) return rc;
   const double sgn = o->T0 > k->T_sw ? 1 : -1;
@@ -724,7 +714,7 @@ static int kovacs_dsmc(const ks_kovacs_options *o, ks_kovacs_result *r, ks_scene
   k->t_w_se = fabs(((1 - u) * pilot.T_se[i - 1] + u * pilot.T_se[i]) / dTdt);
   k->a2_w = (1 - u) * pilot.a2[i - 1] + u * pilot.a2[i];
   ks_memory_curve_free(&pilot);
-  say(log, user, "kovacs: DSMC switch at t_w = %.6g +- %.2g; full run", k->t_w, k->t_w_se);
+  app_say(log, user, "kovacs: DSMC switch at t_w = %.6g +- %.2g; full run", k->t_w, k->t_w_se);
   rc = dsmc_curve(o->dim, o->alpha1, o->ge, &o->num, o->a2_0, o->T0, o->tmax, o->nout, k->t_w, o->alpha2, &k->c, msg,
                   len);
   if (!rc) hump_of(&k->c, k->t_w, k->T_sw, k);
@@ -816,7 +806,7 @@ int ks_kovacs_run(const ks_kovacs_options *o, ks_kovacs_result *r, ks_scene_log_
   const double w0 = ks_wall_seconds();
   double *t = uniform_times(o->tmax, o->nout);
   if (!t) return KS_ENOMEM;
-  say(log, user, "kovacs: solver, alpha %g -> %g", o->alpha1, o->alpha2);
+  app_say(log, user, "kovacs: solver, alpha %g -> %g", o->alpha1, o->alpha2);
   rc = kovacs_solver(o, t, r, msg, len);
   if (!rc) rc = kovacs_sonine(o, t, r, msg, len);
   if (!rc && o->dsmc_file) rc = kovacs_load(o, r, msg, len);

@@ -57,6 +57,8 @@ int ks_cli_long(const char *opt, const char *s, long lo, long hi, long *out);
 /* Parses a comma-separated list of finite doubles in [lo, hi]. */
 int ks_cli_double_list(const char *opt, const char *s, double lo, double hi, int flags,
                        double *out, int maxn, int *n);
+/* --symmetry VALUE (auto, none, reflect, full) into *sym (ks_symmetry). */
+int ks_cli_symmetry(const char *v, int *sym);
 /* Picks s from a NULL-terminated list of choices; index into *out. */
 int ks_cli_choice(const char *opt, const char *s, const char *const *choices, int *out);
 

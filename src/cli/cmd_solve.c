@@ -235,12 +235,8 @@ int ks_cmd_solve(int argc, char **argv) {
     else if (OPT("--max-order")) rc = rc ? rc : ks_cli_int_value("--max-order", v, &max_order);
     else if (OPT("--fp-accel")) rc = rc ? rc : ks_cli_int_value("--fp-accel", v, &fp_accel);
     else if (OPT("--dirs")) rc = rc ? rc : ks_cli_int_value("--dirs", v, &dirs);
-    else if (OPT("--symmetry")) {
-      if (!rc && ks_symmetry_parse(v, &sym) != KS_OK) {
-        ks_cli_error("option --symmetry: '%s' is not valid; valid values: auto, none, reflect, full", v);
-        rc = KS_EXIT_USAGE;
-      }
-    } else if (OPT("--dir-set")) {
+    else if (OPT("--symmetry")) rc = rc ? rc : ks_cli_symmetry(v, &sym);
+    else if (OPT("--dir-set")) {
       if (!rc && (ks_dir_set_parse(v, &dir_set) != KS_OK || dir_set == KS_DIRS_AUTO)) {
         ks_cli_error("option --dir-set: '%s' is not valid; valid values: product, offset, lebedev", v);
         rc = KS_EXIT_USAGE;

@@ -240,12 +240,7 @@ int ks_cmd_spectrum(int argc, char **argv) {
     if (ks_cli_flag(argv, i, "--json")) json = 1;
     else if (ks_cli_flag(argv, i, "--quiet")) c.quiet = 1;
     else if (OPT("--grid")) rc = rc ? rc : ks_cli_int_value("--grid", v, &grid);
-    else if (OPT("--symmetry")) {
-      if (!rc && ks_symmetry_parse(v, &sym) != KS_OK) {
-        ks_cli_error("option --symmetry: '%s' is not valid; valid values: auto, none, reflect, full", v);
-        rc = KS_EXIT_USAGE;
-      }
-    }
+    else if (OPT("--symmetry")) rc = rc ? rc : ks_cli_symmetry(v, &sym);
     else if (OPT("--L")) rc = rc ? rc : ks_cli_num("--L", v, &L);
     else if (OPT("--threads")) rc = rc ? rc : ks_cli_int_value("--threads", v, &threads);
     else if (OPT("--absorb")) rc = rc ? rc : ks_cli_num("--absorb", v, &absorb);

@@ -55,12 +55,7 @@ int ks_cmd_steady(int argc, char **argv) {
     else if (ks_cli_flag(argv, i, "--check")) check = 1;
     else if (ks_cli_flag(argv, i, "--quiet")) quiet = 1;
     else if (OPT("--grid")) rc = rc ? rc : ks_cli_int_value("--grid", v, &grid);
-    else if (OPT("--symmetry")) {
-      if (!rc && ks_symmetry_parse(v, &sym) != KS_OK) {
-        ks_cli_error("option --symmetry: '%s' is not valid; valid values: auto, none, reflect, full", v);
-        rc = KS_EXIT_USAGE;
-      }
-    }
+    else if (OPT("--symmetry")) rc = rc ? rc : ks_cli_symmetry(v, &sym);
     else if (OPT("--L")) rc = rc ? rc : ks_cli_num("--L", v, &L);
     else if (OPT("--threads")) rc = rc ? rc : ks_cli_int_value("--threads", v, &threads);
     else if (OPT("--T0")) rc = rc ? rc : ks_cli_double("--T0", v, 1e-3, 1e8, 0, &T0);

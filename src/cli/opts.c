@@ -1,6 +1,7 @@
 /* opts.c — strict option parsing shared by all kinsolve commands. */
 #include "cli.h"
 
+#include "kinsolve/ks_collision.h"
 #include "kinsolve/ks_io.h"
 
 #include <errno.h>
@@ -282,6 +283,12 @@ static const struct {
     {"dsmc_tmax", "--dsmc-tmax"}, {"dsmc_nout", "--dsmc-nout"}, {"dsmc_file", "--dsmc-data"}, {"x", "--ratios"},
     {"|da2|", "--da2"}, {"cold_ratio", "--cold-ratio"}, {"grid", "--grid"},
     {NULL, NULL}};
+
+int ks_cli_symmetry(const char *v, int *sym) {
+  if (ks_symmetry_parse(v, sym) == KS_OK) return KS_EXIT_OK;
+  ks_cli_error("option --symmetry: '%s' is not valid; valid values: auto, none, reflect, full", v);
+  return KS_EXIT_USAGE;
+}
 
 const char *ks_cli_flag_of(const char *msg) {
   if (!msg) return NULL;
