@@ -21,11 +21,11 @@ refuse() { # refuse PATTERN ARGS...
   local pat=$1; shift
   local t0=$(date +%s.%N)
   "$bin" "$@" --out r > /dev/null 2> err; local rc=$?
-  local dt=$(echo "$(date +%s.%N) - $t0" | bc)
+  local dt=$(awk -v a="$(date +%s.%N)" -v b="$t0" 'BEGIN { printf "%.3f", a - b }')
   if [ $rc -ne 2 ]; then bad "$* exited $rc (want 2)"; return; fi
   if ! grep -q "$pat" err; then bad "$*: no '$pat' in: $(cat err)"; return; fi
   if [ -e r ]; then bad "$*: created the output folder"; rm -rf r; return; fi
-  if [ "$(echo "$dt > 5" | bc)" = 1 ]; then bad "$*: took $dt s"; return; fi
+  if awk -v d="$dt" 'BEGIN { exit !(d > 5) }'; then bad "$*: took $dt s"; return; fi
   ok
 }
 refuse "needs an estimated .* more than the limit of" solve --dim 3 --grid 512
@@ -34,6 +34,10 @@ refuse "more than --max-time" dsmc --particles 10000000 --runs 1000000000
 refuse "more than --max-time" --max-time 1m dsmc --particles 100000 --runs 100000
 refuse "needs an estimated" --max-memory 100M dsmc --particles 10000000 --runs 10 --threads 2
 refuse "needs an estimated" --max-memory 20M scene fig2 --set solver.grid=256
+refuse "needs an estimated" --max-memory 64M table --grid 256
+refuse "needs an estimated" --max-memory 64M mpemba --grid 512
+refuse "needs an estimated" --max-memory 64M mpemba --map --ratios 2.1 --da2 0.5 --grid 512
+refuse "needs an estimated" --max-memory 64M kovacs --grid 512
 
 # 2. strict parsing of the global options
 for v in "" 2X 1e9 -1G 0.5K 1M5 " 1G" "1G " 1.G .5G 2GB 99999999999999999999G 2000000G; do

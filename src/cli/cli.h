@@ -122,6 +122,10 @@ int ks_cli_dsmc_guard(const char *cmd, const struct ks_dsmc_options *o);
 /* Memory guard of a scene (its solver grid, its DSMC ensemble). */
 struct ks_scene;
 int ks_cli_scene_guard(const struct ks_scene *sc);
+/* The same for any run of one solver (grid > 0) and/or one DSMC ensemble
+ * (particles > 0) at a time: the larger estimate against the limit. */
+int ks_cli_run_guard(const char *cmd, const char *what, const ks_model *m, int grid, double L, int symmetry,
+                     int threads, long particles, double tmax, int nout);
 /* The "# INCOMPLETE:" reason after an interruption (NULL before):
  * ks_cli_dsmc_incomplete sets it for an ensemble stopped after `done` of
  * `total` runs and returns KS_OK; ks_cli_set_incomplete for a given text. */

@@ -4,6 +4,7 @@
 #include "cli.h"
 #include "kinsolve/ks_io.h"
 #include "kinsolve/ks_memory.h"
+#include "kinsolve/ks_solver.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -197,9 +198,21 @@ static int mpemba_map(const ks_mpemba_options *o, const double *xs, int nx, cons
   return KS_EXIT_OK;
 }
 
+/* One solver and one DSMC ensemble at a time. */
+static int memory_guard(const char *cmd, int dim, double alpha, const ks_memory_numerics *n) {
+  ks_model m = ks_model_default();
+  m.dim = dim;
+  m.alpha = alpha;
+  const int grid = n->grid ? n->grid : (dim == 3 ? KS_SOLVER_GRID_3D : 64);
+  char what[160];
+  snprintf(what, sizeof what, "%s (solver grid %d^%d%s)", cmd, grid, dim, n->dsmc ? ", DSMC" : "");
+  return ks_cli_run_guard(cmd, what, &m, grid, 0, 0, n->threads, n->dsmc ? n->particles : 0, 1.0, 1);
+}
+
 static int run_mpemba(ks_mpemba_options *o, const char *out, const char *cmd, int json, int quiet) {
   char msg[512];
   if (ks_mpemba_options_check(o, msg, sizeof msg)) return ks_cli_lib_error(msg);
+  if (memory_guard("mpemba", o->dim, o->alpha, &o->num)) return KS_EXIT_USAGE;
   if (ks_cli_make_outdir(out)) return KS_EXIT_FAIL;
   ks_mpemba_result r;
   int rc = ks_mpemba_pair(o, &r, log_line, &quiet, msg, sizeof msg);
@@ -306,6 +319,7 @@ int ks_cmd_mpemba(int argc, char **argv) {
       ks_cli_error("mpemba --map: needs --ratios X,... and --da2 D,...");
       return KS_EXIT_USAGE;
     }
+    if (memory_guard("mpemba", o.dim, o.alpha, &o.num)) return KS_EXIT_USAGE;
     return mpemba_map(&o, xs, nx, das, nd, cold_ratio, out, cmd, json, quiet);
   }
   return run_mpemba(&o, out, cmd, json, quiet);
@@ -314,6 +328,7 @@ int ks_cmd_mpemba(int argc, char **argv) {
 static int run_kovacs(const ks_kovacs_options *o, const char *out, const char *cmd, int json, int quiet) {
   char msg[512];
   if (ks_kovacs_options_check(o, msg, sizeof msg)) return ks_cli_lib_error(msg);
+  if (memory_guard("kovacs", o->dim, o->alpha2, &o->num)) return KS_EXIT_USAGE;
   struct stat sb;
   const int existed = stat(out, &sb) == 0;
   if (ks_cli_make_outdir(out)) return KS_EXIT_FAIL;

@@ -100,6 +100,11 @@ int ks_cmd_table(int argc, char **argv) {
     ks_solver_options so;
     ks_solver_options_default(&g, &so);
     if (ks_solver_options_check(&g, &mo, &so, m, sizeof m)) return ks_cli_lib_error(m);
+    char what[160];
+    snprintf(what, sizeof what, "table (solver grid %d^%d, DSMC N = %ld)", o.grid, o.dim, o.particles);
+    if (ks_cli_run_guard("table", what, &mo, (o.modules & KS_SCENE_SOLVER) ? o.grid : 0, o.L, 0, o.threads,
+                         (o.modules & KS_SCENE_DSMC) ? o.particles : 0, 1.0, 1))
+      return KS_EXIT_USAGE;
   }
   if (ks_par_agree(ks_cli_make_outdir(out), NULL, 0, NULL)) return KS_EXIT_FAIL; /* rank 0 creates it */
   if (curves) o.curves_dir = out;

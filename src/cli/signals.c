@@ -147,30 +147,35 @@ int ks_cli_dsmc_incomplete(long done, long total) {
   return KS_OK;
 }
 
-int ks_cli_scene_guard(const ks_scene *sc) {
-  const int threads = sc->threads > 0 ? sc->threads : omp_get_num_procs();
+int ks_cli_run_guard(const char *cmd, const char *what, const ks_model *m, int grid, double L, int symmetry,
+                     int threads, long particles, double tmax, int nout) {
+  if (threads <= 0) threads = omp_get_num_procs();
   size_t need = 0, part = 0;
-  char what[200];
-  if (sc->modules & KS_SCENE_SOLVER) { /* one solver at a time, as ks_scene_run builds them */
-    ks_grid g = {sc->model.dim, sc->grid, sc->L > 0 ? sc->L : ks_solver_default_L(sc->model.dim, sc->grid)};
+  if (grid > 0) { /* one solver at a time */
+    ks_grid g = {m->dim, grid, L > 0 ? L : ks_solver_default_L(m->dim, grid)};
     ks_solver_options o;
     ks_solver_options_default(&g, &o);
-    o.collision.symmetry = sc->symmetry;
+    o.collision.symmetry = symmetry;
     o.threads = threads;
-    if (ks_solver_memory_estimate(&g, &sc->model, &o, &part) == KS_OK) need = part;
+    if (ks_solver_memory_estimate(&g, m, &o, &part) == KS_OK) need = part;
   }
-  if ((sc->modules & KS_SCENE_DSMC) && !sc->dsmc_data[0]) {
+  if (particles > 0) {
     ks_dsmc_options d = ks_dsmc_options_default();
-    d.model = sc->model;
-    d.particles = sc->particles;
-    d.runs = sc->runs;
+    d.model = *m;
+    d.particles = particles;
     d.threads = threads;
-    d.tmax = sc->tmax;
-    d.nout = sc->nout - 1;
-    d.hist_bins = (sc->observables & KS_OBS_HIST) ? sc->hist_bins : 0;
+    d.tmax = tmax;
+    d.nout = nout;
     if (ks_dsmc_memory_estimate(&d, &part, NULL, 0) == KS_OK && part > need) need = part;
   }
+  return ks_cli_memory_guard(cmd, what, need);
+}
+
+int ks_cli_scene_guard(const ks_scene *sc) {
+  char what[200];
   snprintf(what, sizeof what, "scene %s (solver grid %d^%d, DSMC N = %ld)", sc->name, sc->grid, sc->model.dim,
            sc->particles);
-  return ks_cli_memory_guard("scene", what, need);
+  const int dsmc = (sc->modules & KS_SCENE_DSMC) && !sc->dsmc_data[0];
+  return ks_cli_run_guard("scene", what, &sc->model, (sc->modules & KS_SCENE_SOLVER) ? sc->grid : 0, sc->L,
+                          sc->symmetry, sc->threads, dsmc ? sc->particles : 0, sc->tmax, sc->nout - 1);
 }
