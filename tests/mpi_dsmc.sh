@@ -42,6 +42,6 @@ mkdir -p "$T/late/dsmc.tsv"
 run_mpi 2 dsmc --particles 50 --runs 8 --tmax 0.1 --quiet --out "$T/late" 2> "$T/err2"
 rc=$?
 test $rc -eq 1 || fail "unpublishable file: status $rc, not 1"
-grep -q "cannot write output" "$T/err2" || fail "unpublishable file: message missing"
+grep -q "cannot write .*dsmc.tsv" "$T/err2" || fail "unpublishable file: message missing"
 test -z "$(ls "$T/late" | grep tmp)" || fail "temp file left behind"
 echo "mpi_dsmc: ok (np 1, 2, 3 byte-identical; rank-0 failures end the job)"

@@ -310,9 +310,12 @@ int ks_cmd_dsmc(int argc, char **argv) {
   st = write_main(path_main, meta, r);
   const char *failed = st ? path_main : path_hist;
   if (!st && a.hist) st = write_hist(path_hist, meta, a.o.model.dim, r);
-  st = ks_par_agree(st, NULL, 0, NULL); /* rank 0 wrote */
+  char werr[4400] = "";
+  if (st)
+    snprintf(werr, sizeof werr, "dsmc: cannot write %s: %s", failed, st == KS_EIO ? ks_io_error() : ks_strerror(st));
+  st = ks_par_agree(st, werr, sizeof werr, NULL); /* rank 0 wrote; every rank gets its message */
   if (st) {
-    ks_cli_error("dsmc: cannot write %s: %s", failed, st == KS_EIO ? ks_io_error() : ks_strerror(st));
+    if (ks_par_rank() == 0) ks_cli_error("%s", werr);
     ks_dsmc_free(&h);
     return KS_EXIT_FAIL;
   }
