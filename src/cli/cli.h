@@ -124,6 +124,12 @@ struct ks_scene;
 int ks_cli_scene_guard(const struct ks_scene *sc);
 /* The same for any run of one solver (grid > 0) and/or one DSMC ensemble
  * (particles > 0) at a time: the larger estimate against the limit. */
+/* One solver plus extra_vectors vectors of its state size (KINSOL's GMRES,
+ * ARPACK's Arnoldi basis). */
+struct ks_grid;
+struct ks_solver_options;
+int ks_cli_solver_guard(const char *cmd, const struct ks_grid *g, const ks_model *m,
+                        const struct ks_solver_options *so, long extra_vectors);
 int ks_cli_run_guard(const char *cmd, const char *what, const ks_model *m, int grid, double L, int symmetry,
                      int threads, long particles, double tmax, int nout);
 /* The "# INCOMPLETE:" reason after an interruption (NULL before):

@@ -296,6 +296,12 @@ int ks_cmd_coldstart(int argc, char **argv) {
     }
     if (rc) return rc;
   }
+  {
+    char what[160];
+    snprintf(what, sizeof what, "coldstart (solver grid %d^%d, DSMC N = %ld)", o.grid, o.model.dim, o.particles);
+    if (ks_cli_run_guard("coldstart", what, &o.model, o.grid, o.L, 0, o.threads, o.particles, 1.0, 1))
+      return KS_EXIT_USAGE;
+  }
   cmp_file cf = {0};
   if (cmp) {
     int lrc = compare_load(&o, cmp, &cf);

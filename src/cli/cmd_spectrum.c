@@ -286,6 +286,10 @@ int ks_cmd_spectrum(int argc, char **argv) {
   }
   ks_steady_options_default(&c.ko);
   c.ko.fnorm_tol = stol;
+  { /* KINSOL (70 vectors), ARPACK's basis and work (ncv + 3), the linearised CVODE (~20) */
+    const long k = c.sp.nev + 4, ncv = c.sp.ncv > 0 ? c.sp.ncv : (2 * k + 1 > k + 16 ? 2 * k + 1 : k + 16);
+    if (ks_cli_solver_guard("spectrum", &c.g, &c.m, &c.so, 70 + ncv + 3 + 20)) return KS_EXIT_USAGE;
+  }
   ks_cli_command_line(argc, argv, cmdline, sizeof cmdline);
   if (ks_cli_make_outdir(out)) return KS_EXIT_FAIL;
   snprintf(header, sizeof header, "kinsolve %s; spectrum, d = %d, grid %d^%d, L = %.17g, symmetry %s, tau = %g; command: %s",

@@ -85,6 +85,7 @@ int ks_cmd_steady(int argc, char **argv) {
   so.absorb = absorb;
   so.collision.symmetry = sym;
   if (ks_solver_options_check(&g, &m, &so, msg, sizeof msg)) return ks_cli_lib_error(msg);
+  if (ks_cli_solver_guard("steady", &g, &m, &so, 70)) return KS_EXIT_USAGE; /* KINSOL: GMRES maxl 60 + work */
   ks_sonine *son = NULL;
   ks_sonine_steady sst;
   int have_sst = ks_sonine_create(&m, &son) == KS_OK && ks_sonine_steady_state(son, &sst) == KS_OK;

@@ -5,6 +5,7 @@
 #include "cli.h"
 
 #include "kinsolve/ks_dsmc.h"
+#include "kinsolve/ks_collision.h"
 #include "kinsolve/ks_resources.h"
 #include "kinsolve/ks_scene.h"
 
@@ -168,6 +169,16 @@ int ks_cli_run_guard(const char *cmd, const char *what, const ks_model *m, int g
     d.nout = nout;
     if (ks_dsmc_memory_estimate(&d, &part, NULL, 0) == KS_OK && part > need) need = part;
   }
+  return ks_cli_memory_guard(cmd, what, need);
+}
+
+int ks_cli_solver_guard(const char *cmd, const ks_grid *g, const ks_model *m, const ks_solver_options *so,
+                        long extra_vectors) {
+  size_t need = 0;
+  if (ks_solver_memory_estimate(g, m, so, &need) != KS_OK) return KS_EXIT_OK; /* create says why */
+  need += (size_t)extra_vectors * (ks_grid_size(g) + 2) * sizeof(double);
+  char what[160];
+  snprintf(what, sizeof what, "%s (grid %d^%d, %ld extra vectors)", cmd, g->n, g->dim, extra_vectors);
   return ks_cli_memory_guard(cmd, what, need);
 }
 
