@@ -12,7 +12,7 @@
 #     on the N = 48 grid: measured 1.1e-6).
 #  4. a box too small for the tails (L = 3): warning; --strict: exit 1.
 #  5. long runs at the steady state (s to 1e4) against KINSOL: the 1e-10
-#     drift target met at --atol 1e-13; at the default atol 1e-12 the bound
+#     drift target met at --atol 1e-14; at the default atol 1e-12 the bound
 #     that atol sets (1.5e-9), asserted with its measurement (below).
 #  6. no NaN or Inf in any output file.
 #  7. T0 in {1e-3, 1e5} x alpha in {0.1, 0.5, 0.9, 0.99}: T_st = KINSOL's to
@@ -99,13 +99,18 @@ grep -q INCOMPLETE "$D/run_0.tsv" 2>/dev/null || bad "L = 3 --strict: TSV not ma
 #    max |zeta| 3.2e-11, |T(1e4)/T(2e3) - 1| = 8.3e-10; atol 1e-13: band
 #    -7.2e-11..9.6e-11, |zeta| 4.8e-12, 2.1e-11; atol 1e-14: +-2.4e-11, 1.5e-11.
 #    rtol alone does not set it (rtol 1e-10 at atol 1e-12: band +-9.5e-10).
-#    Asserted: the 1e-10 target at --atol 1e-13 (two-point < 1e-10, band
-#    within 2e-10 of KINSOL: twice the measured band), and at the default
+#    Those numbers are for the product direction set; with the offset set
+#    (the 2D default since session 4) atol 1e-13 gives two-point 1.8e-10 and
+#    band 2.4e-10, atol 1e-14 two-point 5.6e-12 and band 2.0e-10: the band
+#    no longer shrinks with atol, a fixed 2e-10 offset between KINSOL's fixed
+#    point and the integrator's, not a drift.
+#    Asserted: the 1e-10 target at --atol 1e-14 (two-point < 1e-10; band
+#    within 4e-10 of KINSOL: twice the measured offset), and at the default
 #    atol the bound it sets (two-point and band <= 1.5e-9, 1.5x the largest
 #    band measured over rtol 1e-8..1e-10 and FFTW plan choices).
 D=$T/kin32; "$KS" steady --grid 32 --tol 1e-14 --json --out "$D" >"$D.json" 2>"$D.err"
 Tk=$(jv "$D.json" T_st 1)
-for cfg in "default 1e-12 1.5e-9 1.5e-9" "atol13 1e-13 1e-10 2e-10"; do
+for cfg in "default 1e-12 1.5e-9 1.5e-9" "atol14 1e-14 1e-10 4e-10"; do
   set -- $cfg
   D=$T/long_$1; "$KS" --grid 32 --T0 21.25 --atol $2 --steady-tol 0 --smax 10000 --ds 100 --no-plot --out "$D" >/dev/null 2>"$D.err"; rc=$?
   r=$(awk -F'\t' -v K="$Tk" '!/^#/ && $1 != "t" && $2 >= 2000 {d=$3/K-1; if(d<0)d=-d; if(d>b)b=d; z=$7<0?-$7:$7; if(z>zm)zm=z; if($2==2000)T2=$3; if($2==10000)T4=$3}
