@@ -41,6 +41,8 @@ refuse "needs an estimated" --max-memory 64M kovacs --grid 512
 refuse "needs an estimated" --max-memory 64M steady --grid 512
 refuse "needs an estimated" --max-memory 64M spectrum --grid 512
 refuse "needs an estimated" --max-memory 64M coldstart --grid 256
+refuse "needs an estimated" --max-memory 32M operator --dim 3 --grid 128
+refuse "needs an estimated" --max-memory 32M bench --quick
 
 # 2. strict parsing of the global options
 for v in "" 2X 1e9 -1G 0.5K 1M5 " 1G" "1G " 1.G .5G 2GB 99999999999999999999G 2000000G; do

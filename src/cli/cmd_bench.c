@@ -148,6 +148,12 @@ int ks_cmd_bench(int argc, char **argv) {
   if (rc < 0) return KS_EXIT_OK;
   if (rc) return rc;
   if (!a.quiet) a.o.log = progress;
+  { /* its largest problem: the 3D N = 64 scaling row, else the 2D N = 128/96 references */
+    ks_model m = ks_model_default();
+    m.dim = (a.o.parts & KS_BENCH_SCALING) ? 3 : 2;
+    if (ks_cli_run_guard("bench", "bench (its largest grid)", &m, m.dim == 3 ? 64 : 128, 0, 0, 1, 0, 1.0, 1))
+      return KS_EXIT_USAGE;
+  }
   if (ks_cli_make_outdir(a.o.out)) return KS_EXIT_FAIL;
   ks_cli_signals_install(); /* SIGINT/SIGTERM: the part running ends after its current row */
   ks_bench_summary s;

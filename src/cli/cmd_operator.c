@@ -448,6 +448,14 @@ int ks_cmd_operator(int argc, char **argv) {
   o.conservative = a.nocorr ? -1 : 1;
   o.fftw_flags = a.estimate ? FFTW_ESTIMATE : a.patient ? FFTW_PATIENT : FFTW_MEASURE;
   size_t tot = ks_grid_size(&g);
+  { /* the operator (twice with --compare-full) and 4 grid arrays */
+    size_t mem = 0;
+    if (ks_collision_memory_estimate(&g, &a.model, &o, &mem) == KS_OK) {
+      char what[128];
+      snprintf(what, sizeof what, "operator (grid %d^%d)", g.n, g.dim);
+      if (ks_cli_memory_guard("operator", what, 2 * mem + 4 * tot * sizeof(double))) return KS_EXIT_USAGE;
+    }
+  }
   double *phi = malloc(sizeof(double) * tot), *J = malloc(sizeof(double) * tot);
   if (!phi || !J || ks_grid_fill_init(&g, &init, phi)) {
     free(phi);
