@@ -80,6 +80,10 @@ int ks_dir_set_parse(const char *s, int *set);
 /* Elements of a group as signed permutations, (g c)_a = sign[a] c_{perm[a]};
  * returns their number (<= 48). */
 int ks_symmetry_elements(int dim, int sym, int perm[48][3], int sign[48][3]);
+/* Index of the image of grid point i (row-major) under the element
+ * (perm, sign) of ks_symmetry_elements: axis a of the image takes index
+ * j[perm[a]], mirrored (n - j) mod n where sign[a] < 0. */
+size_t ks_grid_symmetry_image(const ks_grid *g, const int perm[3], const int sign[3], size_t i);
 /* max over g in sym of max_c |phi(g c) - phi(c)| / max|phi| on the grid
  * (0 for KS_SYM_NONE/AUTO). */
 double ks_grid_asymmetry(const ks_grid *g, const double *phi, int sym);

@@ -151,24 +151,13 @@ static void project(sp_ctx *C, double *v) {
 
 static int build_map(sp_ctx *C, int sym) {
   int perm[48][3], sign[48][3];
-  const int d = C->g->dim, n = C->g->n;
+  const int d = C->g->dim;
   C->ne = sym == KS_SYM_NONE ? 1 : ks_symmetry_elements(d, sym, perm, sign);
   if (C->ne <= 1) return KS_OK;
   C->map = malloc(sizeof(size_t) * (size_t)C->ne * C->np);
   if (!C->map) return KS_ENOMEM;
   for (int e = 0; e < C->ne; e++)
-    for (size_t i = 0; i < C->np; i++) {
-      int j[3] = {0, 0, 0}, jm[3] = {0, 0, 0};
-      size_t r = i;
-      for (int ax = d - 1; ax >= 0; ax--, r /= (size_t)n) j[ax] = (int)(r % (size_t)n);
-      for (int ax = 0; ax < d; ax++) {
-        int s = j[perm[e][ax]];
-        jm[ax] = sign[e][ax] > 0 ? s : (n - s) % n;
-      }
-      size_t m = 0;
-      for (int ax = 0; ax < d; ax++) m = m * (size_t)n + (size_t)jm[ax];
-      C->map[(size_t)e * C->np + i] = m;
-    }
+    for (size_t i = 0; i < C->np; i++) C->map[(size_t)e * C->np + i] = ks_grid_symmetry_image(C->g, perm[e], sign[e], i);
   return KS_OK;
 }
 

@@ -49,10 +49,24 @@ int ks_symmetry_elements(int dim, int sym, int perm[48][3], int sign[48][3]) {
   return k;
 }
 
+size_t ks_grid_symmetry_image(const ks_grid *g, const int perm[3], const int sign[3], size_t i) {
+  const int d = g->dim, n = g->n;
+  int j[3] = {0, 0, 0}, jm[3] = {0, 0, 0};
+  size_t r = i;
+  for (int ax = d - 1; ax >= 0; ax--, r /= (size_t)n) j[ax] = (int)(r % (size_t)n);
+  for (int ax = 0; ax < d; ax++) {
+    const int s = j[perm[ax]];
+    jm[ax] = sign[ax] > 0 ? s : (n - s) % n;
+  }
+  size_t m = 0;
+  for (int ax = 0; ax < d; ax++) m = m * (size_t)n + (size_t)jm[ax];
+  return m;
+}
+
 double ks_grid_asymmetry(const ks_grid *g, const double *phi, int sym) {
   if (ks_grid_check(g) != KS_OK || !phi || sym <= KS_SYM_NONE) return 0.0;
   int perm[48][3], sign[48][3];
-  const int ne = ks_symmetry_elements(g->dim, sym, perm, sign), n = g->n, d = g->dim;
+  const int ne = ks_symmetry_elements(g->dim, sym, perm, sign);
   const size_t tot = ks_grid_size(g);
   double pmax = 0;
   for (size_t i = 0; i < tot; i++) pmax = fmax(pmax, fabs(phi[i]));
@@ -60,15 +74,7 @@ double ks_grid_asymmetry(const ks_grid *g, const double *phi, int sym) {
   double worst = 0;
   for (int e = 1; e < ne; e++)
     for (size_t i = 0; i < tot; i++) {
-      int j[3] = {0, 0, 0}, jm[3];
-      size_t r = i;
-      for (int ax = d - 1; ax >= 0; ax--, r /= (size_t)n) j[ax] = (int)(r % (size_t)n);
-      for (int ax = 0; ax < d; ax++) {
-        int s = j[perm[e][ax]];
-        jm[ax] = sign[e][ax] > 0 ? s : (n - s) % n;
-      }
-      size_t m = 0;
-      for (int ax = 0; ax < d; ax++) m = m * (size_t)n + (size_t)jm[ax];
+      const size_t m = ks_grid_symmetry_image(g, perm[e], sign[e], i);
       double dv = fabs(phi[m] - phi[i]);
       if (!(dv <= worst)) worst = dv; /* NaN propagates */
     }
