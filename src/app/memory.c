@@ -3,8 +3,7 @@
  * the kinetic a2 closure (3.17)) and DSMC (Sec. IV), each on its own
  * numerics; this file only puts their curves side by side.  Crossing
  * times use cubic Hermite interpolation of T_hot - T_cold between output
- * rows, with dT/dt = -zeta* g_e T / Delta* from (2.11) (solver rows carry
- * zeta; DSMC and Sonine use centred differences). */
+ * rows, its slopes from centred differences of the rows (all modules). */
 #include "kinsolve/ks_memory.h"
 #include "app_log.h"
 #include "kinsolve/ks_dsmc.h"
