@@ -15,17 +15,20 @@ passes=0 fails=0
 ok() { passes=$((passes + 1)); }
 bad() { echo "FAIL: $*"; fails=$((fails + 1)); }
 
-# 1. refusals, before anything is allocated or written (the 5 s bound is
-#    generous: the refusal needs no allocation; measured 0.03-0.06 s)
+# 1. refusals, before anything is allocated or written.  The bound is on the
+#    CPU time (user + sys, bash's `time`), not the wall time, which a loaded
+#    machine stretches: the refusal allocates nothing, but the estimate of a
+#    large 2D grid computes the operator's low-rank SVD to know its rank
+#    (1.8 s CPU at N = 512, measured); 5 s is that with a margin.
 refuse() { # refuse PATTERN ARGS...
   local pat=$1; shift
-  local t0=$(date +%s.%N)
-  "$bin" "$@" --out r > /dev/null 2> err; local rc=$?
-  local dt=$(awk -v a="$(date +%s.%N)" -v b="$t0" 'BEGIN { printf "%.3f", a - b }')
-  if [ $rc -ne 2 ]; then bad "$* exited $rc (want 2)"; return; fi
+  local TIMEFORMAT='%3U %3S' rc cpu
+  cpu=$( { time "$bin" "$@" --out r > /dev/null 2> err; echo "rc=$?" > rcfile; } 2>&1 | awk '{ printf "%.3f", $1 + $2 }')
+  rc=$(sed 's/rc=//' rcfile)
+  if [ "$rc" -ne 2 ]; then bad "$* exited $rc (want 2)"; return; fi
   if ! grep -q "$pat" err; then bad "$*: no '$pat' in: $(cat err)"; return; fi
   if [ -e r ]; then bad "$*: created the output folder"; rm -rf r; return; fi
-  if awk -v d="$dt" 'BEGIN { exit !(d > 5) }'; then bad "$*: took $dt s"; return; fi
+  if awk -v d="$cpu" 'BEGIN { exit !(d > 5) }'; then bad "$*: took $cpu s CPU"; return; fi
   ok
 }
 refuse "needs an estimated .* more than the limit of" solve --dim 3 --grid 512

@@ -38,17 +38,24 @@ typedef int (*ks_solver_collision_fn)(void *ctx, const double *phi, double delta
 /* ... and in 3D (offset direction set; docs/solver3d.md). */
 #define KS_SOLVER_DIRS_3D 32
 #define KS_SOLVER_LR_TOL_3D 1e-6
-#define KS_SOLVER_GRID_3D 48
+#define KS_SOLVER_GRID_3D 40
 /* 3D integrator tolerances: the default 3D scene's T(t), a2(t) errors are
- * set by the grid (N = 48: 1.6e-4 against N = 64 for rtol 1e-6 .. 1e-8,
- * data/bench/solver3d_conv), and rtol 1e-7 with atol 1e-10 needs 1.7x fewer
- * right-hand sides on the slower branch than 1e-8 / 1e-12 (docs/solver3d.md). */
+ * set by the grid (N = 40: 2.1e-4 against N = 64 for rtol 1e-6 .. 1e-8,
+ * data/bench/solver3d_conv); rtol 1e-7 keeps the late decay of zeta clean
+ * for the lambda fit (docs/solver3d.md). */
 #define KS_SOLVER_RTOL_3D 1e-7
 #define KS_SOLVER_ATOL_3D 1e-10
 
 /* Default edge absorber: rate 1 + 400 max(0, -zeta) beyond |c| = 0.7 L
- * (src/solver.c). */
+ * (src/solver.c); in 3D rate 20: the absorber's own decay modes (rate
+ * ~0.18 K) then lie above the hydrodynamic one, and N = 40 has the T(t)
+ * error that N = 48 had with rate 1 (docs/solver3d.md). */
 #define KS_SOLVER_ABSORB 1.0
+#define KS_SOLVER_ABSORB_3D 20.0
+/* 3D: BDF order at most 3.  At orders 4-5 the steps stall at the stability
+ * limit of the drift's near-imaginary modes on the cooling branch
+ * (docs/solver3d.md). */
+#define KS_SOLVER_MAX_ORDER_3D 3
 #define KS_SOLVER_ABSORB_R 0.7
 #define KS_SOLVER_ABSORB_HEAT 400.0
 

@@ -222,14 +222,16 @@ int ks_solve(const ks_solve_config *c, ks_solve_result *res, ks_scene_log_fn log
     char header[2048];
     snprintf(header, sizeof header,
              "kinsolve solve: dim=%d alpha=%.17g ge=%.17g grid=%d L=%.17g T0=%.17g hcs=%d "
-             "method=%s rtol=%g atol=%g filter=%d dirs=%d dir_set=%s symmetry=%s (group order %d, "
+             "method=%s max_order=%d rtol=%g atol=%g filter=%d absorb=%g absorb_r=%g absorb_heat=%g "
+             "dirs=%d dir_set=%s symmetry=%s (group order %d, "
              "%d directions evaluated); seed none (deterministic); kinsolve %s; "
              "command: %s\n"
              "units: m = Delta = 1, t in l/Delta, s of (3.19); zeta_star = -dlnT/ds / g_e; "
              "min_phi = min/max; mass_err = int phi - 1; tail_mass = int |phi| where "
              "max_i |c_i| > %g L",
              c->model.dim, c->model.alpha, c->model.ge, c->grid.n, c->grid.L, r->T0, c->so.hcs,
-             c->so.method == KS_SOLVER_BDF ? "bdf" : "adams", c->so.rtol, c->so.atol, c->so.filter_order,
+             c->so.method == KS_SOLVER_BDF ? "bdf" : "adams", c->so.max_order, c->so.rtol, c->so.atol,
+             c->so.filter_order, c->so.absorb, c->so.absorb_r, c->so.absorb_heat,
              uo.n_dirs, ks_dir_set_name(uo.dir_set), ks_symmetry_name(r->group), r->group_order,
              r->fund_dirs, ks_version(), c->command ? c->command : "(library call)",
              KS_SOLVER_TAIL_LAYER);

@@ -223,6 +223,8 @@ int ks_cmd_figures(int argc, char **argv) {
     if (dim == 3) {
       sc.model.dim = 3;
       sc.grid = KS_SOLVER_GRID_3D;
+      sc.rtol = KS_SOLVER_RTOL_3D; /* and the solver's other 3D defaults (ks_solver_options_default) */
+      sc.atol = KS_SOLVER_ATOL_3D;
       snprintf(sc.name, sizeof sc.name, "%s", name);
     }
     snprintf(sc.out, sizeof sc.out, "%s/%s", out, name);

@@ -59,13 +59,15 @@ static const char help[] =
     "  --atol A         absolute tolerance on phi relative to max phi, 1e-18..1e-2 (default 1e-12 in\n"
     "                   2D, 1e-10 in 3D)\n"
     "  --filter P       exponential drift filter order (even, 0 = off, default 0)\n"
-    "  --absorb K       rate of the moment-free edge absorber, 0..1000 (default 1; 0 = off)\n"
+    "  --absorb K       rate of the moment-free edge absorber, 0..1000 (default 1 in 2D,\n"
+    "                   20 in 3D; 0 = off)\n"
     "  --absorb-r X     the absorber acts beyond |c| = X L, 0.1..1.4 (default 0.7)\n"
     "  --absorb-heat K  extra absorber rate per unit contraction -zeta > 0 (heating),\n"
     "                   0..1e5 (default 400)\n"
     "  --init-filter P  filter order for square/file data (even, 0 = off, default 8)\n"
     "  --fp-accel M     Anderson vectors of the Adams fixed-point solver, 0..20 (default 0)\n"
-    "  --max-order Q    maximum method order, 0..12 (default 0 = CVODE's: 5 BDF, 12 Adams)\n"
+    "  --max-order Q    maximum method order, 0..12 (default: 3 in 3D; otherwise 0 = CVODE's:\n"
+    "                   5 BDF, 12 Adams)\n"
     "  --max-steps K    CVODE steps per output interval, 1..1e9 (default 2e6)\n"
     "Output times (default: every --ds in s until steady state):\n"
     "  --tmax T         rows at --nout equally spaced physical times up to T (root finding)\n"
@@ -182,10 +184,10 @@ int ks_cmd_solve(int argc, char **argv) {
   int filter = 0, init_filter = 8, threads = 0, have_tmax = 0;
   long max_steps = 2000000;
   int have_atol = 0;
-  int max_order = 0, fp_accel = 0, dirs = 0, patient = 0, have_rtol = 0, sym = KS_SYM_AUTO,
+  int max_order = 0, have_max_order = 0, have_absorb = 0, fp_accel = 0, dirs = 0, patient = 0, have_rtol = 0, sym = KS_SYM_AUTO,
       dir_set = KS_DIRS_AUTO;
   double lr_tol = 0, tol = 0, ds = 2.0;
-  double absorb = KS_SOLVER_ABSORB, absorb_r = KS_SOLVER_ABSORB_R, absorb_heat = KS_SOLVER_ABSORB_HEAT;
+  double absorb = 0, absorb_r = KS_SOLVER_ABSORB_R, absorb_heat = KS_SOLVER_ABSORB_HEAT;
   double L = 0, rtol = 1e-8, atol = 1e-12, tmax = 0, smax = 2000, steady_tol = 1e-7;
   const char *init = "gauss", *out = "out";
   int rc = 0, cold_ok = 0;
@@ -228,11 +230,17 @@ int ks_cmd_solve(int argc, char **argv) {
       have_atol = 1;
     }
     else if (OPT("--filter")) rc = rc ? rc : ks_cli_int_value("--filter", v, &filter);
-    else if (OPT("--absorb")) rc = rc ? rc : ks_cli_num("--absorb", v, &absorb);
+    else if (OPT("--absorb")) {
+      rc = rc ? rc : ks_cli_num("--absorb", v, &absorb);
+      have_absorb = 1;
+    }
     else if (OPT("--absorb-heat")) rc = rc ? rc : ks_cli_num("--absorb-heat", v, &absorb_heat);
     else if (OPT("--absorb-r")) rc = rc ? rc : ks_cli_num("--absorb-r", v, &absorb_r);
     else if (OPT("--init-filter")) rc = rc ? rc : ks_cli_int_value("--init-filter", v, &init_filter);
-    else if (OPT("--max-order")) rc = rc ? rc : ks_cli_int_value("--max-order", v, &max_order);
+    else if (OPT("--max-order")) {
+      rc = rc ? rc : ks_cli_int_value("--max-order", v, &max_order);
+      have_max_order = 1;
+    }
     else if (OPT("--fp-accel")) rc = rc ? rc : ks_cli_int_value("--fp-accel", v, &fp_accel);
     else if (OPT("--dirs")) rc = rc ? rc : ks_cli_int_value("--dirs", v, &dirs);
     else if (OPT("--symmetry")) rc = rc ? rc : ks_cli_symmetry(v, &sym);
@@ -275,7 +283,7 @@ int ks_cmd_solve(int argc, char **argv) {
     int trc = ks_solver_config_for_tol(m.dim, tol, &grid, &dirs, &rtol, &terr);
     if (trc == KS_EUNSUPPORTED && m.dim == 3) {
       ks_cli_error("option --tol: tol = %g is below the error of every calibrated 3D configuration "
-                   "(the most accurate, N = 48, has 1.6e-4; data/bench/solver3d_conv)", tol);
+                   "(the most accurate, N = 48, has 2.7e-5; data/bench/solver3d_conv)", tol);
       return KS_EXIT_USAGE;
     }
     if (trc) {
@@ -330,7 +338,7 @@ int ks_cmd_solve(int argc, char **argv) {
   c.so.rtol = rtol;
   c.so.atol = atol;
   c.so.max_steps = max_steps;
-  c.so.max_order = max_order;
+  if (have_max_order) c.so.max_order = max_order; /* else the library's default */
   c.so.fp_accel = fp_accel;
   c.so.collision.symmetry = sym;
   if (dir_set != KS_DIRS_AUTO) c.so.collision.dir_set = dir_set;
@@ -339,7 +347,7 @@ int ks_cmd_solve(int argc, char **argv) {
   if (patient) c.so.collision.fftw_flags = FFTW_PATIENT;
   c.so.filter_order = filter;
   c.so.init_filter_order = init_filter;
-  c.so.absorb = absorb;
+  if (have_absorb) c.so.absorb = absorb;
   c.so.absorb_r = absorb_r;
   c.so.absorb_heat = absorb_heat;
   c.so.hcs = hcs;

@@ -26,7 +26,7 @@ static const char help[] =
     "  --T0 T          temperature of the Gaussian start, 1e-3..1e8 (default: Sonine T_st)\n"
     "  --pre-s S       CVODE integration before Newton, 0..1000 (default 10)\n"
     "  --tol E         KINSOL residual tolerance, 1e-15..1e-3 (default 1e-11)\n"
-    "  --absorb K      edge absorber rate beyond |c| = 0.7 L, 0..1000 (default 1; 0 = off)\n"
+    "  --absorb K      edge absorber rate beyond |c| = 0.7 L, 0..1000 (default 1 in 2D, 20 in 3D; 0 = off)\n"
     "  --symmetry S    auto | none | reflect | full collision symmetry (default auto)\n"
     "  --check         also integrate to |zeta| < 1e-10 and compare\n"
     "  --out DIR       output folder (default out)\n"
@@ -37,7 +37,8 @@ int ks_cmd_steady(int argc, char **argv) {
   ks_model m = ks_model_default();
   int grid = 0, threads = 1, json = 0, check = 0, quiet = 0, rc = 0, sym = KS_SYM_AUTO;
   char cmdline[2048], msg[KS_MSG_MAX];
-  double absorb = KS_SOLVER_ABSORB, L = 0, T0 = 0, pre_s = 10, tol = 1e-11;
+  int have_absorb = 0;
+  double absorb = 0, L = 0, T0 = 0, pre_s = 10, tol = 1e-11;
   const char *out = "out";
   for (int i = 1; i < argc; i++) {
     const char *v;
@@ -61,7 +62,10 @@ int ks_cmd_steady(int argc, char **argv) {
     else if (OPT("--T0")) rc = rc ? rc : ks_cli_double("--T0", v, 1e-3, 1e8, 0, &T0);
     else if (OPT("--pre-s")) rc = rc ? rc : ks_cli_double("--pre-s", v, 0, 1000, 0, &pre_s);
     else if (OPT("--tol")) rc = rc ? rc : ks_cli_double("--tol", v, 1e-15, 1e-3, 0, &tol);
-    else if (OPT("--absorb")) rc = rc ? rc : ks_cli_num("--absorb", v, &absorb);
+    else if (OPT("--absorb")) {
+      rc = rc ? rc : ks_cli_num("--absorb", v, &absorb);
+      have_absorb = 1;
+    }
     else if (OPT("--out")) out = v;
     else return ks_cli_unknown("steady", argv[i]);
 #undef OPT
@@ -82,7 +86,7 @@ int ks_cmd_steady(int argc, char **argv) {
   so.atol = 1e-13;
   so.threads = threads;
   so.steady_tol = 1e-10;
-  so.absorb = absorb;
+  if (have_absorb) so.absorb = absorb;
   so.collision.symmetry = sym;
   if (ks_solver_options_check(&g, &m, &so, msg, sizeof msg)) return ks_cli_lib_error(msg);
   if (ks_cli_solver_guard("steady", &g, &m, &so, 70)) return KS_EXIT_USAGE; /* KINSOL: GMRES maxl 60 + work */

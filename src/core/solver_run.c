@@ -33,10 +33,12 @@ static const tol_row tol_2d[] = {
 };
 
 static const tol_row tol_3d[] = {
-    {32, 32, 1e-6, 9.79e-3},
-    {40, 32, 1e-6, 1.23e-3},
-    {48, 32, 1e-7, 1.59e-4},
-    {48, 32, 1e-6, 1.57e-4}, /* same error within the noise, 1 % more CPU */
+    {24, 32, 1e-7, 3.86e-3},
+    {32, 32, 1e-7, 1.50e-3},
+    {40, 32, 1e-6, 2.15e-4},
+    {40, 32, 1e-7, 2.12e-4},
+    {40, 32, 1e-8, 2.11e-4},
+    {48, 32, 1e-7, 2.73e-5},
 };
 
 int ks_solver_config_for_tol(int dim, double tol, int *n, int *dirs, double *rtol, double *err) {
