@@ -157,7 +157,8 @@ int ks_solver_init(ks_solver *s, const ks_init *init, double T0);
 /* Initial state from file data (n^d grid values): filtered like square
  * data (init_filter_order), then as ks_solver_set_state. */
 int ks_solver_init_data(ks_solver *s, const double *phi, double T0);
-/* Same from explicit grid values (copied, normalised and corrected). */
+/* Same from explicit grid values (copied, normalised and corrected); with
+ * symmetry auto the operator is reduced to the data's group, as by init. */
 int ks_solver_set_state(ks_solver *s, const double *phi, double T0);
 
 /* Angular average of the current phi on nbins shells of width L/nbins:

@@ -242,9 +242,11 @@ static int run_solver(run_ctx *c, const ks_scene_state *st, int n, const char *p
   if (path) {
     char meta[2048];
     meta_text(sc, "solver", st, meta, sizeof meta);
-    char extra[160];
-    snprintf(extra, sizeof extra, "\ngrid %d^%d on [-%.6g, %.6g)^%d, rtol %.3g, atol %.3g", n, g.dim,
-             g.L, g.L, g.dim, o.rtol, o.atol);
+    char extra[256];
+    snprintf(extra, sizeof extra,
+             "\ngrid %d^%d on [-%.6g, %.6g)^%d, rtol %.3g, atol %.3g, BDF max order %d (0: 5), "
+             "edge absorber %g (+ %g max(0, -zeta)) beyond %g L",
+             n, g.dim, g.L, g.L, g.dim, o.rtol, o.atol, o.max_order, o.absorb, o.absorb_heat, o.absorb_r);
     strncat(meta, extra, sizeof meta - strlen(meta) - 1);
     rc = ks_tsv_open(&w.f, path, nc, cols, meta);
   }

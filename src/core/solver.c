@@ -886,7 +886,9 @@ int ks_solver_restart(ks_solver *S, const double *phi, double delta_star, double
   return KS_OK;
 }
 
-int ks_solver_set_state(ks_solver *S, const double *phi, double T0) {
+static int sym_setup(ks_solver *S, const double *phi);
+
+static int state_set(ks_solver *S, const double *phi, double T0) {
   if (!S || !phi || !(T0 > 0) || !isfinite(T0)) return KS_EINVAL;
   double *Y = N_VGetArrayPointer(S->y);
   memcpy(Y, phi, S->np * sizeof(double));
@@ -899,6 +901,12 @@ int ks_solver_set_state(ks_solver *S, const double *phi, double T0) {
   S->roots = 0;
   S->err[0] = 0;
   return ks_solver_restart(S, Y, ks_delta_star_from_T(T0), 0.0);
+}
+
+int ks_solver_set_state(ks_solver *S, const double *phi, double T0) {
+  int rc = state_set(S, phi, T0);
+  if (!rc && S->op) rc = sym_setup(S, ks_solver_phi(S));
+  return rc;
 }
 
 /* The filtered square keeps a grid a2 far from its exact value (-0.363 against
@@ -988,7 +996,7 @@ int ks_solver_init(ks_solver *S, const ks_init *init, double T0) {
   if (!rc && (init->kind == KS_INIT_SQUARE || init->kind == KS_INIT_SONINE))
     rc = fix_moments(S, phi, ks_init_a2(init, S->g.dim));
   if (!rc) {
-    rc = ks_solver_set_state(S, phi, T0);
+    rc = state_set(S, phi, T0);
     if (rc) set_err(S, "init: invalid initial state (%s)", ks_strerror(rc));
   }
   if (!rc && S->op) rc = sym_setup(S, ks_solver_phi(S));
@@ -1002,7 +1010,7 @@ int ks_solver_init_data(ks_solver *S, const double *data, double T0) {
   if (!phi) return KS_ENOMEM;
   memcpy(phi, data, S->np * sizeof(double));
   if (S->o.init_filter_order > 0) filter_data(S, phi);
-  int rc = ks_solver_set_state(S, phi, T0);
+  int rc = state_set(S, phi, T0);
   if (rc) set_err(S, "init: invalid initial state (%s)", ks_strerror(rc));
   if (!rc && S->op) rc = sym_setup(S, ks_solver_phi(S));
   free(phi);
