@@ -6,14 +6,13 @@
  *                      rest is the time-stepper's accuracy) and every other
  *                      eigenvalue is negative beyond its residual (H theorem).
  *   hydro N ABSORB A.. for each alpha: the hydrodynamic eigenvalue against the
- *                      lambda fitted (ks_solver_fit_lambda, the procedure of
- *                      `kinsolve table`) to the linear decay of zeta(s) along a
- *                      full nonlinear relaxation on the same grid and absorber.
- *                      Tolerance: 3 x the fit's own error bar (its standard
- *                      error or the difference of its two half-window fits,
- *                      whichever is larger), which is the independent number's
- *                      accuracy; the relative difference is printed and
- *                      compared with the 1e-6 target. */
+ *                      lambda fitted to the linear decay of zeta(s) along a full
+ *                      nonlinear relaxation on the same grid and absorber (fit_run:
+ *                      the late fit with the nonlinear term, and the procedure of
+ *                      `kinsolve table`).  Tolerance: the issue's 1e-6 relative
+ *                      against the late fit, whose own error must be <= 1e-6/3
+ *                      (so that the comparison resolves 1e-6); the table's fit
+ *                      within 3 x its stated error. */
 #include "ks_test.h"
 
 #include "kinsolve/ks_solver.h"
@@ -99,8 +98,106 @@ static int test_elastic(int n) {
   return 0;
 }
 
+/* Least squares of ln|zeta| = c0 - lambda s + sum_{k=1..order} b_k zeta^k
+ * over the rows with zlo <= |zeta| <= zhi (the sign of the branch): the
+ * linear decay rate with the nonlinear corrections of the slow manifold
+ * removed (near the fixed point zeta = A x (1 + beta x + ...), x = e^{-lambda
+ * s}, so ln|zeta| - ln A + lambda s is a power series in zeta).  Columns
+ * centred and scaled; normal equations (at most 4 x 4).  *se: standard error
+ * of lambda from the residuals. */
+static int fit_nl(const ks_solver_state *rows, int n, double zlo, double zhi, int order, double *lam,
+                  double *se, int *used) {
+  const int k = 2 + order;
+  double sgn = 0, s0 = 0, s1 = 0;
+  int m = 0;
+  for (int i = 0; i < n; i++)
+    if (fabs(rows[i].zeta) >= zlo && fabs(rows[i].zeta) <= zhi) {
+      if (!sgn) sgn = rows[i].zeta > 0 ? 1 : -1;
+      if (rows[i].zeta * sgn <= 0) continue;
+      if (!m) s0 = rows[i].s;
+      s1 = rows[i].s;
+      m++;
+    }
+  *used = m;
+  if (m < 3 * k) return 1;
+  const double sc = 0.5 * (s0 + s1), sw = 0.5 * (s1 - s0) + 1e-300;
+  double A[4][5] = {{0}};
+  for (int i = 0; i < n; i++) {
+    const double z = rows[i].zeta;
+    if (!(fabs(z) >= zlo && fabs(z) <= zhi && z * sgn > 0)) continue;
+    double x[4] = {1, (rows[i].s - sc) / sw, 0, 0}, y = log(fabs(z));
+    for (int p = 1; p <= order; p++) x[1 + p] = pow(z / zhi, p);
+    for (int a = 0; a < k; a++) {
+      for (int b = 0; b < k; b++) A[a][b] += x[a] * x[b];
+      A[a][k] += x[a] * y;
+    }
+  }
+  double M[4][5];
+  memcpy(M, A, sizeof M);
+  for (int c = 0; c < k; c++) { /* Gauss-Jordan, partial pivoting */
+    int p = c;
+    for (int q = c + 1; q < k; q++)
+      if (fabs(M[q][c]) > fabs(M[p][c])) p = q;
+    for (int j = 0; j <= k; j++) {
+      double t = M[c][j];
+      M[c][j] = M[p][j];
+      M[p][j] = t;
+    }
+    if (!(fabs(M[c][c]) > 0)) return 1;
+    for (int q = 0; q < k; q++)
+      if (q != c) {
+        double f = M[q][c] / M[c][c];
+        for (int j = c; j <= k; j++) M[q][j] -= f * M[c][j];
+      }
+  }
+  double b[4];
+  for (int a = 0; a < k; a++) b[a] = M[a][k] / M[a][a];
+  /* residual variance and the (1,1) element of the inverse normal matrix */
+  double rss = 0;
+  for (int i = 0; i < n; i++) {
+    const double z = rows[i].zeta;
+    if (!(fabs(z) >= zlo && fabs(z) <= zhi && z * sgn > 0)) continue;
+    double x[4] = {1, (rows[i].s - sc) / sw, 0, 0}, r = log(fabs(z));
+    for (int p = 1; p <= order; p++) x[1 + p] = pow(z / zhi, p);
+    for (int a = 0; a < k; a++) r -= b[a] * x[a];
+    rss += r * r;
+  }
+  double e[4][5] = {{0}}; /* solve A u = e_1 for the variance of the slope */
+  memcpy(e, A, sizeof e);
+  for (int a = 0; a < k; a++) e[a][k] = a == 1;
+  for (int c = 0; c < k; c++) {
+    int p = c;
+    for (int q = c + 1; q < k; q++)
+      if (fabs(e[q][c]) > fabs(e[p][c])) p = q;
+    for (int j = 0; j <= k; j++) {
+      double t = e[c][j];
+      e[c][j] = e[p][j];
+      e[p][j] = t;
+    }
+    for (int q = 0; q < k; q++)
+      if (q != c) {
+        double f = e[q][c] / e[c][c];
+        for (int j = c; j <= k; j++) e[q][j] -= f * e[c][j];
+      }
+  }
+  *lam = -b[1] / sw;
+  *se = sqrt(rss / (m - k) * (e[1][k] / e[1][1])) / sw;
+  return 0;
+}
+
 /* lambda from a full relaxation: Gaussian at 1.3 T_st (as `kinsolve table`),
- * rtol 1e-12, rows every 0.025/lambda_ref to s = 30/lambda_ref. */
+ * rows every 0.01/lambda_ref to s = 30/lambda_ref, CVODE rtol 1e-14 (the
+ * tightest the solver takes).  Two fits of the same rows:
+ *   f    ks_solver_fit_lambda, the procedure of `kinsolve table`;
+ *   late ln|zeta| = c - lambda s + b zeta over 1e-7 <= |zeta| <= 1e-5 (fit_nl).
+ * Why that window (measured, docs/spectrum.md): above 1e-5 the next kinetic
+ * mode still shows at alpha = 0.3 (gap ratio 1.7); below 1e-7 the round-off
+ * floor of zeta (~2e-14 absolute, from the sum int c^2 J) and, at rtol >=
+ * 1e-13, the integrator's error relative to the small deviation bias the
+ * slope by up to 5e-6.  The b zeta term removes the nonlinear correction
+ * (relative slope shift ~1.45e2 zeta at alpha = 0.99, 1.5e-3 at the top).
+ * late_err = max(standard error, |late - same window with b2 zeta^2|,
+ * |late - window 1e-8 .. 1e-6|): noise, model and window. */
 static int fit_run(double alpha, int n, double absorb, double lam_ref, ks_lambda_fit *f, double *late,
                    double *late_err, int *late_n) {
   ks_model m = ks_model_default();
@@ -108,12 +205,12 @@ static int fit_run(double alpha, int n, double absorb, double lam_ref, ks_lambda
   ks_grid g = {2, n, ks_solver_default_L(2, n)};
   ks_solver_options so;
   ks_solver_options_default(&g, &so);
-  so.rtol = 1e-13;
-  so.atol = 1e-16;
+  so.rtol = 1e-14;
+  so.atol = 1e-17;
   so.threads = 1;
   so.absorb = absorb;
   so.steady_tol = 0;
-  const double s_end = 30.0 / lam_ref, ds = 0.025 / lam_ref;
+  const double s_end = 30.0 / lam_ref, ds = 0.01 / lam_ref;
   so.s_max = s_end + 2 * ds;
   ks_sonine *son = NULL;
   ks_sonine_steady sst;
@@ -132,27 +229,17 @@ static int fit_run(double alpha, int n, double absorb, double lam_ref, ks_lambda
   ks_solver_run_result rr;
   REQ(ks_solver_run(S, &ro, &rr) == KS_OK);
   *f = rr.lambda;
-  /* the late linear decay, below the window of the table's procedure (whose
-     top, |zeta| = 1e-3 lambda, carries a nonlinear correction ~0.2 x,
-     x = zeta/lambda): ln|zeta| over 1e-7 >= |zeta| >= 1e-10 (correction
-     <= 1e-7; 1e-10 is ~1e4 x the noise floor of rtol = 1e-13, where zeta
-     changes sign at ~1e-14).  Error: the difference of the fits over the
-     halves [1e-10, 3e-9] and [3e-9, 1e-7] (the standard error of a
-     near-perfect exponential is lost to round-off in the fit). */
-  double *x = malloc(sizeof(double) * (size_t)rr.nrows), *y = malloc(sizeof(double) * (size_t)rr.nrows);
-  REQ(x && y);
-  for (int i = 0; i < rr.nrows; i++) x[i] = rr.rows[i].s, y[i] = rr.rows[i].zeta;
-  double l1 = NAN, l2 = NAN;
-  int n1 = 0, n2 = 0;
-  int rc = ks_solver_fit_decay(x, y, rr.nrows, 1e-10, 1e-7, late, NULL, late_n);
-  if (!rc) rc = ks_solver_fit_decay(x, y, rr.nrows, 1e-10, 3e-9, &l1, NULL, &n1);
-  if (!rc) rc = ks_solver_fit_decay(x, y, rr.nrows, 3e-9, 1e-7, &l2, NULL, &n2);
-  *late_err = fabs(l1 - l2);
-  free(x);
-  free(y);
+  double l2 = NAN, l3 = NAN, se = NAN, e2, e3;
+  int n2, n3;
+  int bad = fit_nl(rr.rows, rr.nrows, 1e-7, 1e-5, 1, late, &se, late_n);
+  bad = bad || fit_nl(rr.rows, rr.nrows, 1e-7, 1e-5, 2, &l2, &e2, &n2);
+  bad = bad || fit_nl(rr.rows, rr.nrows, 1e-8, 1e-6, 1, &l3, &e3, &n3);
+  *late_err = fmax(se, fmax(fabs(*late - l2), fabs(*late - l3)));
+  printf("  late fit: window 1e-7..1e-5 %.12f (se %.1e), with zeta^2 %.12f, window 1e-8..1e-6 %.12f\n", *late, se,
+         l2, l3);
   ks_solver_run_result_free(&rr);
-  REQ(rc == KS_OK);
   ks_solver_free(&S);
+  REQ(!bad);
   return isfinite(f->lambda) ? 0 : 1;
 }
 
@@ -175,19 +262,24 @@ static int test_hydro(int n, double absorb, int na, const double *alphas) {
     int late_n = 0;
     REQ(fit_run(alphas[a], n, absorb, sst.lambda, &f, &late, &late_err, &late_n) == 0);
     const double rel_late = fabs(lh - late) / late;
-    printf("alpha = %g: late decay (|zeta| 1e-7 .. 1e-10) %.10f +- %.2e (%d rows): rel. diff %.2e (1e-6 target %s)\n",
-           alphas[a], late, late_err, late_n, rel_late, rel_late <= 1e-6 ? "met" : "NOT met");
-    /* the tighter fit: within 1e-6 relative or 3 x its error */
-    if (!(fabs(lh - late) <= fmax(1e-6 * late, 3 * late_err))) fails++;
+    printf("alpha = %g N = %d absorb = %g: spectrum %.10f, late decay %.10f +- %.2e (%d rows): rel. diff %.2e, "
+           "fit error %.2e relative\n",
+           alphas[a], n, absorb, lh, late, late_err, late_n, rel_late, late_err / late);
+    /* the issue's target, 1e-6 relative; it is meaningful only if the fit
+       resolves it, so its own error must be below a third of it */
+    KS_CHECK(rel_late <= 1e-6, "alpha = %g: spectrum %.10f against the late decay %.10f: rel. diff %.2e > 1e-6",
+             alphas[a], lh, late, rel_late);
+    KS_CHECK(late_err <= 1e-6 * late / 3, "alpha = %g: the late fit's error %.2e relative does not resolve 1e-6",
+             alphas[a], late_err / late);
     const double rel = fabs(lh - f.lambda) / f.lambda;
-    printf("alpha = %g N = %d absorb = %g: spectrum %.10f, fit %.10f +- %.2e (%d rows, floor %.2e): "
-           "rel. diff %.2e (1e-6 target %s), fit error %.2e relative\n",
-           alphas[a], n, absorb, lh, f.lambda, f.err, f.used, f.zeta_floor, rel, rel <= 1e-6 ? "met" : "NOT met",
-           f.err / f.lambda);
+    printf("alpha = %g: table fit %.10f +- %.2e (%d rows, floor %.2e): rel. diff %.2e, fit error %.2e relative\n",
+           alphas[a], f.lambda, f.err, f.used, f.zeta_floor, rel, f.err / f.lambda);
+    /* the table's procedure (window top 1e-3 lambda, no nonlinear term) is
+       coarser: within 3 x its own stated error */
     if (!(fabs(lh - f.lambda) <= 3 * f.err)) fails++;
     ks_spectrum_result_free(&r);
   }
-  KS_CHECK(fails == 0, "%d alpha(s) outside 3 x the fit error", fails);
+  KS_CHECK(fails == 0, "%d alpha(s) outside 3 x the table fit's error", fails);
   return 0;
 }
 
