@@ -191,13 +191,14 @@ static int fit_nl(const ks_solver_state *rows, int n, double zlo, double zhi, in
  *   f    ks_solver_fit_lambda, the procedure of `kinsolve table`;
  *   late ln|zeta| = c - lambda s + b zeta over 1e-7 <= |zeta| <= 1e-5 (fit_nl).
  * Why that window (measured, docs/spectrum.md): above 1e-5 the next kinetic
- * mode still shows at alpha = 0.3 (gap ratio 1.7); below 1e-7 the round-off
- * floor of zeta (~2e-14 absolute, from the sum int c^2 J) and, at rtol >=
- * 1e-13, the integrator's error relative to the small deviation bias the
- * slope by up to 5e-6.  The b zeta term removes the nonlinear correction
- * (relative slope shift ~1.45e2 zeta at alpha = 0.99, 1.5e-3 at the top).
- * late_err = max(standard error, |late - same window with b2 zeta^2|,
- * |late - window 1e-8 .. 1e-6|): noise, model and window. */
+ * mode still shows at alpha = 0.3 (gap ratio 1.7); below 1e-7 the slope is
+ * biased, by up to -6e-7 at rtol 1e-14 and -5e-6 at 1e-12 (the integrator's
+ * error is relative to |y|, not to the small deviation), and below 1e-9 the
+ * round-off floor of zeta (~2e-14 absolute) takes over.  The b zeta term
+ * removes the nonlinear correction (relative slope shift ~1.45e2 zeta at
+ * alpha = 0.99, 1.5e-3 at the top).  late_err = max(standard error, |late -
+ * same window with b2 zeta^2|, |late - window 3e-7 .. 3e-5|): noise, model
+ * and the top of the window. */
 static int fit_run(double alpha, int n, double absorb, double lam_ref, ks_lambda_fit *f, double *late,
                    double *late_err, int *late_n) {
   ks_model m = ks_model_default();
@@ -233,9 +234,9 @@ static int fit_run(double alpha, int n, double absorb, double lam_ref, ks_lambda
   int n2, n3;
   int bad = fit_nl(rr.rows, rr.nrows, 1e-7, 1e-5, 1, late, &se, late_n);
   bad = bad || fit_nl(rr.rows, rr.nrows, 1e-7, 1e-5, 2, &l2, &e2, &n2);
-  bad = bad || fit_nl(rr.rows, rr.nrows, 1e-8, 1e-6, 1, &l3, &e3, &n3);
+  bad = bad || fit_nl(rr.rows, rr.nrows, 3e-7, 3e-5, 1, &l3, &e3, &n3);
   *late_err = fmax(se, fmax(fabs(*late - l2), fabs(*late - l3)));
-  printf("  late fit: window 1e-7..1e-5 %.12f (se %.1e), with zeta^2 %.12f, window 1e-8..1e-6 %.12f\n", *late, se,
+  printf("  late fit: window 1e-7..1e-5 %.12f (se %.1e), with zeta^2 %.12f, window 3e-7..3e-5 %.12f\n", *late, se,
          l2, l3);
   ks_solver_run_result_free(&rr);
   ks_solver_free(&S);
