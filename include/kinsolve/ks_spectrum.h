@@ -115,6 +115,42 @@ int ks_spectrum_radial(const ks_grid *g, const double *v, int nbins, double *r, 
 int ks_spectrum_write(const char *dir, const ks_grid *g, const ks_spectrum_result *r,
                       int nvec_files, const char *header);
 
+/* The solver options a spectrum uses on grid g (kinsolve spectrum and
+ * kinsolve figures): BDF, rtol 1e-10, atol 1e-13 for the steady solve,
+ * absorber KS_SPECTRUM_ABSORB, symmetry auto, one thread. */
+void ks_spectrum_solver_defaults(const ks_grid *g, ks_solver_options *so);
+
+/* ---- the spectrum against alpha (kinsolve spectrum --alphas, kinsolve figures) ---- */
+/* One row of the scan: decay rates -Re lambda (s units); -999 = absent. */
+typedef struct ks_spectrum_alpha_row {
+  double alpha, T_st, lambda_3_22, lambda_3_24; /* T_st: KINSOL on the grid; (3.22), (3.24) */
+  double hydro_rate, hydro_residual, kinetic1_rate, gap; /* gap = kinetic1 - hydro */
+} ks_spectrum_alpha_row;
+typedef struct ks_spectrum_scan_options {
+  const double *alphas; /* nalphas values in (0, 1) */
+  int nalphas;
+  const char *header;   /* header lines of the TSV (command line, version); may be NULL */
+  int progress;         /* 1: a progress line per alpha on stderr */
+  /* called after each alpha with its row and spectrum (may be NULL) */
+  void (*each)(void *user, const ks_spectrum_alpha_row *row, const ks_spectrum_result *r);
+  void *user;
+} ks_spectrum_scan_options;
+/* For each alpha: the steady state (ks_spectrum_steady with m, g, so, ko at
+ * that alpha) and its spectrum (o), one row of dir/spectrum_alpha.tsv
+ * (alpha T_st lambda_3_22 lambda_3_24 hydro_rate hydro_residual
+ * kinetic1_rate gap rate_1..rate_nev: the non-conserved rates, slowest
+ * first) and then the figure dir/spectrum_alpha.png
+ * (ks_spectrum_alpha_figure).  png gets the figure's path, or "" when
+ * gnuplot is missing.  msg names the alpha and what failed. */
+int ks_spectrum_scan(const ks_model *m, const ks_grid *g, const ks_solver_options *so,
+                     const ks_steady_options *ko, const ks_spectrum_options *o,
+                     const ks_spectrum_scan_options *sc, const char *dir, char *png, size_t pnglen,
+                     char *msg, size_t msglen);
+/* The figure of a spectrum_alpha.tsv with nrates rate columns: every
+ * non-conserved rate (grey), the hydrodynamic rate, the first kinetic rate,
+ * (3.22) and (3.24) against alpha, log scale.  KS_EUNSUPPORTED without
+ * gnuplot (ks_plot_png). */
+int ks_spectrum_alpha_figure(const char *tsv, const char *png, int dim, int n, int nrates);
 #ifdef __cplusplus
 }
 #endif

@@ -701,3 +701,176 @@ int ks_spectrum_write(const char *dir, const ks_grid *g, const ks_spectrum_resul
   free(cnt);
   return rc;
 }
+
+/* ---- the spectrum against alpha ---- */
+
+void ks_spectrum_solver_defaults(const ks_grid *g, ks_solver_options *so) {
+  ks_solver_options_default(g, so);
+  so->method = KS_SOLVER_BDF;
+  so->rtol = 1e-10;
+  so->atol = 1e-13;
+  so->threads = 1;
+  so->absorb = KS_SPECTRUM_ABSORB;
+  so->collision.symmetry = KS_SYM_AUTO;
+}
+
+int ks_spectrum_alpha_figure(const char *tsv, const char *png, int dim, int n, int nrates) {
+  if (!tsv || !png || nrates < 0) return KS_EINVAL;
+  const int nf = 8; /* fixed columns before rate_1 */
+  char script[8192];
+  /* left: the rates (log scale); right: (3.22)/rate - 1, (3.24)/rate - 1 in %
+     and the ratio first kinetic / hydrodynamic (right axis) */
+  int off = snprintf(script, sizeof script,
+                     "set multiplot layout 1,2 title 'Relaxation spectrum of the steady state, d = %d, N = %d'\n"
+                     "set xlabel 'α'\nset ylabel 'decay rate −Re λ  [per unit s]'\n"
+                     "set key bottom left box opaque\nset grid\nset logscale y\nset xrange [0:1]\n"
+                     "plot ",
+                     dim, n);
+  for (int k = 0; k < nrates && off < (int)sizeof script; k++)
+    off += snprintf(script + off, sizeof script - off,
+                    "file0 using 1:($%d > 0 ? $%d : 1/0) with points pt 7 ps 1.0 lc rgb 'gray50' title %s, ",
+                    nf + k + 1, nf + k + 1, k ? "''" : "'non-conserved eigenvalues'");
+  if (off < (int)sizeof script)
+    off += snprintf(script + off, sizeof script - off,
+                    "file0 using 1:($5 > 0 ? $5 : 1/0) with linespoints pt 6 ps 1.8 lw 2 lc rgb 'red' title 'hydrodynamic mode', "
+                    "file0 using 1:($7 > 0 ? $7 : 1/0) with linespoints pt 4 ps 1.8 lw 1.5 lc rgb 'blue' title 'first kinetic mode', "
+                    "file0 using 1:3 with lines dt 2 lw 2 lc rgb 'black' title 'λ (3.22)', "
+                    "file0 using 1:4 with lines dt 3 lw 2 lc rgb 'dark-green' title 'λ (3.24) Gaussian'\n"
+                    "unset logscale y\nset ylabel 'Sonine λ / hydrodynamic rate − 1  [%%]'\n"
+                    "set y2label 'first kinetic / hydrodynamic rate'\nset y2tics\nset logscale y2\nset ytics nomirror\n"
+                    "set key top left box opaque\nset yrange [-3:3.5]\nset title 'Sonine rates against the spectrum; separation of rates'\n"
+                    "plot file0 using 1:($5 > 0 ? 100*($3/$5 - 1) : 1/0) with linespoints pt 7 lw 2 lc rgb 'black' title '(3.22)', "
+                    "file0 using 1:($5 > 0 ? 100*($4/$5 - 1) : 1/0) with linespoints pt 5 lw 2 lc rgb 'dark-green' title '(3.24)', "
+                    "0 with lines lw 1 lc rgb 'gray30' notitle, "
+                    "file0 using 1:($5 > 0 && $7 > 0 ? $7/$5 : 1/0) axes x1y2 with linespoints pt 4 lw 1.5 lc rgb 'blue' "
+                    "title 'first kinetic / hydrodynamic (right axis)'\n"
+                    "unset multiplot\n");
+  if (off >= (int)sizeof script) return KS_EINVAL;
+  const char *files[1] = {tsv};
+  return ks_plot_png(png, 1500, 650, script, 1, files);
+}
+
+typedef struct {
+  ks_progress pg;
+  int ncv;
+} scan_prog;
+
+static void scan_progress(void *user, long mv, double el) {
+  scan_prog *p = user;
+  char what[64];
+  snprintf(what, sizeof what, "%ld applications of exp(tau A)", mv);
+  double f = mv / (3.0 * p->ncv);
+  ks_progress_update(&p->pg, el, f < 0.99 ? f : 0.99, what);
+}
+
+static int cmp_double(const void *a, const void *b) {
+  double x = *(const double *)a, y = *(const double *)b;
+  return x < y ? -1 : x > y;
+}
+
+int ks_spectrum_scan(const ks_model *m, const ks_grid *g, const ks_solver_options *so,
+                     const ks_steady_options *ko, const ks_spectrum_options *o,
+                     const ks_spectrum_scan_options *sc, const char *dir, char *png, size_t pnglen,
+                     char *msg, size_t msglen) {
+  if (!m || !g || !so || !o || !sc || !dir || !sc->alphas || sc->nalphas < 1) return KS_EINVAL;
+  if (png && pnglen) png[0] = 0;
+  for (int a = 0; a < sc->nalphas; a++)
+    if (!(sc->alphas[a] > 0 && sc->alphas[a] < 1)) {
+      if (msg) snprintf(msg, msglen, "spectrum scan: alpha = %g: must lie in (0, 1)", sc->alphas[a]);
+      return KS_EINVAL;
+    }
+  /* rows in increasing alpha, so that the figure's lines join neighbours */
+  double *al = malloc(sizeof(double) * (size_t)sc->nalphas);
+  if (!al) return KS_ENOMEM;
+  memcpy(al, sc->alphas, sizeof(double) * (size_t)sc->nalphas);
+  qsort(al, (size_t)sc->nalphas, sizeof(double), cmp_double);
+  const int K = o->nev, nf = 8, nc = nf + K;
+  const char *fixed[] = {"alpha", "T_st", "lambda_3_22", "lambda_3_24", "hydro_rate", "hydro_residual", "kinetic1_rate", "gap"};
+  const char **names = calloc((size_t)nc, sizeof(char *));
+  char(*kn)[32] = calloc((size_t)K, sizeof *kn);
+  double *row = malloc(sizeof(double) * (size_t)nc);
+  char path[1200], comment[4096];
+  int rc = (names && kn && row) ? KS_OK : KS_ENOMEM;
+  for (int i = 0; !rc && i < nf; i++) names[i] = fixed[i];
+  for (int k = 0; !rc && k < K; k++) snprintf(kn[k], sizeof kn[k], "rate_%d", k + 1), names[nf + k] = kn[k];
+  snprintf(comment, sizeof comment,
+           "decay rates -Re(lambda) of the non-conserved modes (s units), sorted slowest first; "
+           "hydro = the temperature mode; kinetic1 = the slowest other mode; gap = kinetic1 - hydro; "
+           "-999 = absent\ngrid %d^%d, L = %.17g, absorber %g%s%s",
+           g->n, g->dim, g->L, so->absorb, sc->header ? "\n" : "", sc->header ? sc->header : "");
+  ks_tsv *t = NULL;
+  if (!rc) rc = ks_path_join(path, sizeof path, dir, "spectrum_alpha.tsv");
+  if (!rc) rc = ks_tsv_open(&t, path, nc, names, comment);
+  for (int a = 0; !rc && a < sc->nalphas; a++) {
+    ks_model ma = *m;
+    ma.alpha = al[a];
+    ks_solver *S = NULL;
+    double *phi = NULL, D = 0;
+    char em[KS_MSG_MAX] = "";
+    rc = ks_spectrum_steady(&ma, g, so, ko, &S, &phi, &D, em, sizeof em);
+    ks_spectrum_options oa = *o;
+    scan_prog pg;
+    pg.ncv = o->ncv > 0 ? o->ncv : 2 * (o->nev + 2) + 1;
+    char label[64];
+    snprintf(label, sizeof label, "spectrum alpha = %g", al[a]);
+    ks_progress_init(&pg.pg, label, sc->progress);
+    if (!oa.progress) oa.progress = scan_progress, oa.user = &pg;
+    ks_spectrum_result r;
+    memset(&r, 0, sizeof r);
+    if (!rc) rc = ks_spectrum_compute(S, phi, D, 0, &oa, &r, em, sizeof em);
+    ks_progress_done(&pg.pg);
+    free(phi);
+    ks_solver_free(&S);
+    if (rc) {
+      if (msg) snprintf(msg, msglen, "alpha = %g: %s", al[a], em[0] ? em : ks_strerror(rc));
+      break;
+    }
+    ks_sonine *son = NULL;
+    ks_sonine_steady sst;
+    memset(&sst, 0, sizeof sst);
+    sst.lambda = sst.lambda_gauss = NAN;
+    if (ks_sonine_create(&ma, &son) == KS_OK) ks_sonine_steady_state(son, &sst);
+    ks_sonine_free(&son);
+    ks_spectrum_alpha_row ar;
+    ar.alpha = al[a];
+    ar.T_st = 1.0 / (2 * D * D);
+    ar.lambda_3_22 = sst.lambda;
+    ar.lambda_3_24 = sst.lambda_gauss;
+    ar.hydro_rate = r.hydro >= 0 ? -r.modes[r.hydro].re : -999;
+    ar.hydro_residual = r.hydro >= 0 ? r.modes[r.hydro].residual : -999;
+    ar.kinetic1_rate = r.first_kinetic >= 0 ? -r.modes[r.first_kinetic].re : -999;
+    ar.gap = (r.hydro >= 0 && r.first_kinetic >= 0) ? ar.kinetic1_rate - ar.hydro_rate : -999;
+    double vals[8] = {ar.alpha, ar.T_st, ar.lambda_3_22, ar.lambda_3_24, ar.hydro_rate, ar.hydro_residual, ar.kinetic1_rate, ar.gap};
+    memcpy(row, vals, sizeof vals);
+    int k = 0;
+    for (int j = 0; j < r.nmodes && k < K; j++)
+      if (r.modes[j].kind != KS_MODE_CONSERVED) row[nf + k++] = -r.modes[j].re;
+    for (; k < K; k++) row[nf + k] = -999;
+    for (int i = 0; i < nc; i++)
+      if (!isfinite(row[i])) row[i] = -999;
+    rc = ks_tsv_row(t, row);
+    if (sc->each) sc->each(sc->user, &ar, &r);
+    ks_spectrum_result_free(&r);
+    if (rc && msg) snprintf(msg, msglen, "spectrum scan: cannot write %s (%s)", path, ks_strerror(rc));
+  }
+  if (!rc) {
+    rc = ks_tsv_finish(t, NULL);
+    if (rc && msg) snprintf(msg, msglen, "spectrum scan: cannot write %s (%s)", path, ks_strerror(rc));
+  }
+  ks_tsv_free(&t);
+  free(names);
+  free(kn);
+  free(row);
+  free(al);
+  if (!rc) {
+    char pp[1200];
+    rc = ks_path_join(pp, sizeof pp, dir, "spectrum_alpha.png");
+    int pr = rc ? rc : ks_spectrum_alpha_figure(path, pp, g->dim, g->n, K);
+    if (pr == KS_OK && png) snprintf(png, pnglen, "%s", pp);
+    else if (pr != KS_EUNSUPPORTED) {
+      rc = pr;
+      if (msg) snprintf(msg, msglen, "spectrum scan: the figure %s failed (%s)", pp, ks_strerror(pr));
+    }
+  }
+  return rc;
+}

@@ -7,6 +7,7 @@
 
 #include "kinsolve/ks_io.h"
 #include "kinsolve/ks_scene.h"
+#include "kinsolve/ks_spectrum.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -171,20 +172,64 @@ int ks_cmd_scene(int argc, char **argv) {
 }
 
 static const char figures_help[] =
-    "Usage: kinsolve figures [--out DIR] [--dim 2|3] [--quick] [--dsmc-data DIR] [--threads T] [--quiet]\n\n"
+    "Usage: kinsolve figures [--out DIR] [--dim 2|3] [--quick] [--dsmc-data DIR] [--threads T]\n"
+    "                        [--no-spectrum | --spectrum-only] [--quiet]\n\n"
     "Regenerates the paper's Figs. 1-4 from the built-in scenes fig1..fig4 into\n"
     "DIR/figN/ (default DIR = out/figures): PNG figures with the TSV data behind them.\n"
+    "In 2D it then draws the relaxation spectrum against alpha (kinsolve spectrum at\n"
+    "alpha = 0.05 .. 0.99, N = 48, absorber 20: the hydrodynamic rate, (3.22), (3.24)\n"
+    "and the kinetic eigenvalues) into DIR/spectrum/spectrum_alpha.{tsv,png}\n"
+    "(about 3 min CPU; docs/spectrum.md).\n"
     "--dsmc-data DIR  use the stored DSMC results DIR/fig2 (Figs. 2, 3) and DIR/fig4\n"
     "                 (e.g. data/dsmc) instead of running DSMC at the paper's sizes\n"
     "--dim 3          hard spheres: Fig. 2 only, as DIR/fig2_3d (solver N = 48; stored DSMC\n"
-    "                 in DIR/fig2_3d with --dsmc-data)\n"
+    "                 in DIR/fig2_3d with --dsmc-data); no spectrum\n"
     "--quick          small DSMC ensembles (R = 200) and a 32-point grid: a fast look\n"
-    "                 only, the 32-point solver is not converged\n"
+    "                 only, the 32-point solver is not converged (nor is the first kinetic\n"
+    "                 eigenvalue at N = 32: 10 % off at alpha = 0.8)\n"
+    "--no-spectrum    skip the spectrum figure; --spectrum-only: draw only it\n"
     "--quiet          no progress line on stderr (shown on a terminal for runs over 2 s)\n";
+
+/* The spectrum against alpha for `kinsolve figures` (d = 2): N = 48, where
+ * the hydrodynamic rate is within 5e-7 and the first kinetic rate within
+ * 7e-4 of N = 64 (docs/spectrum.md, convergence table); N = 32 with --quick. */
+static int figures_spectrum(const char *out, int quick, int threads, int quiet, const char *cmdline) {
+  static const double alphas[] = {0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 0.95, 0.99};
+  ks_model m = ks_model_default();
+  ks_grid g = {2, quick ? 32 : 48, 0};
+  g.L = ks_solver_default_L(2, g.n);
+  ks_solver_options so;
+  ks_spectrum_solver_defaults(&g, &so);
+  if (threads > 0) so.threads = threads;
+  ks_steady_options ko;
+  ks_steady_options_default(&ko);
+  ko.fnorm_tol = 1e-11;
+  ks_spectrum_options o;
+  ks_spectrum_options_default(&o);
+  o.nev = 8;
+  o.symmetry = KS_SYM_FULL; /* the sector of the reduced (auto) operator */
+  o.absorb_rate = so.absorb;
+  char dir[1100], png[1200], msg[KS_MSG_MAX] = "", header[2600];
+  snprintf(dir, sizeof dir, "%s/spectrum", out);
+  fprintf(stderr, "kinsolve figures: spectrum against alpha -> %s\n", dir);
+  if (ks_cli_solver_guard("figures", &g, &m, &so, 70 + 2 * (o.nev + 2) + 1 + 23)) return KS_EXIT_USAGE;
+  if (ks_cli_make_outdir(dir)) return KS_EXIT_FAIL;
+  snprintf(header, sizeof header,
+           "kinsolve %s; figures: spectrum, d = 2, grid %d^2, symmetry full, tau = %g, nev %d%s; command: %s",
+           ks_version(), g.n, o.tau, o.nev, quick ? " (--quick: not converged in N)" : "", cmdline);
+  ks_spectrum_scan_options sc = {alphas, (int)(sizeof alphas / sizeof alphas[0]), header, !quiet, NULL, NULL};
+  double w0 = ks_wall_seconds();
+  if (ks_spectrum_scan(&m, &g, &so, &ko, &o, &sc, dir, png, sizeof png, msg, sizeof msg)) {
+    ks_cli_error("figure spectrum: %s", msg);
+    return KS_EXIT_FAIL;
+  }
+  fprintf(stderr, "  %s (%.1f s)\n", png[0] ? png : "no figure (gnuplot missing)", ks_wall_seconds() - w0);
+  return KS_EXIT_OK;
+}
 
 int ks_cmd_figures(int argc, char **argv) {
   const char *out = "out/figures", *data = NULL;
-  int quick = 0, threads = -1, orc = 0, quiet = 0, dim = 2;
+  int quick = 0, threads = -1, orc = 0, quiet = 0, dim = 2, spectrum = 1;
   for (int i = 1; i < argc; i++) {
     const char *v;
     int r;
@@ -207,13 +252,25 @@ int ks_cmd_figures(int argc, char **argv) {
       quick = 1;
     } else if (ks_cli_flag(argv, i, "--quiet")) {
       quiet = 1;
+    } else if (ks_cli_flag(argv, i, "--no-spectrum")) {
+      spectrum = spectrum == 2 ? -1 : 0;
+    } else if (ks_cli_flag(argv, i, "--spectrum-only")) {
+      spectrum = spectrum == 0 ? -1 : 2;
     } else {
       return ks_cli_unknown("figures", argv[i]);
     }
   }
+  if (spectrum < 0) {
+    ks_cli_error("options --no-spectrum and --spectrum-only exclude each other");
+    return KS_EXIT_USAGE;
+  }
+  if (spectrum == 2 && dim == 3) {
+    ks_cli_error("option --spectrum-only: the spectrum figure is 2D only (drop --dim 3)");
+    return KS_EXIT_USAGE;
+  }
   /* d = 3: Fig. 2 only, as fig2_3d (solver grid KS_SOLVER_GRID_3D; docs/solver3d.md) */
   const char *figs[] = {"fig1", "fig2", "fig3", "fig4"};
-  const int k0 = dim == 3 ? 1 : 0, k1 = dim == 3 ? 2 : 4;
+  const int k0 = dim == 3 ? 1 : 0, k1 = spectrum == 2 ? k0 : dim == 3 ? 2 : 4;
   int worst = KS_EXIT_OK;
   for (int k = k0; k < k1; k++) {
     ks_scene sc;
@@ -246,6 +303,12 @@ int ks_cmd_figures(int argc, char **argv) {
     fprintf(stderr, "  %s (%.1f s)\n", res.figure[0] ? res.figure : "no figure (gnuplot missing)",
             res.wall_total);
     if (res.compared && !res.pass) worst = KS_EXIT_FAIL;
+  }
+  if (dim == 2 && spectrum && ks_par_rank() == 0) {
+    char cmdline[2048];
+    ks_cli_command_line(argc, argv, cmdline, sizeof cmdline);
+    int sr = figures_spectrum(out, quick, threads, quiet, cmdline);
+    if (sr != KS_EXIT_OK) return sr;
   }
   return worst;
 }

@@ -106,114 +106,42 @@ static json_object *modes_json(const ks_spectrum_result *r) {
   return a;
 }
 
+typedef struct {
+  json_object *ja;
+} scan_ctx;
+
+static void scan_each(void *user, const ks_spectrum_alpha_row *w, const ks_spectrum_result *r) {
+  scan_ctx *x = user;
+  fprintf(stderr, "  alpha = %-5g hydrodynamic rate %.10g  (3.22) %.8g  (3.24) %.8g  first kinetic %.8g\n",
+          w->alpha, w->hydro_rate, w->lambda_3_22, w->lambda_3_24, w->kinetic1_rate);
+  if (!x->ja) return;
+  json_object *e = json_object_new_object();
+  json_object_object_add(e, "alpha", ks_cli_json_num(w->alpha));
+  json_object_object_add(e, "hydrodynamic_eigenvalue", ks_cli_json_num(r->hydro >= 0 ? r->modes[r->hydro].re : NAN));
+  json_object_object_add(e, "lambda_3_22", ks_cli_json_num(w->lambda_3_22));
+  json_object_object_add(e, "lambda_3_24", ks_cli_json_num(w->lambda_3_24));
+  json_object_object_add(e, "eigenvalues", modes_json(r));
+  json_object_array_add(x->ja, e);
+}
+
+/* --alphas: the scan and its figure (ks_spectrum_scan, src/app/spectrum.c) */
 static int scan(const run_cfg *base, const double *alphas, int na, const char *out, int json,
                 const char *header) {
-  char path[1200], png[1200], msg[KS_MSG_MAX];
-  const int K = base->sp.nev;
-  const char *fixed[] = {"alpha", "T_st", "lambda_3_22", "lambda_3_24", "hydro_rate", "hydro_residual", "kinetic1_rate", "gap"};
-  const int nf = 8, nc = nf + K;
-  char **names = calloc((size_t)nc, sizeof(char *));
-  char (*kn)[32] = calloc((size_t)K, sizeof *kn);
-  if (!names || !kn) return KS_EXIT_FAIL;
-  for (int i = 0; i < nf; i++) names[i] = (char *)fixed[i];
-  for (int k = 0; k < K; k++) snprintf(kn[k], sizeof kn[k], "rate_%d", k + 1), names[nf + k] = kn[k];
-  ks_tsv *t = NULL;
-  int rc = ks_path_join(path, sizeof path, out, "spectrum_alpha.tsv");
-  char comment[4096];
-  snprintf(comment, sizeof comment,
-           "decay rates -Re(lambda) of the non-conserved modes (s units), sorted slowest first; "
-           "hydro = the temperature mode; kinetic1 = the slowest other mode; gap = kinetic1 - hydro; "
-           "-999 = absent\n%s", header);
-  if (!rc) rc = ks_tsv_open(&t, path, nc, (const char *const *)names, comment);
-  json_object *ja = json ? json_object_new_array() : NULL;
-  for (int a = 0; !rc && a < na; a++) {
-    run_cfg c = *base;
-    c.m.alpha = alphas[a];
-    ks_spectrum_result r;
-    double Tst = 0;
-    int lr = run_one(&c, &r, &Tst, msg, sizeof msg);
-    if (lr) {
-      ks_cli_error("spectrum: alpha = %g: %s", alphas[a], msg);
-      rc = lr;
-      break;
-    }
-    ks_sonine *son = NULL;
-    ks_sonine_steady sst;
-    memset(&sst, 0, sizeof sst);
-    sst.lambda = sst.lambda_gauss = NAN;
-    if (ks_sonine_create(&c.m, &son) == KS_OK) ks_sonine_steady_state(son, &sst);
-    ks_sonine_free(&son);
-    double *row = malloc(sizeof(double) * (size_t)nc);
-    if (!row) {
-      ks_spectrum_result_free(&r);
-      rc = KS_ENOMEM;
-      break;
-    }
-    double hy = r.hydro >= 0 ? -r.modes[r.hydro].re : -999, hres = r.hydro >= 0 ? r.modes[r.hydro].residual : -999;
-    double k1 = r.first_kinetic >= 0 ? -r.modes[r.first_kinetic].re : -999;
-    double vals[8] = {alphas[a], Tst, sst.lambda, sst.lambda_gauss, hy, hres, k1, (hy > -999 && k1 > -999) ? k1 - hy : -999};
-    memcpy(row, vals, sizeof vals);
-    int k = 0;
-    for (int j = 0; j < r.nmodes && k < K; j++)
-      if (r.modes[j].kind != KS_MODE_CONSERVED) row[nf + k++] = -r.modes[j].re;
-    for (; k < K; k++) row[nf + k] = -999;
-    for (int i = 0; i < nc; i++)
-      if (!isfinite(row[i])) row[i] = -999;
-    rc = ks_tsv_row(t, row);
-    fprintf(stderr, "  alpha = %-5g hydrodynamic rate %.10g  (3.22) %.8g  (3.24) %.8g  first kinetic %.8g\n",
-            alphas[a], hy, sst.lambda, sst.lambda_gauss, k1);
-    if (ja) {
-      json_object *e = json_object_new_object();
-      json_object_object_add(e, "alpha", ks_cli_json_num(alphas[a]));
-      json_object_object_add(e, "hydrodynamic_eigenvalue", ks_cli_json_num(r.hydro >= 0 ? r.modes[r.hydro].re : NAN));
-      json_object_object_add(e, "lambda_3_22", ks_cli_json_num(sst.lambda));
-      json_object_object_add(e, "lambda_3_24", ks_cli_json_num(sst.lambda_gauss));
-      json_object_object_add(e, "eigenvalues", modes_json(&r));
-      json_object_array_add(ja, e);
-    }
-    free(row);
-    ks_spectrum_result_free(&r);
-  }
-  if (!rc) rc = ks_tsv_finish(t, NULL);
-  ks_tsv_free(&t);
-  free(names);
-  free(kn);
-  if (!rc) rc = ks_path_join(png, sizeof png, out, "spectrum_alpha.png");
-  if (!rc) {
-    char script[8192];
-    int off = snprintf(script, sizeof script,
-                       "set title 'Relaxation spectrum of the steady state, d = %d, N = %d'\n"
-                       "set xlabel 'α'\nset ylabel 'decay rate −Re λ  [per unit s]'\n"
-                       "set key top left box opaque\nset grid\nset logscale y\n"
-                       "plot ",
-                       base->m.dim, base->g.n);
-    for (int k = 0; k < K && off < (int)sizeof script; k++)
-      off += snprintf(script + off, sizeof script - off,
-                      "file0 using 1:($%d > 0 ? $%d : 1/0) with points pt 7 ps 1.2 lc rgb 'gray40' title %s, ",
-                      nf + k + 1, nf + k + 1, k ? "''" : "'non-conserved eigenvalues'");
-    if (off < (int)sizeof script)
-      off += snprintf(script + off, sizeof script - off,
-                      "file0 using 1:($5 > 0 ? $5 : 1/0) with linespoints pt 6 ps 2 lw 2 lc rgb 'red' title 'hydrodynamic mode', "
-                      "file0 using 1:($7 > 0 ? $7 : 1/0) with linespoints pt 4 ps 2 lw 1.5 lc rgb 'blue' title 'first kinetic mode', "
-                      "file0 using 1:3 with lines dt 2 lw 2 lc rgb 'black' title 'λ (3.22)', "
-                      "file0 using 1:4 with lines dt 3 lw 2 lc rgb 'dark-green' title 'λ (3.24) Gaussian'\n");
-    const char *files[1] = {path};
-    if (off >= (int)sizeof script) rc = KS_EINVAL;
-    else {
-      int pr = ks_plot_png(png, 1000, 700, script, 1, files);
-      if (pr == KS_EUNSUPPORTED) fprintf(stderr, "kinsolve spectrum: gnuplot not installed; no figure\n");
-      else rc = pr;
-    }
-  }
-  if (ja) {
+  char msg[KS_MSG_MAX] = "", png[1200];
+  scan_ctx x = {json ? json_object_new_array() : NULL};
+  ks_spectrum_scan_options sc = {alphas, na, header, !base->quiet, scan_each, &x};
+  int rc = ks_spectrum_scan(&base->m, &base->g, &base->so, &base->ko, &base->sp, &sc, out, png, sizeof png, msg,
+                            sizeof msg);
+  if (!rc && !png[0]) fprintf(stderr, "kinsolve spectrum: gnuplot not installed; no figure\n");
+  if (x.ja) {
     if (!rc) {
       json_object *o = json_object_new_object();
-      json_object_object_add(o, "spectra", ja);
+      json_object_object_add(o, "spectra", x.ja);
       ks_cli_print_json(o);
     } else
-      json_object_put(ja);
+      json_object_put(x.ja);
   }
-  if (rc) ks_cli_error("spectrum: the scan failed (%s)", ks_strerror(rc));
+  if (rc) ks_cli_error("spectrum: %s", msg[0] ? msg : ks_strerror(rc));
   return rc ? KS_EXIT_FAIL : KS_EXIT_OK;
 }
 
@@ -266,10 +194,7 @@ int ks_cmd_spectrum(int argc, char **argv) {
   if (grid == 0) grid = c.m.dim == 3 ? 24 : 48;
   if (L == 0) L = ks_solver_default_L(c.m.dim, grid);
   c.g = (ks_grid){c.m.dim, grid, L};
-  ks_solver_options_default(&c.g, &c.so);
-  c.so.method = KS_SOLVER_BDF;
-  c.so.rtol = 1e-10;
-  c.so.atol = 1e-13;
+  ks_spectrum_solver_defaults(&c.g, &c.so);
   c.so.threads = threads;
   c.so.absorb = absorb;
   c.so.collision.symmetry = sym;
