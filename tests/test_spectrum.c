@@ -199,15 +199,16 @@ static int fit_nl(const ks_solver_state *rows, int n, double zlo, double zhi, in
  * alpha = 0.99, 1.5e-3 at the top).  late_err = max(standard error, |late -
  * same window with b2 zeta^2|, |late - window 3e-7 .. 3e-5|): noise, model
  * and the top of the window. */
-static int fit_run(double alpha, int n, double absorb, double lam_ref, ks_lambda_fit *f, double *late,
-                   double *late_err, int *late_n) {
+/* The relaxation behind the fits: Gaussian at 1.3 T_st, rows every
+ * 0.01/lambda_ref to s = 30/lambda_ref, CVODE rtol (atol 1e-3 rtol). */
+static int relax(double alpha, int n, double absorb, double lam_ref, double rtol, ks_solver_run_result *rr) {
   ks_model m = ks_model_default();
   m.alpha = alpha;
   ks_grid g = {2, n, ks_solver_default_L(2, n)};
   ks_solver_options so;
   ks_solver_options_default(&g, &so);
-  so.rtol = 1e-14;
-  so.atol = 1e-17;
+  so.rtol = rtol;
+  so.atol = 1e-3 * rtol;
   so.threads = 1;
   so.absorb = absorb;
   so.steady_tol = 0;
@@ -227,8 +228,16 @@ static int fit_run(double alpha, int n, double absorb, double lam_ref, ks_lambda
   ro.s_end = s_end;
   ro.tail_warn = 0;
   ro.lambda_ref = lam_ref;
+  int rc = ks_solver_run(S, &ro, rr);
+  ks_solver_free(&S);
+  REQ(rc == KS_OK);
+  return 0;
+}
+
+static int fit_run(double alpha, int n, double absorb, double lam_ref, ks_lambda_fit *f, double *late,
+                   double *late_err, int *late_n) {
   ks_solver_run_result rr;
-  REQ(ks_solver_run(S, &ro, &rr) == KS_OK);
+  REQ(relax(alpha, n, absorb, lam_ref, 1e-14, &rr) == 0);
   *f = rr.lambda;
   double l2 = NAN, l3 = NAN, se = NAN, e2, e3;
   int n2, n3;
@@ -239,7 +248,6 @@ static int fit_run(double alpha, int n, double absorb, double lam_ref, ks_lambda
   printf("  late fit: window 1e-7..1e-5 %.12f (se %.1e), with zeta^2 %.12f, window 3e-7..3e-5 %.12f\n", *late, se,
          l2, l3);
   ks_solver_run_result_free(&rr);
-  ks_solver_free(&S);
   REQ(!bad);
   return isfinite(f->lambda) ? 0 : 1;
 }
@@ -284,7 +292,42 @@ static int test_hydro(int n, double absorb, int na, const double *alphas) {
   return 0;
 }
 
+/* Diagnostic (docs/spectrum.md, not a registered test): the slope of
+ * ln|zeta| decade by decade along one relaxation at CVODE rtol, plain and
+ * with the nonlinear term, against the hydrodynamic eigenvalue. */
+static int decades(int n, double absorb, double alpha, double rtol) {
+  ks_model m = ks_model_default();
+  m.alpha = alpha;
+  ks_sonine *son = NULL;
+  ks_sonine_steady sst;
+  REQ(ks_sonine_create(&m, &son) == KS_OK && ks_sonine_steady_state(son, &sst) == KS_OK);
+  ks_sonine_free(&son);
+  ks_spectrum_result r;
+  REQ(spectrum_at(alpha, n, absorb, KS_SYM_AUTO, 2, &r) == KS_OK && r.hydro >= 0);
+  const double lh = -r.modes[r.hydro].re;
+  ks_spectrum_result_free(&r);
+  ks_solver_run_result rr;
+  REQ(relax(alpha, n, absorb, sst.lambda, rtol, &rr) == 0);
+  printf("alpha = %g N = %d absorb = %g rtol = %g: spectrum %.12f\n", alpha, n, absorb, rtol, lh);
+  printf("  |zeta| window        rows  plain fit / spectrum - 1   with b zeta / spectrum - 1\n");
+  for (double top = 1e-3; top > 1e-12; top /= 10) {
+    double l0 = NAN, l1 = NAN, e;
+    int k0 = 0, k1 = 0;
+    if (fit_nl(rr.rows, rr.nrows, top / 10, top, 0, &l0, &e, &k0) ||
+        fit_nl(rr.rows, rr.nrows, top / 10, top, 1, &l1, &e, &k1))
+      continue;
+    printf("  %.0e .. %.0e  %5d  %+.2e                 %+.2e\n", top / 10, top, k0, l0 / lh - 1, l1 / lh - 1);
+  }
+  double lw = NAN, ew = NAN;
+  int kw = 0;
+  if (!fit_nl(rr.rows, rr.nrows, 1e-7, 1e-5, 1, &lw, &ew, &kw))
+    printf("  1e-07 .. 1e-05 (the test's window)  %5d  with b zeta: %+.2e\n", kw, lw / lh - 1);
+  ks_solver_run_result_free(&rr);
+  return 0;
+}
+
 int main(int argc, char **argv) {
+  if (argc >= 6 && !strcmp(argv[1], "decades")) return decades(atoi(argv[2]), atof(argv[3]), atof(argv[4]), atof(argv[5]));
   if (argc >= 3 && !strcmp(argv[1], "elastic")) {
     test_elastic(atoi(argv[2]));
     KS_TEST_DONE();
