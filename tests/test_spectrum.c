@@ -185,20 +185,6 @@ static int fit_nl(const ks_solver_state *rows, int n, double zlo, double zhi, in
   return 0;
 }
 
-/* lambda from a full relaxation: Gaussian at 1.3 T_st (as `kinsolve table`),
- * rows every 0.01/lambda_ref to s = 30/lambda_ref, CVODE rtol 1e-14 (the
- * tightest the solver takes).  Two fits of the same rows:
- *   f    ks_solver_fit_lambda, the procedure of `kinsolve table`;
- *   late ln|zeta| = c - lambda s + b zeta over 1e-7 <= |zeta| <= 1e-5 (fit_nl).
- * Why that window (measured, docs/spectrum.md): above 1e-5 the next kinetic
- * mode still shows at alpha = 0.3 (gap ratio 1.7); below 1e-7 the slope is
- * biased, by up to -6e-7 at rtol 1e-14 and -5e-6 at 1e-12 (the integrator's
- * error is relative to |y|, not to the small deviation), and below 1e-9 the
- * round-off floor of zeta (~2e-14 absolute) takes over.  The b zeta term
- * removes the nonlinear correction (relative slope shift ~1.45e2 zeta at
- * alpha = 0.99, 1.5e-3 at the top).  late_err = max(standard error, |late -
- * same window with b2 zeta^2|, |late - window 3e-7 .. 3e-5|): noise, model
- * and the top of the window. */
 /* The relaxation behind the fits: Gaussian at 1.3 T_st, rows every
  * 0.01/lambda_ref to s = 30/lambda_ref, CVODE rtol (atol 1e-3 rtol). */
 static int relax(double alpha, int n, double absorb, double lam_ref, double rtol, ks_solver_run_result *rr) {
@@ -234,6 +220,21 @@ static int relax(double alpha, int n, double absorb, double lam_ref, double rtol
   return 0;
 }
 
+/* lambda from a full relaxation: Gaussian at 1.3 T_st (as `kinsolve table`),
+ * rows every 0.01/lambda_ref to s = 30/lambda_ref, CVODE rtol 1e-14 (the
+ * tightest the solver takes).  Two fits of the same rows:
+ *   f    ks_solver_fit_lambda, the procedure of `kinsolve table`;
+ *   late ln|zeta| = c - lambda s + b zeta over 1e-7 <= |zeta| <= 1e-5 (fit_nl).
+ * Why that window (measured, docs/spectrum.md, `decades` below): above 1e-5
+ * the zeta^2 term and the next kinetic mode grow; below 1e-8 the slope
+ * scatters by up to 1e-6 per decade (the integrator's error is relative to
+ * |y|, not to the small deviation, and zeta has a round-off floor of ~2e-14
+ * absolute).  rtol 1e-14 is margin: the window gives the same lambda to
+ * 4e-9 at rtol 1e-12.  The b zeta term
+ * removes the nonlinear correction (relative slope shift ~1.45e2 zeta at
+ * alpha = 0.99, 1.5e-3 at the top).  late_err = max(standard error, |late -
+ * same window with b2 zeta^2|, |late - window 3e-7 .. 3e-5|): noise, model
+ * and the top of the window. */
 static int fit_run(double alpha, int n, double absorb, double lam_ref, ks_lambda_fit *f, double *late,
                    double *late_err, int *late_n) {
   ks_solver_run_result rr;

@@ -26,5 +26,5 @@ trap 'rm -rf "$tmp"' EXIT
   done
 } > "$tmp/convergence.tsv"
 mv "$tmp/convergence.tsv" "$D/convergence.tsv"
-"$KS" figures --spectrum-only --quiet --out "$D/../figures"
+"$KS" figures --spectrum-only --quiet --out "$(dirname "$D")/figures"
 cat "$D/convergence.tsv"
