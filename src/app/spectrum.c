@@ -738,7 +738,7 @@ int ks_spectrum_alpha_figure(const char *tsv, const char *png, int dim, int n, i
                     "file0 using 1:4 with lines dt 3 lw 2 lc rgb 'dark-green' title 'λ (3.24) Gaussian'\n"
                     "unset logscale y\nset ylabel 'Sonine λ / hydrodynamic rate − 1  [%%]'\n"
                     "set y2label 'first kinetic / hydrodynamic rate'\nset y2tics\nset logscale y2\nset ytics nomirror\n"
-                    "set key top left box opaque\nset yrange [-3:3.5]\nset title 'Sonine rates against the spectrum; separation of rates'\n"
+                    "set key top left box opaque\nset autoscale y\nset offsets 0, 0, graph 0.35, graph 0.04\nset title 'Sonine rates against the spectrum; separation of rates'\n"
                     "plot file0 using 1:($5 > 0 ? 100*($3/$5 - 1) : 1/0) with linespoints pt 7 lw 2 lc rgb 'black' title '(3.22)', "
                     "file0 using 1:($5 > 0 ? 100*($4/$5 - 1) : 1/0) with linespoints pt 5 lw 2 lc rgb 'dark-green' title '(3.24)', "
                     "0 with lines lw 1 lc rgb 'gray30' notitle, "
