@@ -24,7 +24,12 @@
  * d/ds <psi, v> = 0 = lambda <psi, v>.  Every eigenvector with lambda != 0
  * is therefore orthogonal to the invariants (to its residual), and a mode is
  * "conserved" when its overlap with them is > 1e-6 and |lambda| is below
- * 1e-6 + its residual. */
+ * 1e-6 + its residual.
+ *
+ * The scan against alpha (ks_spectrum_scan: one steady state and spectrum
+ * per alpha, spectrum_alpha.tsv) and its figure (ks_spectrum_alpha_figure,
+ * gnuplot through ks_plot_png) serve `kinsolve spectrum --alphas` and
+ * `kinsolve figures`. */
 #include "kinsolve/ks_spectrum.h"
 
 #include "kinsolve/ks_collision.h"
