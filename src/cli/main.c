@@ -23,7 +23,7 @@ static const ks_command commands[] = {
     {"steady", ks_cmd_steady, "direct steady-state solve (KINSOL)"},
     {"dsmc", ks_cmd_dsmc, "homogeneous DSMC ensembles (Sec. IV)"},
     {"scene", ks_cmd_scene, "run a scene: built-in paper figure or a scene file (also --scene X)"},
-    {"figures", ks_cmd_figures, "regenerate the paper's Figs. 1-4 (PNG + TSV)"},
+    {"figures", ks_cmd_figures, "regenerate the paper's Figs. 1-4 and the spectrum against alpha (PNG + TSV)"},
     {"compare", ks_cmd_compare, "solver against a DSMC file, pass/fail at 3 sigma"},
     {"table", ks_cmd_table, "steady states and lambda across alpha: Sonine, solver, DSMC"},
     {"bench", ks_cmd_bench, "run time against error of every module (TSV, PNG, tables)"},
