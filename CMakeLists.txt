@@ -39,6 +39,9 @@ set(KS_APP_SOURCES src/app/scene.c src/app/scene_run.c src/app/solve.c src/app/t
   src/app/memory.c src/app/spectrum.c
   src/app/resources.c)
 list(APPEND KS_APP_SOURCES src/app/par.c)
+if(KS_MPI) # the distributed 3D collision operator (FFTW-MPI), core with KS_HAVE_MPI
+  list(APPEND KS_CORE_SOURCES src/core/collision_mpi.c)
+endif()
 set(KS_CLI_SOURCES
   src/cli/main.c src/cli/opts.c src/cli/cmd_solve.c src/cli/cmd_steady.c
   src/cli/cmd_operator.c src/cli/cmd_sonine.c src/cli/cmd_dsmc.c src/cli/cmd_scene.c
@@ -118,7 +121,8 @@ else()
   # In the build tree kinsolve_core names the library holding the core, as
   # kinsolve::kinsolve_core does in an installed package.
   if(KS_MPI)
-    target_link_libraries(kinsolve PRIVATE MPI::MPI_C)
+    target_link_libraries(kinsolve PRIVATE MPI::MPI_C ${FFTW3_MPI_LIBRARY})
+    target_include_directories(kinsolve PRIVATE ${FFTW3_MPI_INCLUDE_DIR})
     target_compile_definitions(kinsolve PRIVATE KS_HAVE_MPI=1)
   endif()
   add_library(kinsolve_core INTERFACE)
@@ -132,6 +136,10 @@ else()
   target_link_libraries(kinsolve_cli PRIVATE kinsolve KS::fftw3 GSL::gsl PkgConfig::JSONC
     OpenMP::OpenMP_C m)
   target_compile_definitions(kinsolve_cli PRIVATE KS_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  if(KS_MPI) # `operator --dim 3` on the distributed operator (ks_collision_mpi.h)
+    target_link_libraries(kinsolve_cli PRIVATE MPI::MPI_C)
+    target_compile_definitions(kinsolve_cli PRIVATE KS_HAVE_MPI=1)
+  endif()
 endif()
 add_library(kinsolve::kinsolve_core ALIAS kinsolve_core)
 
@@ -151,7 +159,11 @@ install(TARGETS ${KS_EXPORTED} EXPORT kinsolveTargets
 if(TARGET kinsolve_cli)
   install(TARGETS kinsolve_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
-install(DIRECTORY include/kinsolve DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+if(KS_MPI)
+  install(DIRECTORY include/kinsolve DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+else() # ks_collision_mpi.h needs mpi.h and an MPI build
+  install(DIRECTORY include/kinsolve DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} PATTERN ks_collision_mpi.h EXCLUDE)
+endif()
 
 set(KS_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/kinsolve)
 install(EXPORT kinsolveTargets NAMESPACE kinsolve:: DESTINATION ${KS_CMAKE_DIR})

@@ -37,7 +37,7 @@ done
 
 # 2. public headers: only <std...>/<stddef.h>-style C headers and kinsolve/
 if grep -Hn '^[[:space:]]*#[[:space:]]*include' "$prefix"/include/kinsolve/*.h \
-    | grep -Ev '#[[:space:]]*include[[:space:]]*(<(stddef|stdint|stdio|stdbool|stdlib|string|math|signal)\.h>|"kinsolve/ks_[a-z_]+\.h")'; then
+    | grep -Ev '#[[:space:]]*include[[:space:]]*(<(stddef|stdint|stdio|stdbool|stdlib|string|math|signal|mpi)\.h>|"kinsolve/ks_[a-z_]+\.h")'; then
   bad "a public header includes a dependency (lines above)"
 else ok; fi
 

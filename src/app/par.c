@@ -14,6 +14,7 @@
 #include <string.h>
 
 #ifdef KS_HAVE_MPI
+#include <fftw3-mpi.h>
 #include <mpi.h>
 
 static int par_rank = 0, par_size = 1, par_on = 0;
@@ -32,6 +33,10 @@ int ks_par_init(int *argc, char ***argv) {
   MPI_Comm_rank(MPI_COMM_WORLD, &par_rank);
   MPI_Comm_size(MPI_COMM_WORLD, &par_size);
   par_on = 1;
+  /* FFTW's MPI layer, for the distributed 3D operator (ks_collision_mpi.h): after
+     its thread layer, once per process */
+  if (!fftw_init_threads()) return KS_EUNSUPPORTED;
+  fftw_mpi_init();
   par_t0 = MPI_Wtime();
   if (par_rank != 0) ks_io_set_writer(0);
   return KS_OK;
@@ -55,6 +60,7 @@ int ks_par_finish(int rc) {
       fprintf(stderr, "kinsolve: MPI %d ranks: rank 0 wall %.3f s, exchanges %.4f s, waiting for other ranks %.3f s\n",
               par_size, wall, par_comm, par_wait);
   }
+  fftw_mpi_cleanup(); /* every plan is destroyed by now */
   MPI_Finalize();
   par_on = 0;
   return rc;

@@ -47,7 +47,7 @@
  * Optional (lr_weight = 1): the SVD is weighted with e^{-r^2/8} e^{-y^2/8},
  * the square roots of the pair density and spectrum of a unit-temperature
  * state, which lowers the rank by about a third for near-Maxwellian phi. */
-#include "kinsolve/ks_collision.h"
+#include "collision_internal.h"
 
 #include <complex.h>
 #include <fftw3.h>
@@ -60,34 +60,6 @@
 #include <string.h>
 #include <time.h>
 
-struct ks_collision {
-  ks_grid g;
-  ks_model m;
-  ks_collision_options o;
-  const double *wref; /* NULL, or the frozen weights of conserve (ks_collision_set_weights) */
-  int d, n, nl, nthr, ndir, npair, nrot, nrep, rank;
-  int *rowmap; /* d = 3: [nrot][n*n] source row of the table for rotation q */
-  int *modemap; /* d = 2: [nh] source mode for the 90-degree rotation, <0: -1-idx, conjugate */
-  size_t ntot, nh;
-  double ku, R, Rp, a, b, svd_tol;
-  double *dir, *dw, *cax;
-  fftw_complex *A, *W;   /* [nrep][rank][nh]; direction i + npair = -(direction i),
-                            direction r*nrot + q = (rot90 about z)^q (direction r*nrot);
-                            reduced: one table per fundamental direction */
-  double *lossk;         /* [nh] */
-  double *rin, *lossr;   /* [ntot] */
-  fftw_complex *F, *S0;  /* [nh] */
-  /* per thread t: G[2t..], S[4t..], u[4t..], ph[t], acc[t] */
-  fftw_complex **G, **S, **ph;
-  double **u, **acc;
-  fftw_plan p_r2c, p_c2r, p_c2r1;
-  int ffts;
-  double t_fft;
-  /* symmetry reduction (sym > KS_SYM_NONE): group H = reflections x perms */
-  int sym, horder, nperm, perm[6][3];
-  fftw_complex *lossc;   /* [nh] sum over fundamental directions of w conj(A) W */
-  double *symtmp;        /* [ntot] */
-};
 
 /* Signed wavenumber index of position j on an axis of length n. */
 static int kidx(int j, int n) { return j < n / 2 ? j : j - n; }
@@ -300,7 +272,7 @@ static int reduce_dirs(ks_collision *op, int sym) {
 
 /* a <- average of a over H (reflections, then the permutations; H is their
  * semidirect product, so this is the average over all of H). */
-static void sym_average(const ks_collision *op, double *restrict a) {
+void ks_collision_sym_average(const ks_collision *op, double *restrict a) {
   const int n = op->n, d = op->d;
   const size_t ntot = op->ntot;
   for (int ax = 0; ax < d; ax++) {
@@ -371,16 +343,8 @@ static void sym_average(const ks_collision *op, double *restrict a) {
   for (size_t i = 0; i < ntot; i++) a[i] = f * t[i];
 }
 
-/* Low-rank factors: A_p(x) = sum_q ca[q][p] e^{i sa r_q x} (l-side) and
- * W_p = F_perp * sum_q cw[q][p] e^{-i b r_q x} (hard) or sum_t cw[t][p] h_t(q)
- * (Maxwell).  Computed once at create. */
-typedef struct lr_fac {
-  int kind; /* 0 = hard alpha=1 analytic, 1 = hard SVD, 2 = Maxwell SVD */
-  int Q, T, P;
-  double *r, *s, *ca, *cw; /* ca[q*P+p], cw[q*P+p] */
-} lr_fac;
 
-static void lr_free(lr_fac *f) {
+void ks_collision_lr_free(lr_fac *f) {
   free(f->r);
   free(f->s);
   free(f->ca);
@@ -506,18 +470,12 @@ out:
   return rc;
 }
 
-/* Fills the tables A, W for direction i (thread-safe; scratch from the caller). */
-static void fill_tables(ks_collision *op, const lr_fac *f, int i, double complex *ea,
-                        double complex *eb) {
-  const int d = op->d, n = op->n, nl = op->nl, P = f->P;
-  const double *nv = op->dir + 3 * (size_t)i * op->nrot;
-  const size_t nh = op->nh;
-  double complex *A = (double complex *)op->A + (size_t)i * P * nh;
-  double complex *W = (double complex *)op->W + (size_t)i * P * nh;
-  const int Q = f->Q;
+void ks_collision_axis_exp(const ks_collision *op, const lr_fac *f, const double *nv,
+                           double complex *ea, double complex *eb) {
+  const int d = op->d, n = op->n;
   /* per-axis exponentials: ea[(q*d+ax)*n + j] = e^{i sa r_q k_j n_ax} */
   if (f->kind != 0)
-    for (int q = 0; q < Q; q++)
+    for (int q = 0; q < f->Q; q++)
       for (int ax = 0; ax < d; ax++)
         for (int j = 0; j < n; j++) {
           double kx = op->ku * kidx(j, n) * nv[ax];
@@ -525,62 +483,80 @@ static void fill_tables(ks_collision *op, const lr_fac *f, int i, double complex
           ea[((size_t)q * d + ax) * n + j] = cexp(I * sa * f->r[q] * kx);
           eb[((size_t)q * d + ax) * n + j] = cexp(-I * op->b * f->r[q] * kx);
         }
+}
+
+void ks_collision_table_mode(const ks_collision *op, const lr_fac *f, const double *nv, const int j[3],
+                             const double complex *ea, const double complex *eb,
+                             double complex *A, double complex *W, size_t nh, size_t idx) {
+  const int d = op->d, n = op->n, P = f->P, Q = f->Q;
+  int nyq = 0;
+  double k[3] = {0, 0, 0};
+  for (int ax = 0; ax < d; ax++) {
+    if (j[ax] == n / 2) nyq = 1;
+    k[ax] = op->ku * kidx(j[ax], n);
+  }
+  if (nyq) {
+    for (int p = 0; p < P; p++) A[(size_t)p * nh + idx] = W[(size_t)p * nh + idx] = 0;
+    return;
+  }
+  double x = k[0] * nv[0] + k[1] * nv[1] + k[2] * nv[2];
+  double qp;
+  if (d == 2) qp = -k[0] * nv[1] + k[1] * nv[0];
+  else {
+    double e0 = k[0] - x * nv[0], e1 = k[1] - x * nv[1], e2 = k[2] - x * nv[2];
+    qp = sqrt(e0 * e0 + e1 * e1 + e2 * e2);
+  }
+  if (f->kind == 0) {
+    A[idx] = rint_exp(x, op->R);
+    W[idx] = fperp(d, qp, op->Rp);
+    return;
+  }
+  double complex sa[512], sw[512];
+  for (int p = 0; p < P; p++) sa[p] = sw[p] = 0;
+  for (int q = 0; q < Q; q++) {
+    double complex e = 1, e2 = 1;
+    for (int ax = 0; ax < d; ax++) {
+      e *= ea[((size_t)q * d + ax) * n + j[ax]];
+      if (f->kind == 1) e2 *= eb[((size_t)q * d + ax) * n + j[ax]];
+    }
+    const double *c = f->ca + (size_t)q * P;
+    for (int p = 0; p < P; p++) sa[p] += c[p] * e;
+    if (f->kind == 1) {
+      const double *cw = f->cw + (size_t)q * P;
+      for (int p = 0; p < P; p++) sw[p] += cw[p] * e2;
+    }
+  }
+  if (f->kind == 1) {
+    double fp = fperp(d, qp, op->Rp);
+    for (int p = 0; p < P; p++) sw[p] *= fp;
+  } else {
+    for (int t = 0; t < f->T; t++) {
+      double h = d == 2 ? 2 * cos(qp * f->s[t]) : gsl_sf_bessel_J0(qp * f->s[t]);
+      const double *cw = f->cw + (size_t)t * P;
+      for (int p = 0; p < P; p++) sw[p] += cw[p] * h;
+    }
+  }
+  for (int p = 0; p < P; p++) {
+    A[(size_t)p * nh + idx] = sa[p];
+    W[(size_t)p * nh + idx] = sw[p];
+  }
+}
+
+/* Fills the tables A, W for direction i (thread-safe; scratch from the caller). */
+static void fill_tables(ks_collision *op, const lr_fac *f, int i, double complex *ea,
+                        double complex *eb) {
+  const int d = op->d, n = op->n, nl = op->nl;
+  const double *nv = op->dir + 3 * (size_t)i * op->nrot;
+  const size_t nh = op->nh;
+  double complex *A = (double complex *)op->A + (size_t)i * f->P * nh;
+  double complex *W = (double complex *)op->W + (size_t)i * f->P * nh;
+  ks_collision_axis_exp(op, f, nv, ea, eb);
   for (size_t idx = 0; idx < nh; idx++) {
     int jl = (int)(idx % (size_t)nl), rest = (int)(idx / (size_t)nl);
-    int j[3];
+    int j[3] = {0, 0, 0};
     if (d == 2) { j[0] = rest; j[1] = jl; }
     else { j[0] = rest / n; j[1] = rest % n; j[2] = jl; }
-    int nyq = 0;
-    double k[3] = {0, 0, 0};
-    for (int ax = 0; ax < d; ax++) {
-      if (j[ax] == n / 2) nyq = 1;
-      k[ax] = op->ku * kidx(j[ax], n);
-    }
-    if (nyq) {
-      for (int p = 0; p < P; p++) A[(size_t)p * nh + idx] = W[(size_t)p * nh + idx] = 0;
-      continue;
-    }
-    double x = k[0] * nv[0] + k[1] * nv[1] + k[2] * nv[2];
-    double qp;
-    if (d == 2) qp = -k[0] * nv[1] + k[1] * nv[0];
-    else {
-      double e0 = k[0] - x * nv[0], e1 = k[1] - x * nv[1], e2 = k[2] - x * nv[2];
-      qp = sqrt(e0 * e0 + e1 * e1 + e2 * e2);
-    }
-    if (f->kind == 0) {
-      A[idx] = rint_exp(x, op->R);
-      W[idx] = fperp(d, qp, op->Rp);
-      continue;
-    }
-    double complex sa[512], sw[512];
-    for (int p = 0; p < P; p++) sa[p] = sw[p] = 0;
-    for (int q = 0; q < Q; q++) {
-      double complex e = 1, e2 = 1;
-      for (int ax = 0; ax < d; ax++) {
-        e *= ea[((size_t)q * d + ax) * n + j[ax]];
-        if (f->kind == 1) e2 *= eb[((size_t)q * d + ax) * n + j[ax]];
-      }
-      const double *c = f->ca + (size_t)q * P;
-      for (int p = 0; p < P; p++) sa[p] += c[p] * e;
-      if (f->kind == 1) {
-        const double *cw = f->cw + (size_t)q * P;
-        for (int p = 0; p < P; p++) sw[p] += cw[p] * e2;
-      }
-    }
-    if (f->kind == 1) {
-      double fp = fperp(d, qp, op->Rp);
-      for (int p = 0; p < P; p++) sw[p] *= fp;
-    } else {
-      for (int t = 0; t < f->T; t++) {
-        double h = d == 2 ? 2 * cos(qp * f->s[t]) : gsl_sf_bessel_J0(qp * f->s[t]);
-        const double *cw = f->cw + (size_t)t * P;
-        for (int p = 0; p < P; p++) sw[p] += cw[p] * h;
-      }
-    }
-    for (int p = 0; p < P; p++) {
-      A[(size_t)p * nh + idx] = sa[p];
-      W[(size_t)p * nh + idx] = sw[p];
-    }
+    ks_collision_table_mode(op, f, nv, j, ea, eb, A, W, nh, idx);
   }
 }
 
@@ -701,12 +677,11 @@ int ks_collision_memory_estimate(const ks_grid *grid, const ks_model *model,
   return collision_build(grid, model, opt, &op, bytes);
 }
 
-/* With estimate != NULL: sizes only (the directions and the low-rank
- * factors are computed, no table is allocated); *out stays NULL. */
-static int collision_build(const ks_grid *grid, const ks_model *model,
-                           const ks_collision_options *opt, ks_collision **out, size_t *estimate) {
-  if (!out) return KS_EINVAL;
+int ks_collision_setup(const ks_grid *grid, const ks_model *model, const ks_collision_options *opt,
+                       ks_collision **out, lr_fac *fo) {
+  if (!out || !fo) return KS_EINVAL;
   *out = NULL;
+  memset(fo, 0, sizeof *fo);
   if (ks_grid_check(grid) != KS_OK || !model || ks_model_check(model, NULL, 0) != KS_OK)
     return KS_EINVAL;
   if (model->dim != grid->dim) return KS_EINVAL;
@@ -782,12 +757,31 @@ static int collision_build(const ks_grid *grid, const ks_model *model,
   for (int j = 0; j < op->n; j++) op->cax[j] = ks_grid_coord(grid, j);
 
   lr_fac f;
-  if ((rc = lr_build(op, &f))) { lr_free(&f); goto fail; }
-  if (f.P > 512) { lr_free(&f); rc = KS_EINVAL; goto fail; }
+  if ((rc = lr_build(op, &f))) { ks_collision_lr_free(&f); goto fail; }
+  if (f.P > 512) { ks_collision_lr_free(&f); rc = KS_EINVAL; goto fail; }
   op->rank = f.P;
+  *fo = f;
+  *out = op;
+  return KS_OK;
+fail:
+  ks_collision_free(&op);
+  return rc;
+}
+
+/* With estimate != NULL: sizes only (the directions and the low-rank
+ * factors are computed, no table is allocated); *out stays NULL. */
+static int collision_build(const ks_grid *grid, const ks_model *model,
+                           const ks_collision_options *opt, ks_collision **out, size_t *estimate) {
+  if (!out) return KS_EINVAL;
+  *out = NULL;
+  lr_fac f;
+  ks_collision *op = NULL;
+  int rc = ks_collision_setup(grid, model, opt, &op, &f);
+  if (rc) return rc;
+  const ks_collision_options o = op->o;
   if (estimate) {
     *estimate = collision_bytes(op, &f);
-    lr_free(&f);
+    ks_collision_lr_free(&f);
     ks_collision_free(&op);
     return KS_OK;
   }
@@ -801,7 +795,7 @@ static int collision_build(const ks_grid *grid, const ks_model *model,
   op->F = fftw_alloc_complex(nh);
   op->S0 = fftw_alloc_complex(nh);
   if (!op->A || !op->W || !op->lossk || !op->rin || !op->lossr || !op->F || !op->S0) {
-    lr_free(&f);
+    ks_collision_lr_free(&f);
     rc = KS_ENOMEM;
     goto fail;
   }
@@ -812,7 +806,7 @@ static int collision_build(const ks_grid *grid, const ks_model *model,
   op->ph = calloc(T, sizeof *op->ph);
   op->acc = calloc(T, sizeof *op->acc);
   if (!op->G || !op->S || !op->u || !op->ph || !op->acc) {
-    lr_free(&f);
+    ks_collision_lr_free(&f);
     rc = KS_ENOMEM;
     goto fail;
   }
@@ -820,7 +814,7 @@ static int collision_build(const ks_grid *grid, const ks_model *model,
     op->lossc = fftw_alloc_complex(nh);
     op->symtmp = fftw_alloc_real(ntot);
     if (!op->lossc || !op->symtmp) {
-      lr_free(&f);
+      ks_collision_lr_free(&f);
       rc = KS_ENOMEM;
       goto fail;
     }
@@ -836,7 +830,7 @@ static int collision_build(const ks_grid *grid, const ks_model *model,
     bad |= !(op->ph[t] = fftw_alloc_complex((size_t)3 * op->n));
     bad |= !(op->acc[t] = fftw_alloc_real(ntot));
     if (bad) {
-      lr_free(&f);
+      ks_collision_lr_free(&f);
       rc = KS_ENOMEM;
       goto fail;
     }
@@ -862,7 +856,7 @@ static int collision_build(const ks_grid *grid, const ks_model *model,
       free(ea);
       free(eb);
     }
-    lr_free(&f);
+    ks_collision_lr_free(&f);
     if (err) { rc = KS_ENOMEM; goto fail; }
   }
   /* loss multiplier = gain factors at k = 0 */
@@ -951,17 +945,18 @@ static int small_solve(int m, double M[4][4], double *y) {
 }
 
 /* Mass + momentum correction J += |phi| (l0 + l.c), least squares
- * (|wref| instead of |phi| when frozen weights are set). */
-static int conserve(const ks_collision *op, const double *phi, double *J) {
-  if (op->wref) phi = op->wref;
-  const int m = op->d + 1, n = op->n, d = op->d;
-  const size_t rows = op->ntot / (size_t)n;
-  double M[4][4] = {{0}}, y[4] = {0};
-  double sw = 0, swc[3] = {0, 0, 0}, swcc[3][3] = {{0}}, sj = 0, sjc[3] = {0, 0, 0};
-  for (size_t row = 0; row < rows; row++) {
+ * (|wref| instead of |phi| when frozen weights are set).  The sums: s[0] =
+ * sum w, s[1 + a] = sum w c_a, s[4 + 3a + b] = sum w c_a c_b, s[13] = sum J,
+ * s[14 + a] = sum J c_a, with w = |phi|. */
+void ks_collision_conserve_sums(const ks_collision *op, const double *phi, double *J, size_t row0,
+                                size_t row1, double s[KS_CONSERVE_NSUM]) {
+  const int n = op->n, d = op->d;
+  double *sw = s, *swc = s + 1, *sj = s + 13, *sjc = s + 14;
+  double (*swcc)[3] = (double (*)[3])(s + 4);
+  for (size_t row = row0; row < row1; row++) {
     const int j0 = d == 2 ? (int)row : (int)(row / (size_t)n), j1 = (int)(row % (size_t)n);
-    double *Jr = J + row * (size_t)n;
-    const double *pr = phi + row * (size_t)n;
+    double *Jr = J + (row - row0) * (size_t)n;
+    const double *pr = phi + (row - row0) * (size_t)n;
     if (j0 == 0 || (d == 3 && j1 == 0)) { /* periodic seam c = -L: see header comment */
       memset(Jr, 0, sizeof(double) * (size_t)n);
       continue;
@@ -980,8 +975,8 @@ static int conserve(const ks_collision *op, const double *phi, double *J) {
     /* accumulate sums of w e_a e_b and J e_a with e = (1, c) */
     const int last = d - 1; /* the fast axis */
     const double cr[3] = {c0, d == 3 ? c1 : 0, 0};
-    sw += rw;
-    sj += rj;
+    *sw += rw;
+    *sj += rj;
     for (int a = 0; a < last; a++) {
       swc[a] += rw * cr[a];
       sjc[a] += rj * cr[a];
@@ -993,54 +988,61 @@ static int conserve(const ks_collision *op, const double *phi, double *J) {
     sjc[last] += rjc;
     swcc[last][last] += rwcc;
   }
-  M[0][0] = sw;
-  y[0] = -sj;
+}
+
+int ks_collision_conserve_solve(const ks_collision *op, const double s[KS_CONSERVE_NSUM], double y[4]) {
+  const int d = op->d;
+  double M[4][4] = {{0}};
+  M[0][0] = s[0];
+  y[0] = -s[13];
   for (int a = 0; a < d; a++) {
-    M[0][a + 1] = M[a + 1][0] = swc[a];
-    y[a + 1] = -sjc[a];
-    for (int b = 0; b < d; b++) M[a + 1][b + 1] = swcc[a][b];
+    M[0][a + 1] = M[a + 1][0] = s[1 + a];
+    y[a + 1] = -s[14 + a];
+    for (int b = 0; b < d; b++) M[a + 1][b + 1] = s[4 + 3 * a + b];
   }
-  int rc = small_solve(m, M, y);
-  if (rc) return rc;
-  for (size_t row = 0; row < rows; row++) {
+  return small_solve(d + 1, M, y);
+}
+
+void ks_collision_conserve_add(const ks_collision *op, const double y[4], const double *phi, double *J,
+                               size_t row0, size_t row1) {
+  const int n = op->n, d = op->d;
+  for (size_t row = row0; row < row1; row++) {
     const int j0 = d == 2 ? (int)row : (int)(row / (size_t)n), j1 = (int)(row % (size_t)n);
     if (j0 == 0 || (d == 3 && j1 == 0)) continue;
     double base = y[0] + y[1] * op->cax[j0] + (d == 3 ? y[2] * op->cax[j1] : 0.0);
     const double yl = y[d];
-    double *Jr = J + row * (size_t)n;
-    const double *pr = phi + row * (size_t)n;
+    double *Jr = J + (row - row0) * (size_t)n;
+    const double *pr = phi + (row - row0) * (size_t)n;
     for (int k = 1; k < n; k++) Jr[k] += fabs(pr[k]) * (base + yl * op->cax[k]);
   }
-  return KS_OK;
 }
 
-/* A G+, W G+, conj(A) G-, conj(W) G- for one mode (complex as 2 doubles). */
-static inline void factor_products(double ar, double ai, double wr, double wi,
-                                   const double *restrict gp, const double *restrict gm,
-                                   double *restrict s1, double *restrict s2,
-                                   double *restrict s3, double *restrict s4) {
-  const double pr = gp[0], pi = gp[1], mr = gm[0], mi = gm[1];
-  s1[0] = ar * pr - ai * pi;
-  s1[1] = ar * pi + ai * pr;
-  s2[0] = wr * pr - wi * pi;
-  s2[1] = wr * pi + wi * pr;
-  s3[0] = ar * mr + ai * mi;
-  s3[1] = ar * mi - ai * mr;
-  s4[0] = wr * mr + wi * mi;
-  s4[1] = wr * mi - wi * mr;
+static int conserve(const ks_collision *op, const double *phi, double *J) {
+  if (op->wref) phi = op->wref;
+  const size_t rows = op->ntot / (size_t)op->n;
+  double s[KS_CONSERVE_NSUM] = {0}, y[4] = {0};
+  ks_collision_conserve_sums(op, phi, J, 0, rows, s);
+  int rc = ks_collision_conserve_solve(op, s, y);
+  if (rc) return rc;
+  ks_collision_conserve_add(op, y, phi, J, 0, rows);
+  return KS_OK;
 }
 
 /* e^{i D l.n} f_l into g and, when gb is given, the conjugate phase into gb
  * (complex as 2 doubles); ph: 3n scratch. */
-static void phase_shift(const ks_collision *op, const double *nv, double D, const double *restrict f2,
-                        double complex *ph, double *restrict g, double *restrict gb) {
+void ks_collision_phase_shift(const ks_collision *op, const double *nv, double D, const double *restrict f2,
+                              double complex *ph, double *restrict g, double *restrict gb, int rows,
+                              int ytr) {
   const int d = op->d, n = op->n, nl = op->nl;
   for (int ax = 0; ax < d; ax++)
     for (int j = 0; j < n; j++) ph[ax * n + j] = cexp(I * D * op->ku * kidx(j, n) * nv[ax]);
   const double *pl = (const double *)ph + 2 * (size_t)(d - 1) * n;
-  const int rows = (int)(op->nh / (size_t)nl);
   for (int row = 0; row < rows; row++) {
     int j0 = d == 2 ? row : row / n, j1 = row % n;
+    if (ytr >= 0) { /* transposed slab: row = (y - ytr) n + x */
+      j0 = row % n;
+      j1 = ytr + row / n;
+    }
     double complex pr = ph[j0];
     if (d == 3) pr *= ph[n + j1];
     const double prr = creal(pr), pri = cimag(pr);
@@ -1065,7 +1067,7 @@ static void phase_shift(const ks_collision *op, const double *nv, double D, cons
 #else
 #define KS_CLONES
 #endif
-KS_CLONES static void mul2(const double *restrict a2, const double *restrict w2, const double *restrict gp,
+KS_CLONES void ks_collision_mul2(const double *restrict a2, const double *restrict w2, const double *restrict gp,
                            double *restrict s1, double *restrict s2, size_t nh) {
   for (size_t k = 0; k < 2 * nh; k += 2) {
     const double pr = gp[k], pi = gp[k + 1];
@@ -1088,7 +1090,7 @@ static int apply_reduced(ks_collision *op, const double *phi, double D, double *
   const double scale = 1.0 / (double)ntot;
   double *phis = op->rin;
   memcpy(phis, phi, sizeof(double) * ntot);
-  sym_average(op, phis);
+  ks_collision_sym_average(op, phis);
   fftw_execute_dft_r2c(op->p_r2c, phis, op->F); /* preserves phis (out of place r2c) */
   double complex *F = (double complex *)op->F;
   for (size_t i = 0; i < nh; i++) F[i] *= scale;
@@ -1112,13 +1114,14 @@ static int apply_reduced(ks_collision *op, const double *phi, double D, double *
     for (int it = 0; it < nitem; it++) {
       const int i = it / P, p = it % P;
       if (i != last && D != 0.0) {
-        phase_shift(op, op->dir + 3 * i, D, (const double *)F, (double complex *)op->ph[t], ga, NULL);
+        ks_collision_phase_shift(op, op->dir + 3 * i, D, (const double *)F, (double complex *)op->ph[t], ga, NULL,
+                                 (int)(nh / (size_t)op->nl), -1);
         gp = ga;
       }
       last = i;
       const double *restrict a2 = (const double *)(A + ((size_t)i * P + p) * nh);
       const double *restrict w2 = (const double *)(W + ((size_t)i * P + p) * nh);
-      mul2(a2, w2, gp, s1, s2, nh);
+      ks_collision_mul2(a2, w2, gp, s1, s2, nh);
       fftw_execute_dft_c2r(op->p_c2r1, (fftw_complex *)s1, u1);
       fftw_execute_dft_c2r(op->p_c2r1, (fftw_complex *)s2, v1);
       acc_uv(acc, op->dw[i], u1, v1, ntot);
@@ -1130,7 +1133,7 @@ static int apply_reduced(ks_collision *op, const double *phi, double D, double *
     for (int t = 0; t < T; t++) s += op->acc[t][k];
     J[k] = ge * (s - phis[k] * op->lossr[k]);
   }
-  sym_average(op, J);
+  ks_collision_sym_average(op, J);
   if (op->o.conservative > 0) return conserve(op, phis, J);
   return KS_OK;
 }
@@ -1175,7 +1178,7 @@ int ks_collision_apply(ks_collision *op, const double *phi, double D, double *J)
       const double *gp = (const double *)F, *gm = (const double *)F;
       if (D != 0.0) {
         double *restrict ga = (double *)op->G[2 * t], *restrict gb = (double *)op->G[2 * t + 1];
-        phase_shift(op, nv, D, (const double *)F, ph, ga, gb);
+        ks_collision_phase_shift(op, nv, D, (const double *)F, ph, ga, gb, (int)(nh / (size_t)nl), -1);
         gp = ga;
         gm = gb;
       }
@@ -1192,14 +1195,14 @@ int ks_collision_apply(ks_collision *op, const double *phi, double D, double *J)
             const int mm = mmap[k2];
             const size_t kk = 2 * (size_t)(mm >= 0 ? mm : -1 - mm), k = 2 * k2;
             const double sg = mm >= 0 ? 1.0 : -1.0;
-            factor_products(a2[kk], sg * a2[kk + 1], w2[kk], sg * w2[kk + 1], gp + k, gm + k,
+            ks_collision_factor_products(a2[kk], sg * a2[kk + 1], w2[kk], sg * w2[kk + 1], gp + k, gm + k,
                             s1 + k, s2 + k, s3 + k, s4 + k);
           }
         } else {
           for (int row = 0; row < rows; row++) {
             const size_t kd = 2 * (size_t)row * nl, ks = 2 * (size_t)(rm ? rm[row] : row) * nl;
             for (int jl = 0; jl < 2 * nl; jl += 2)
-              factor_products(a2[ks + jl], a2[ks + jl + 1], w2[ks + jl], w2[ks + jl + 1],
+              ks_collision_factor_products(a2[ks + jl], a2[ks + jl + 1], w2[ks + jl], w2[ks + jl + 1],
                               gp + kd + jl, gm + kd + jl, s1 + kd + jl, s2 + kd + jl,
                               s3 + kd + jl, s4 + kd + jl);
           }
