@@ -29,3 +29,15 @@ set_tests_properties(mpi_table PROPERTIES LABELS "quick;mpi" TIMEOUT 120)
 add_test(NAME mpi_scene COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi_scene.sh ${KS_MPIRUN} ${KS_CLI}
          ${CMAKE_CURRENT_BINARY_DIR}/mpi_scene_out)
 set_tests_properties(mpi_scene PROPERTIES LABELS "long;mpi" TIMEOUT 300)
+# The distributed 3D collision operator (FFTW-MPI slabs) against the serial
+# one: N = 32, one apply, 2 ranks and 3 (uneven slabs), with and without the
+# symmetry reduction; <= 1e-12 relative (test_collision_mpi.c).
+add_executable(test_collision_mpi test_collision_mpi.c)
+ks_target_flags(test_collision_mpi)
+target_link_libraries(test_collision_mpi PRIVATE kinsolve MPI::MPI_C m)
+target_compile_definitions(test_collision_mpi PRIVATE KS_HAVE_MPI=1)
+foreach(np 2 3)
+  add_test(NAME mpi_collision_np${np}
+    COMMAND ${KS_MPIRUN} --allow-run-as-root --oversubscribe -np ${np} $<TARGET_FILE:test_collision_mpi>)
+  set_tests_properties(mpi_collision_np${np} PROPERTIES LABELS "quick;mpi" TIMEOUT 120)
+endforeach()
