@@ -8,6 +8,10 @@
 #include "kinsolve/ks_collision.h"
 #include "kinsolve/ks_sonine.h"
 #include "kinsolve/ks_io.h"
+#include "kinsolve/ks_par.h"
+#ifdef KS_HAVE_MPI
+#include "kinsolve/ks_collision_mpi.h"
+#endif
 
 #include <fftw3.h>
 #include <math.h>
@@ -25,6 +29,9 @@ static const char help[] =
     "also the exact values M2 = -(d/2) zeta*(alpha, Delta*, a2=0) of (3.14) and\n"
     "M4 = pref d B0/8 of Appendix (A3), and the errors (relative; absolute where the\n"
     "exact value is 0).\n\n"
+    "In an MPI build (-DKS_MPI=ON), --dim 3 uses the distributed operator: FFTW-MPI\n"
+    "slab transforms over the ranks of mpirun, one thread per rank; --json adds\n"
+    "\"ranks\" and the time in the transforms and transposes (docs/mpi.md).\n\n"
     "%s"
     "Other options:\n"
     "  --grid N          points per axis, even, 8 <= N <= 512 (default 64)\n"
@@ -209,12 +216,13 @@ static int parse(int argc, char **argv, op_args *a) {
   return KS_EXIT_OK;
 }
 
-/* One operator on one state: moments + timing. */
+/* One operator on one state: moments + timing (tr_ms..share: distributed only). */
 typedef struct {
   ks_grid_moments mo;
   double ms, cpu_ms, fft_ms;
   int ffts, order, fund;
   ks_collision_options used;
+  double tr_ms, ex_ms, transpose_ms, share;
 } op_result;
 
 static int run_one(const ks_grid *g, const ks_model *m, const ks_collision_options *o,
@@ -253,6 +261,67 @@ static int run_one(const ks_grid *g, const ks_model *m, const ks_collision_optio
   else ks_collision_free(&op);
   return rc;
 }
+
+#ifdef KS_HAVE_MPI
+/* The distributed operator (d = 3 in an MPI build, any number of ranks): each
+ * rank applies on its x-slab; the time of an apply is the slowest rank's
+ * (barrier before each); J is gathered for the moments.  Communication share:
+ * FFTs per apply x the median time of one bare transpose, over the apply. */
+static int run_one_mpi(const ks_grid *g, const ks_model *m, const ks_collision_options *o,
+                       const double *phi, double D, int repeat, double *J, op_result *res) {
+  ks_collision_mpi *op = NULL;
+  int rc = ks_collision_mpi_create(g, m, o, MPI_COMM_WORLD, &op);
+  if (rc) return rc;
+  const int P = ks_par_size();
+  ptrdiff_t n0 = 0, x0 = 0;
+  ks_collision_mpi_slab(op, &n0, &x0);
+  const size_t plane = (size_t)g->n * (size_t)g->n;
+  double *Jl = malloc(sizeof(double) * (n0 ? (size_t)n0 * plane : 1));
+  double *tw = malloc(sizeof(double) * (size_t)repeat), *tc = malloc(sizeof(double) * (size_t)repeat);
+  int *cnt = malloc(sizeof(int) * (size_t)P), *dsp = malloc(sizeof(int) * (size_t)P);
+  int ok = Jl && tw && tc && cnt && dsp, all = 0;
+  MPI_Allreduce(&ok, &all, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
+  rc = all ? KS_OK : KS_ENOMEM;
+  for (int r = 0; r < repeat && !rc; r++) {
+    MPI_Barrier(MPI_COMM_WORLD);
+    double t0 = MPI_Wtime(), c0 = ks_cpu_seconds();
+    rc = ks_collision_mpi_apply(op, phi + (size_t)x0 * plane, D, Jl);
+    double t = 1e3 * (MPI_Wtime() - t0), c = 1e3 * (ks_cpu_seconds() - c0);
+    MPI_Allreduce(&t, &tw[r], 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+    MPI_Allreduce(&c, &tc[r], 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+  }
+  if (!rc) {
+    int c = (int)((size_t)n0 * plane);
+    MPI_Allgather(&c, 1, MPI_INT, cnt, 1, MPI_INT, MPI_COMM_WORLD);
+    for (int r = 0, s = 0; r < P; r++) {
+      dsp[r] = s;
+      s += cnt[r];
+    }
+    MPI_Allgatherv(Jl, c, MPI_DOUBLE, J, cnt, dsp, MPI_DOUBLE, MPI_COMM_WORLD);
+    res->ms = median(tw, repeat);
+    res->cpu_ms = median(tc, repeat);
+    ks_grid_moments_of(g, J, &res->mo);
+    long na = 0;
+    double str = 0, sex = 0, stp = 0;
+    ks_collision_mpi_stats(op, &res->ffts, &na, &str, &sex);
+    rc = ks_collision_mpi_time_transpose(op, 7, &stp);
+    res->tr_ms = 1e3 * str / (double)(na > 0 ? na : 1); /* rank 0's */
+    res->ex_ms = 1e3 * sex / (double)(na > 0 ? na : 1);
+    res->transpose_ms = 1e3 * stp;
+    res->share = P > 1 && res->ms > 0 ? res->ffts * res->transpose_ms / res->ms : 0.0;
+    res->fft_ms = 0; /* no serial FFT bound for the distributed transforms */
+    ks_collision_mpi_symmetry(op, NULL, &res->order, &res->fund);
+    ks_collision_mpi_get_options(op, &res->used);
+  }
+  free(Jl);
+  free(tw);
+  free(tc);
+  free(cnt);
+  free(dsp);
+  ks_collision_mpi_free(&op);
+  return rc;
+}
+#endif
 
 static int bench(const op_args *a) {
   char path[4096], png[4096], comment[512];
@@ -477,7 +546,13 @@ int ks_cmd_operator(int argc, char **argv) {
     o.symmetry = grp;
   }
   op_result res;
-  rc = run_one(&g, &a.model, &o, phi, a.delta, a.repeat, J, &res, NULL);
+  memset(&res, 0, sizeof res);
+  const int distributed = ks_par_enabled() && a.model.dim == 3;
+#ifdef KS_HAVE_MPI
+  if (distributed) rc = run_one_mpi(&g, &a.model, &o, phi, a.delta, a.repeat, J, &res);
+  else
+#endif
+    rc = run_one(&g, &a.model, &o, phi, a.delta, a.repeat, J, &res, NULL);
   free(phi);
   free(J);
   if (rc) {
@@ -521,6 +596,14 @@ int ks_cmd_operator(int argc, char **argv) {
     json_object_object_add(j, "repeat", json_object_new_int(a.repeat));
     json_object_object_add(j, "ffts_per_apply", json_object_new_int(res.ffts));
     json_object_object_add(j, "fft_bound_ms", ks_cli_json_num(res.fft_ms));
+    json_object_object_add(j, "ranks", json_object_new_int(ks_par_size()));
+    if (distributed) { /* FFTW-MPI slabs (ks_collision_mpi.h); times per apply, rank 0 */
+      json_object_object_add(j, "operator", json_object_new_string("distributed"));
+      json_object_object_add(j, "mpi_transform_ms_per_apply", ks_cli_json_num(res.tr_ms));
+      json_object_object_add(j, "mpi_exchange_ms_per_apply", ks_cli_json_num(res.ex_ms));
+      json_object_object_add(j, "mpi_transpose_ms", ks_cli_json_num(res.transpose_ms));
+      json_object_object_add(j, "mpi_comm_share", ks_cli_json_num(res.share));
+    }
     if (exact) {
       json_object_object_add(j, "M2_exact", ks_cli_json_num(M2));
       json_object_object_add(j, "M4_exact", ks_cli_json_num(M4));
@@ -531,7 +614,7 @@ int ks_cmd_operator(int argc, char **argv) {
                              ks_cli_json_num(rel_err(res.mo.mxx, M2 / a.model.dim)));
     }
     ks_cli_print_json(j);
-  } else {
+  } else if (ks_par_rank() == 0) {
     printf("operator: d=%d N=%d L=%g R=%g alpha=%g Delta*=%g dirs=%d (%s) rank=%d symmetry=%s "
            "(order %d, %d fundamental directions)\n", a.model.dim, a.grid, a.L, res.used.R,
            a.model.alpha, a.delta, res.used.n_dirs, ks_dir_set_name(res.used.dir_set), res.used.n_rank,
@@ -543,6 +626,10 @@ int ks_cmd_operator(int argc, char **argv) {
              rel_err(res.mo.m2, M2), M4, rel_err(res.mo.m4, M4));
     printf("ms_per_apply %.4g (median of %d; FFT bound %.4g ms, %d FFTs)\n", res.ms, a.repeat,
            res.fft_ms, res.ffts);
+    if (distributed)
+      printf("distributed over %d ranks: transforms %.4g ms, other exchanges %.4g ms per apply; one "
+             "transpose %.4g ms; communication share %.3g\n", ks_par_size(), res.tr_ms, res.ex_ms,
+             res.transpose_ms, res.share);
   }
   return KS_EXIT_OK;
 }
