@@ -7,7 +7,9 @@
  *   - with its reflection group (one direction per orbit; the average over the
  *     group across slabs), and
  *   - tilted by 1 + 0.3 tanh(0.7 c_x - 0.4 c_y + 0.2 c_z), which has no
- *     symmetry, with the full operator (every direction).
+ *     symmetry, with the full operator (every direction),
+ * each with both splits (KS_MPI_SLABS: FFTW-MPI transforms; KS_MPI_ITEMS:
+ * the gain items over the ranks).
  * Asserted: max |J_mpi - J_serial| / max |J_serial| <= 1e-12 and the same
  * moments of J (mass, momentum, M2, M4).  Tolerance: the two compute the
  * same sums with the same tables; only the summation order differs (the
@@ -23,7 +25,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-static int run_case(const ks_grid *g, const ks_model *m, const double *phi, int sym, const char *name) {
+static int run_case(const ks_grid *g, const ks_model *m, const double *phi, int sym, int split,
+                    const char *name) {
   const size_t tot = ks_grid_size(g), plane = (size_t)g->n * g->n;
   int P = ks_par_size(), me = ks_par_rank();
   ks_collision_options o;
@@ -37,7 +40,7 @@ static int run_case(const ks_grid *g, const ks_model *m, const double *phi, int 
   int *cnt = malloc(sizeof(int) * P), *dsp = malloc(sizeof(int) * P);
   if (!Js || !Jg || !cnt || !dsp) return 1;
   KS_CHECK(ks_collision_create(g, m, &o, &ser) == KS_OK, "%s: serial create", name);
-  KS_CHECK(ks_collision_mpi_create(g, m, &o, MPI_COMM_WORLD, &dis) == KS_OK, "%s: mpi create", name);
+  KS_CHECK(ks_collision_mpi_create(g, m, &o, MPI_COMM_WORLD, split, &dis) == KS_OK, "%s: mpi create", name);
   if (!ser || !dis) return 1;
   KS_CHECK(ks_collision_apply(ser, phi, 0.3, Js) == KS_OK, "%s: serial apply", name);
   ptrdiff_t n0 = 0, x0 = 0;
@@ -109,7 +112,8 @@ int main(int argc, char **argv) {
       ks_grid_fill_init(&g, &b, p2))
     return ks_par_finish(3);
   for (size_t k = 0; k < tot; k++) phi[k] = 0.5 * (phi[k] + p2[k]);
-  int rc = run_case(&g, &m, phi, KS_SYM_REFLECT, "reflect");
+  int rc = run_case(&g, &m, phi, KS_SYM_REFLECT, KS_MPI_SLABS, "slabs reflect");
+  if (!rc) rc = run_case(&g, &m, phi, KS_SYM_REFLECT, KS_MPI_ITEMS, "items reflect");
   const int n = g.n;
   for (int i = 0; i < n; i++)
     for (int j = 0; j < n; j++)
@@ -117,7 +121,8 @@ int main(int argc, char **argv) {
         double cx = ks_grid_coord(&g, i), cy = ks_grid_coord(&g, j), cz = ks_grid_coord(&g, k);
         phi[((size_t)i * n + j) * n + k] *= 1.0 + 0.3 * tanh(0.7 * cx - 0.4 * cy + 0.2 * cz);
       }
-  if (!rc) rc = run_case(&g, &m, phi, KS_SYM_NONE, "none");
+  if (!rc) rc = run_case(&g, &m, phi, KS_SYM_NONE, KS_MPI_SLABS, "slabs none");
+  if (!rc) rc = run_case(&g, &m, phi, KS_SYM_NONE, KS_MPI_ITEMS, "items none");
   free(phi);
   free(p2);
   if (rc) ks_test_failures++;

@@ -17,7 +17,18 @@
  * and of J (2 n^3 doubles received per rank and apply).  Without a group
  * (KS_SYM_NONE) every direction has its own table (no rotation sharing: the
  * 90-degree rotations mix the y-slabs).  One thread per rank
- * (options.threads is ignored). */
+ * (options.threads is ignored).
+ *
+ * Two ways to split the work (ks_mpi_split):
+ *  - KS_MPI_SLABS: the above; every FFT is distributed (one global transpose
+ *    each, 2 + 2 P n_f or 2 + 4 P n_pair per apply), tables / ranks;
+ *  - KS_MPI_ITEMS: the gain items (fundamental direction x rank term, or
+ *    direction pair) are split in contiguous blocks over the ranks; every
+ *    rank runs local serial FFTs on the whole grid and holds all tables (the
+ *    serial operator's memory on every rank); per apply one MPI_Allgatherv of
+ *    phi and one MPI_Allreduce of n^3 doubles.  At most as many busy ranks
+ *    as items.
+ * Both give the serial J up to round-off, on the same slabs. */
 #ifndef KS_COLLISION_MPI_H
 #define KS_COLLISION_MPI_H
 
@@ -32,11 +43,13 @@ extern "C" {
 
 typedef struct ks_collision_mpi ks_collision_mpi;
 
+typedef enum { KS_MPI_SLABS = 0, KS_MPI_ITEMS = 1 } ks_mpi_split;
+
 /* Collective.  Same arguments and checks as ks_collision_create, d = 3 only
  * (KS_EUNSUPPORTED otherwise); every rank passes the same values.  A
  * failure on any rank is returned on every rank. */
 int ks_collision_mpi_create(const ks_grid *grid, const ks_model *model,
-                            const ks_collision_options *opt, MPI_Comm comm,
+                            const ks_collision_options *opt, MPI_Comm comm, int split,
                             ks_collision_mpi **out);
 /* The rank's x-slab: n0 planes from x0 (n0 may be 0). */
 int ks_collision_mpi_slab(const ks_collision_mpi *op, ptrdiff_t *n0, ptrdiff_t *x0);
@@ -49,14 +62,16 @@ int ks_collision_mpi_symmetry(const ks_collision_mpi *op, int *group, int *order
 void ks_collision_mpi_get_options(const ks_collision_mpi *op, ks_collision_options *o);
 /* Counts and times of this rank since create (pointers may be NULL): FFTs
  * per apply, applies, seconds inside the distributed transforms (the
- * fftw_execute calls of the MPI plans: local FFTs and the transposes), and
- * seconds in the other exchanges (the gathers for the symmetry average, the
- * correction's MPI_Allreduce). */
+ * fftw_execute calls of the MPI plans: local FFTs and the transposes; 0 for
+ * KS_MPI_ITEMS), and seconds in the other exchanges (the gathers for the
+ * symmetry average, the correction's MPI_Allreduce; KS_MPI_ITEMS: the gather
+ * of phi and the MPI_Allreduce of the gain). */
 int ks_collision_mpi_stats(const ks_collision_mpi *op, int *ffts_per_apply, long *applies,
                            double *sec_transforms, double *sec_exchange);
 /* Collective.  Median over `repeat` (>= 1) runs of the global transpose
  * that one distributed transform contains (an FFTW-MPI transpose plan of the
- * same n x n x (n/2+1) complex array): the communication part of one FFT. */
+ * same n x n x (n/2+1) complex array): the communication part of one FFT
+ * (KS_MPI_SLABS; 0 for KS_MPI_ITEMS). */
 int ks_collision_mpi_time_transpose(ks_collision_mpi *op, int repeat, double *sec);
 void ks_collision_mpi_free(ks_collision_mpi **op);
 

@@ -31,7 +31,10 @@ static const char help[] =
     "exact value is 0).\n\n"
     "In an MPI build (-DKS_MPI=ON), --dim 3 uses the distributed operator: FFTW-MPI\n"
     "slab transforms over the ranks of mpirun, one thread per rank; --json adds\n"
-    "\"ranks\" and the time in the transforms and transposes (docs/mpi.md).\n\n"
+    "\"ranks\" and the time in the transforms and transposes (docs/mpi.md).\n"
+    "  --mpi-split S     slabs | items: every FFT distributed (FFTW-MPI), or the\n"
+    "                    gain items (direction x rank term) split over the ranks with\n"
+    "                    local FFTs and one MPI_Allreduce per apply (default slabs)\n\n"
     "%s"
     "Other options:\n"
     "  --grid N          points per axis, even, 8 <= N <= 512 (default 64)\n"
@@ -83,7 +86,7 @@ static const char help[] =
 typedef struct {
   ks_model model;
   int grid, threads, repeat, dirs, rank, json, bench, quick, nocorr, estimate, patient, weighted;
-  int sym, dirset;
+  int sym, dirset, split;
   double delta, L, R, lr_tol;
   const char *init, *out, *kernel;
 } op_args;
@@ -152,6 +155,12 @@ static int parse(int argc, char **argv, op_args *a) {
       else {
         static const char *const ch[] = {"auto", "none", "reflect", "full", NULL};
         rc = ks_cli_choice("--symmetry", v, ch, &a->sym);
+      }
+    } else if ((r = ks_cli_match(argc, argv, &i, "--mpi-split", &v)) != 0) {
+      if (r < 0) rc = KS_EXIT_USAGE;
+      else {
+        static const char *const ch[] = {"slabs", "items", NULL};
+        rc = ks_cli_choice("--mpi-split", v, ch, &a->split);
       }
     } else if ((r = ks_cli_match(argc, argv, &i, "--dir-set", &v)) != 0) {
       if (r < 0) rc = KS_EXIT_USAGE;
@@ -267,10 +276,10 @@ static int run_one(const ks_grid *g, const ks_model *m, const ks_collision_optio
  * rank applies on its x-slab; the time of an apply is the slowest rank's
  * (barrier before each); J is gathered for the moments.  Communication share:
  * FFTs per apply x the median time of one bare transpose, over the apply. */
-static int run_one_mpi(const ks_grid *g, const ks_model *m, const ks_collision_options *o,
+static int run_one_mpi(const ks_grid *g, const ks_model *m, const ks_collision_options *o, int split,
                        const double *phi, double D, int repeat, double *J, op_result *res) {
   ks_collision_mpi *op = NULL;
-  int rc = ks_collision_mpi_create(g, m, o, MPI_COMM_WORLD, &op);
+  int rc = ks_collision_mpi_create(g, m, o, MPI_COMM_WORLD, split, &op);
   if (rc) return rc;
   const int P = ks_par_size();
   ptrdiff_t n0 = 0, x0 = 0;
@@ -308,7 +317,9 @@ static int run_one_mpi(const ks_grid *g, const ks_model *m, const ks_collision_o
     res->tr_ms = 1e3 * str / (double)(na > 0 ? na : 1); /* rank 0's */
     res->ex_ms = 1e3 * sex / (double)(na > 0 ? na : 1);
     res->transpose_ms = 1e3 * stp;
-    res->share = P > 1 && res->ms > 0 ? res->ffts * res->transpose_ms / res->ms : 0.0;
+    /* slabs: FFTs x one bare transpose; items: the two exchanges */
+    res->share = P == 1 || res->ms <= 0 ? 0.0
+                 : split == KS_MPI_ITEMS ? res->ex_ms / res->ms : res->ffts * res->transpose_ms / res->ms;
     res->fft_ms = 0; /* no serial FFT bound for the distributed transforms */
     ks_collision_mpi_symmetry(op, NULL, &res->order, &res->fund);
     ks_collision_mpi_get_options(op, &res->used);
@@ -549,7 +560,7 @@ int ks_cmd_operator(int argc, char **argv) {
   memset(&res, 0, sizeof res);
   const int distributed = ks_par_enabled() && a.model.dim == 3;
 #ifdef KS_HAVE_MPI
-  if (distributed) rc = run_one_mpi(&g, &a.model, &o, phi, a.delta, a.repeat, J, &res);
+  if (distributed) rc = run_one_mpi(&g, &a.model, &o, a.split, phi, a.delta, a.repeat, J, &res);
   else
 #endif
     rc = run_one(&g, &a.model, &o, phi, a.delta, a.repeat, J, &res, NULL);
@@ -599,6 +610,7 @@ int ks_cmd_operator(int argc, char **argv) {
     json_object_object_add(j, "ranks", json_object_new_int(ks_par_size()));
     if (distributed) { /* FFTW-MPI slabs (ks_collision_mpi.h); times per apply, rank 0 */
       json_object_object_add(j, "operator", json_object_new_string("distributed"));
+      json_object_object_add(j, "mpi_split", json_object_new_string(a.split ? "items" : "slabs"));
       json_object_object_add(j, "mpi_transform_ms_per_apply", ks_cli_json_num(res.tr_ms));
       json_object_object_add(j, "mpi_exchange_ms_per_apply", ks_cli_json_num(res.ex_ms));
       json_object_object_add(j, "mpi_transpose_ms", ks_cli_json_num(res.transpose_ms));

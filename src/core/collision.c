@@ -1083,57 +1083,124 @@ KS_CLONES static void acc_uv(double *restrict acc, double w, const double *restr
   for (size_t k = 0; k < n; k++) acc[k] += w * u[k] * v[k];
 }
 
-/* Reduced apply: J[P phi] from one direction per H-orbit, then the average over H. */
-static int apply_reduced(ks_collision *op, const double *phi, double D, double *J) {
+/* An apply in three steps (also the item split of collision_mpi.c):
+ * prepare: F = scaled r2c of phi (reduced: of P phi, the average over H)
+ * and the loss factor lossr; items: the gain items, (fundamental direction,
+ * rank term) when reduced (2 c2r each), antipodal direction pairs otherwise
+ * (4 P c2r each), accumulated per thread; finish: J from the accumulators. */
+const double *ks_collision_prepare(ks_collision *op, const double *phi) {
   const size_t nh = op->nh, ntot = op->ntot;
-  const int P = op->rank, T = op->nthr, nitem = op->nrep * op->rank;
   const double scale = 1.0 / (double)ntot;
-  double *phis = op->rin;
-  memcpy(phis, phi, sizeof(double) * ntot);
-  ks_collision_sym_average(op, phis);
-  fftw_execute_dft_r2c(op->p_r2c, phis, op->F); /* preserves phis (out of place r2c) */
+  const int reduced = op->sym > KS_SYM_NONE;
+  memcpy(op->rin, phi, sizeof(double) * ntot);
+  if (reduced) ks_collision_sym_average(op, op->rin);
+  fftw_execute_dft_r2c(op->p_r2c, op->rin, op->F); /* preserves rin (out of place r2c) */
   double complex *F = (double complex *)op->F;
   for (size_t i = 0; i < nh; i++) F[i] *= scale;
-  {
-    double complex *S0 = (double complex *)op->S0;
+  double complex *S0 = (double complex *)op->S0;
+  if (reduced) {
     const double complex *Lc = (const double complex *)op->lossc;
     for (size_t i = 0; i < nh; i++) S0[i] = Lc[i] * F[i];
-    fftw_execute_dft_c2r(op->p_c2r, op->S0, op->lossr);
-  }
+  } else
+    for (size_t i = 0; i < nh; i++) S0[i] = op->lossk[i] * F[i];
+  fftw_execute_dft_c2r(op->p_c2r, op->S0, op->lossr);
+  return reduced ? op->rin : phi;
+}
+
+int ks_collision_items(const ks_collision *op) {
+  return op->sym > KS_SYM_NONE ? op->nrep * op->rank : op->npair;
+}
+
+/* Reduced item it = (i, p): one direction per H-orbit; *last caches the
+ * phase-shifted F of direction i in G[2t]. */
+static void gain_reduced(ks_collision *op, int t, int it, double D, int *last) {
+  const size_t nh = op->nh, ntot = op->ntot;
+  const int P = op->rank, i = it / P, p = it % P;
   const double complex *A = (const double complex *)op->A, *W = (const double complex *)op->W;
-#pragma omp parallel num_threads(T)
-  {
-    int t = omp_get_thread_num(), last = -1;
-    double *restrict acc = op->acc[t];
-    double *restrict u1 = op->u[4 * t], *restrict v1 = op->u[4 * t + 1];
-    double *restrict s1 = (double *)op->S[4 * t], *restrict s2 = (double *)op->S[4 * t + 1];
-    double *restrict ga = (double *)op->G[2 * t];
-    const double *gp = (const double *)F;
-    memset(acc, 0, sizeof(double) * ntot);
-#pragma omp for schedule(static)
-    for (int it = 0; it < nitem; it++) {
-      const int i = it / P, p = it % P;
-      if (i != last && D != 0.0) {
-        ks_collision_phase_shift(op, op->dir + 3 * i, D, (const double *)F, (double complex *)op->ph[t], ga, NULL,
-                                 (int)(nh / (size_t)op->nl), -1);
-        gp = ga;
-      }
-      last = i;
-      const double *restrict a2 = (const double *)(A + ((size_t)i * P + p) * nh);
-      const double *restrict w2 = (const double *)(W + ((size_t)i * P + p) * nh);
-      ks_collision_mul2(a2, w2, gp, s1, s2, nh);
-      fftw_execute_dft_c2r(op->p_c2r1, (fftw_complex *)s1, u1);
-      fftw_execute_dft_c2r(op->p_c2r1, (fftw_complex *)s2, v1);
-      acc_uv(acc, op->dw[i], u1, v1, ntot);
-    }
+  double *restrict u1 = op->u[4 * t], *restrict v1 = op->u[4 * t + 1];
+  double *restrict s1 = (double *)op->S[4 * t], *restrict s2 = (double *)op->S[4 * t + 1];
+  double *restrict ga = (double *)op->G[2 * t];
+  const double *gp = D != 0.0 ? ga : (const double *)op->F;
+  if (i != *last && D != 0.0)
+    ks_collision_phase_shift(op, op->dir + 3 * i, D, (const double *)op->F, (double complex *)op->ph[t], ga, NULL,
+                             (int)(nh / (size_t)op->nl), -1);
+  *last = i;
+  const double *restrict a2 = (const double *)(A + ((size_t)i * P + p) * nh);
+  const double *restrict w2 = (const double *)(W + ((size_t)i * P + p) * nh);
+  ks_collision_mul2(a2, w2, gp, s1, s2, nh);
+  fftw_execute_dft_c2r(op->p_c2r1, (fftw_complex *)s1, u1);
+  fftw_execute_dft_c2r(op->p_c2r1, (fftw_complex *)s2, v1);
+  acc_uv(op->acc[t], op->dw[i], u1, v1, ntot);
+}
+
+/* Full item i: the direction pair n, -n with all rank terms. */
+static void gain_pair(ks_collision *op, int t, int i, double D) {
+  const size_t nh = op->nh, ntot = op->ntot;
+  const int nl = op->nl, P = op->rank;
+  const double complex *A = (const double complex *)op->A, *W = (const double complex *)op->W;
+  double complex *ph = (double complex *)op->ph[t];
+  double *restrict acc = op->acc[t];
+  double *restrict u1 = op->u[4 * t], *restrict v1 = op->u[4 * t + 1];
+  double *restrict u2 = op->u[4 * t + 2], *restrict v2 = op->u[4 * t + 3];
+  double *restrict s1 = (double *)op->S[4 * t], *restrict s2 = (double *)op->S[4 * t + 1];
+  double *restrict s3 = (double *)op->S[4 * t + 2], *restrict s4 = (double *)op->S[4 * t + 3];
+  /* G+ = e^{i D l.n} f_l for n, G- = conj phase for -n */
+  const double *nv = op->dir + 3 * i;
+  const double *gp = (const double *)op->F, *gm = (const double *)op->F;
+  if (D != 0.0) {
+    double *restrict ga = (double *)op->G[2 * t], *restrict gb = (double *)op->G[2 * t + 1];
+    ks_collision_phase_shift(op, nv, D, (const double *)op->F, ph, ga, gb, (int)(nh / (size_t)nl), -1);
+    gp = ga;
+    gm = gb;
   }
+  const double w = op->dw[i];
+  const int r = i / op->nrot, q = i % op->nrot;
+  const int *rm = op->rowmap ? op->rowmap + (size_t)q * (nh / (size_t)nl) : NULL;
+  const int rows = (int)(nh / (size_t)nl);
+  for (int p = 0; p < P; p++) {
+    const double *restrict a2 = (const double *)(A + ((size_t)r * P + p) * nh);
+    const double *restrict w2 = (const double *)(W + ((size_t)r * P + p) * nh);
+    if (op->modemap && q == 1) {
+      const int *mmap = op->modemap;
+      for (size_t k2 = 0; k2 < nh; k2++) {
+        const int mm = mmap[k2];
+        const size_t kk = 2 * (size_t)(mm >= 0 ? mm : -1 - mm), k = 2 * k2;
+        const double sg = mm >= 0 ? 1.0 : -1.0;
+        ks_collision_factor_products(a2[kk], sg * a2[kk + 1], w2[kk], sg * w2[kk + 1], gp + k, gm + k,
+                                     s1 + k, s2 + k, s3 + k, s4 + k);
+      }
+    } else {
+      for (int row = 0; row < rows; row++) {
+        const size_t kd = 2 * (size_t)row * nl, ks = 2 * (size_t)(rm ? rm[row] : row) * nl;
+        for (int jl = 0; jl < 2 * nl; jl += 2)
+          ks_collision_factor_products(a2[ks + jl], a2[ks + jl + 1], w2[ks + jl], w2[ks + jl + 1],
+                                       gp + kd + jl, gm + kd + jl, s1 + kd + jl, s2 + kd + jl,
+                                       s3 + kd + jl, s4 + kd + jl);
+      }
+    }
+    fftw_execute_dft_c2r(op->p_c2r1, (fftw_complex *)s1, u1);
+    fftw_execute_dft_c2r(op->p_c2r1, (fftw_complex *)s2, v1);
+    fftw_execute_dft_c2r(op->p_c2r1, (fftw_complex *)s3, u2);
+    fftw_execute_dft_c2r(op->p_c2r1, (fftw_complex *)s4, v2);
+    for (size_t k = 0; k < ntot; k++) acc[k] += w * (u1[k] * v1[k] + u2[k] * v2[k]);
+  }
+}
+
+void ks_collision_gain_item(ks_collision *op, int t, int it, double D, int *last) {
+  if (op->sym > KS_SYM_NONE) gain_reduced(op, t, it, D, last);
+  else gain_pair(op, t, it, D);
+}
+
+int ks_collision_finish(ks_collision *op, const double *phis, double *J) {
+  const size_t ntot = op->ntot;
+  const int T = op->nthr;
   const double ge = op->m.ge;
   for (size_t k = 0; k < ntot; k++) {
     double s = 0;
     for (int t = 0; t < T; t++) s += op->acc[t][k];
     J[k] = ge * (s - phis[k] * op->lossr[k]);
   }
-  ks_collision_sym_average(op, J);
+  if (op->sym > KS_SYM_NONE) ks_collision_sym_average(op, J);
   if (op->o.conservative > 0) return conserve(op, phis, J);
   return KS_OK;
 }
@@ -1146,81 +1213,14 @@ int ks_collision_set_weights(ks_collision *op, const double *w) {
 
 int ks_collision_apply(ks_collision *op, const double *phi, double D, double *J) {
   if (!op || !phi || !J || !(D >= 0.0) || !isfinite(D)) return KS_EINVAL;
-  if (op->sym > KS_SYM_NONE) return apply_reduced(op, phi, D, J);
-  const size_t nh = op->nh, ntot = op->ntot;
-  const int nl = op->nl, P = op->rank, T = op->nthr;
-  const double scale = 1.0 / (double)ntot;
-  memcpy(op->rin, phi, sizeof(double) * ntot);
-  fftw_execute_dft_r2c(op->p_r2c, op->rin, op->F);
-  double complex *F = (double complex *)op->F;
-  for (size_t i = 0; i < nh; i++) F[i] *= scale;
-  /* loss */
+  const double *phis = ks_collision_prepare(op, phi);
+  const int nitem = ks_collision_items(op);
+#pragma omp parallel num_threads(op->nthr)
   {
-    double complex *S0 = (double complex *)op->S0;
-    for (size_t i = 0; i < nh; i++) S0[i] = op->lossk[i] * F[i];
-    fftw_execute_dft_c2r(op->p_c2r, op->S0, op->lossr);
-  }
-  const double complex *A = (const double complex *)op->A, *W = (const double complex *)op->W;
-#pragma omp parallel num_threads(T)
-  {
-    int t = omp_get_thread_num();
-    double complex *ph = (double complex *)op->ph[t];
-    double *restrict acc = op->acc[t];
-    double *restrict u1 = op->u[4 * t], *restrict v1 = op->u[4 * t + 1];
-    double *restrict u2 = op->u[4 * t + 2], *restrict v2 = op->u[4 * t + 3];
-    double *restrict s1 = (double *)op->S[4 * t], *restrict s2 = (double *)op->S[4 * t + 1];
-    double *restrict s3 = (double *)op->S[4 * t + 2], *restrict s4 = (double *)op->S[4 * t + 3];
-    memset(acc, 0, sizeof(double) * ntot);
+    int t = omp_get_thread_num(), last = -1;
+    memset(op->acc[t], 0, sizeof(double) * op->ntot);
 #pragma omp for schedule(static)
-    for (int i = 0; i < op->npair; i++) {
-      /* G+ = e^{i D l.n} f_l for n, G- = conj phase for -n */
-      const double *nv = op->dir + 3 * i;
-      const double *gp = (const double *)F, *gm = (const double *)F;
-      if (D != 0.0) {
-        double *restrict ga = (double *)op->G[2 * t], *restrict gb = (double *)op->G[2 * t + 1];
-        ks_collision_phase_shift(op, nv, D, (const double *)F, ph, ga, gb, (int)(nh / (size_t)nl), -1);
-        gp = ga;
-        gm = gb;
-      }
-      const double w = op->dw[i];
-      const int r = i / op->nrot, q = i % op->nrot;
-      const int *rm = op->rowmap ? op->rowmap + (size_t)q * (nh / (size_t)nl) : NULL;
-      const int rows = (int)(nh / (size_t)nl);
-      for (int p = 0; p < P; p++) {
-        const double *restrict a2 = (const double *)(A + ((size_t)r * P + p) * nh);
-        const double *restrict w2 = (const double *)(W + ((size_t)r * P + p) * nh);
-        if (op->modemap && q == 1) {
-          const int *mmap = op->modemap;
-          for (size_t k2 = 0; k2 < nh; k2++) {
-            const int mm = mmap[k2];
-            const size_t kk = 2 * (size_t)(mm >= 0 ? mm : -1 - mm), k = 2 * k2;
-            const double sg = mm >= 0 ? 1.0 : -1.0;
-            ks_collision_factor_products(a2[kk], sg * a2[kk + 1], w2[kk], sg * w2[kk + 1], gp + k, gm + k,
-                            s1 + k, s2 + k, s3 + k, s4 + k);
-          }
-        } else {
-          for (int row = 0; row < rows; row++) {
-            const size_t kd = 2 * (size_t)row * nl, ks = 2 * (size_t)(rm ? rm[row] : row) * nl;
-            for (int jl = 0; jl < 2 * nl; jl += 2)
-              ks_collision_factor_products(a2[ks + jl], a2[ks + jl + 1], w2[ks + jl], w2[ks + jl + 1],
-                              gp + kd + jl, gm + kd + jl, s1 + kd + jl, s2 + kd + jl,
-                              s3 + kd + jl, s4 + kd + jl);
-          }
-        }
-        fftw_execute_dft_c2r(op->p_c2r1, (fftw_complex *)s1, u1);
-        fftw_execute_dft_c2r(op->p_c2r1, (fftw_complex *)s2, v1);
-        fftw_execute_dft_c2r(op->p_c2r1, (fftw_complex *)s3, u2);
-        fftw_execute_dft_c2r(op->p_c2r1, (fftw_complex *)s4, v2);
-        for (size_t k = 0; k < ntot; k++) acc[k] += w * (u1[k] * v1[k] + u2[k] * v2[k]);
-      }
-    }
+    for (int it = 0; it < nitem; it++) ks_collision_gain_item(op, t, it, D, &last);
   }
-  const double ge = op->m.ge;
-  for (size_t k = 0; k < ntot; k++) {
-    double s = 0;
-    for (int t = 0; t < T; t++) s += op->acc[t][k];
-    J[k] = ge * (s - phi[k] * op->lossr[k]);
-  }
-  if (op->o.conservative > 0) return conserve(op, phi, J);
-  return KS_OK;
+  return ks_collision_finish(op, phis, J);
 }

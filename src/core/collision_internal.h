@@ -81,6 +81,15 @@ void ks_collision_conserve_sums(const ks_collision *op, const double *phi, doubl
 int ks_collision_conserve_solve(const ks_collision *op, const double s[KS_CONSERVE_NSUM], double y[4]);
 void ks_collision_conserve_add(const ks_collision *op, const double y[4], const double *phi, double *J,
                                size_t row0, size_t row1);
+/* An apply in steps (ks_collision_apply = prepare, every item, finish):
+ * prepare computes F and the loss and returns the phi the gain and the
+ * correction use (P phi when reduced); gain_item adds item it (0 <= it <
+ * ks_collision_items) into op->acc[t] (zeroed by the caller), *last = -1
+ * before the first item of a thread; finish forms J from acc[0..nthr-1]. */
+const double *ks_collision_prepare(ks_collision *op, const double *phi);
+int ks_collision_items(const ks_collision *op);
+void ks_collision_gain_item(ks_collision *op, int t, int it, double D, int *last);
+int ks_collision_finish(ks_collision *op, const double *phis, double *J);
 /* s1 = a g, s2 = w g (complex as 2 doubles) over nh modes. */
 void ks_collision_mul2(const double *a2, const double *w2, const double *gp, double *s1, double *s2,
                        size_t nh);

@@ -13,6 +13,9 @@
  *  - without a symmetry group every direction of the half set has its own
  *    table (the serial module shares one between 90-degree rotations, which
  *    would need modes of other ranks).
+ * The item split (KS_MPI_ITEMS) instead runs the serial operator's steps
+ * (collision.c: prepare, a block of gain items, finish) on every rank, with
+ * the gain summed by one MPI_Allreduce.
  * Only the summation order differs from the serial operator.  Compiled only
  * with KS_HAVE_MPI (KS_MPI=ON). */
 #ifdef KS_HAVE_MPI
@@ -27,7 +30,8 @@
 #include <string.h>
 
 struct ks_collision_mpi {
-  ks_collision *b; /* directions, reduction, coordinates; no tables */
+  ks_collision *b; /* slabs: directions, reduction, coordinates, no tables; items: the serial operator */
+  int items, it0, it1; /* KS_MPI_ITEMS: this rank's gain items [it0, it1) */
   MPI_Comm comm;
   int rank, size, full, ntab, P, ffts;
   ptrdiff_t n0, x0, n1, y1, alloc;
@@ -145,7 +149,7 @@ static int mpi_tables(ks_collision_mpi *op, const lr_fac *f) {
 }
 
 int ks_collision_mpi_create(const ks_grid *grid, const ks_model *model, const ks_collision_options *opt,
-                            MPI_Comm comm, ks_collision_mpi **out) {
+                            MPI_Comm comm, int split, ks_collision_mpi **out) {
   if (!out) return KS_EINVAL;
   *out = NULL;
   if (!grid || grid->dim != 3) return KS_EUNSUPPORTED;
@@ -161,9 +165,26 @@ int ks_collision_mpi_create(const ks_grid *grid, const ks_model *model, const ks
     ks_collision_options_default(grid, &o);
     if (opt) o = *opt;
     o.threads = 1;
-    rc = ks_collision_setup(grid, model, &o, &op->b, &f);
+    op->items = split == KS_MPI_ITEMS;
+    if (split != KS_MPI_SLABS && split != KS_MPI_ITEMS) rc = KS_EINVAL;
+    else if (op->items) rc = ks_collision_create(grid, model, &o, &op->b);
+    else rc = ks_collision_setup(grid, model, &o, &op->b, &f);
   }
-  if (!rc) {
+  if (!rc && op->items) { /* the serial operator on every rank; the caller's slabs as for KS_MPI_SLABS */
+    const ptrdiff_t n = op->b->n;
+    const int ni = ks_collision_items(op->b);
+    op->it0 = (int)((long)ni * op->rank / op->size);
+    op->it1 = (int)((long)ni * (op->rank + 1) / op->size);
+    op->full = op->b->sym <= KS_SYM_NONE;
+    fftw_mpi_local_size_3d_transposed(n, n, n / 2 + 1, comm, &op->n0, &op->x0, &op->n1, &op->y1);
+    op->nslab = (size_t)op->n0 * (size_t)(n * n);
+    ks_collision_fft_stats(op->b, &op->ffts, NULL);
+    op->fa = fftw_alloc_real(op->b->ntot);
+    op->fb = fftw_alloc_real(op->b->ntot);
+    op->counts = malloc(sizeof(int) * (size_t)op->size);
+    op->displs = malloc(sizeof(int) * (size_t)op->size);
+    if (!op->fa || !op->fb || !op->counts || !op->displs) rc = KS_ENOMEM;
+  } else if (!rc) {
     const ks_collision *b = op->b;
     const ptrdiff_t n = b->n;
     op->full = b->sym <= KS_SYM_NONE;
@@ -175,7 +196,7 @@ int ks_collision_mpi_create(const ks_grid *grid, const ks_model *model, const ks
     op->ffts = op->full ? 2 + 4 * op->ntab * op->P : 2 + 2 * op->ntab * op->P;
     rc = mpi_alloc(op);
   }
-  if (!rc) rc = mpi_tables(op, &f);
+  if (!rc && !op->items) rc = mpi_tables(op, &f);
   ks_collision_lr_free(&f);
   /* agree before the collective planning: a rank that failed must not leave the others waiting */
   int worst = rc, any = 0;
@@ -192,7 +213,7 @@ int ks_collision_mpi_create(const ks_grid *grid, const ks_model *model, const ks
       s += op->counts[r];
     }
   }
-  { /* plans, all from this thread; one FFTW thread (the planner count is global: restored) */
+  if (!op->items) { /* plans, all from this thread; one FFTW thread (the planner count is global: restored) */
     const ptrdiff_t n = op->b->n;
     const unsigned fl = op->b->o.fftw_flags;
     if (!fftw_init_threads()) rc = KS_EUNSUPPORTED;
@@ -246,8 +267,28 @@ static void slab_average(ks_collision_mpi *op, const double *a, double *whole, d
   if (res) memcpy(res, whole + op->displs[op->rank], sizeof(double) * op->nslab);
 }
 
+/* Item split: the whole phi on every rank, this rank's gain items, the gain
+ * summed over the ranks, then J on the whole grid (the same on every rank). */
+static int apply_items(ks_collision_mpi *op, const double *phi, double D, double *J) {
+  ks_collision *s = op->b;
+  double t0 = MPI_Wtime();
+  MPI_Allgatherv(phi, (int)op->nslab, MPI_DOUBLE, op->fa, op->counts, op->displs, MPI_DOUBLE, op->comm);
+  op->t_exch += MPI_Wtime() - t0;
+  const double *phis = ks_collision_prepare(s, op->fa);
+  memset(s->acc[0], 0, sizeof(double) * s->ntot);
+  for (int it = op->it0, last = -1; it < op->it1; it++) ks_collision_gain_item(s, 0, it, D, &last);
+  t0 = MPI_Wtime();
+  MPI_Allreduce(MPI_IN_PLACE, s->acc[0], (int)s->ntot, MPI_DOUBLE, MPI_SUM, op->comm);
+  op->t_exch += MPI_Wtime() - t0;
+  int rc = ks_collision_finish(s, phis, op->fb); /* the same sums on every rank: the same status */
+  memcpy(J, op->fb + op->displs[op->rank], sizeof(double) * op->nslab);
+  op->napply++;
+  return rc;
+}
+
 int ks_collision_mpi_apply(ks_collision_mpi *op, const double *phi, double D, double *J) {
   if (!op || (!phi && op->nslab) || (!J && op->nslab) || !(D >= 0.0) || !isfinite(D)) return KS_EINVAL;
+  if (op->items) return apply_items(op, phi, D, J);
   const ks_collision *b = op->b;
   const size_t n = (size_t)b->n, nl = (size_t)b->nl, pad = 2 * nl, nh = op->nh, rows = op->nslab / n;
   const int P = op->P, nrow = (int)(op->n1 * b->n);
@@ -346,6 +387,8 @@ static int cmp_dbl(const void *x, const void *y) {
 
 int ks_collision_mpi_time_transpose(ks_collision_mpi *op, int repeat, double *sec) {
   if (!op || repeat < 1 || !sec) return KS_EINVAL;
+  *sec = 0;
+  if (op->items) return KS_OK;
   const ptrdiff_t n = op->b->n, nl = op->b->nl;
   double *tm = malloc(sizeof(double) * (size_t)repeat);
   /* the r2c's transpose: n x n planes of nl complex (2 nl doubles), default blocks; the
