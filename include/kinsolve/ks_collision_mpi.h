@@ -65,9 +65,10 @@ void ks_collision_mpi_get_options(const ks_collision_mpi *op, ks_collision_optio
  * fftw_execute calls of the MPI plans: local FFTs and the transposes; 0 for
  * KS_MPI_ITEMS), and seconds in the other exchanges (the gathers for the
  * symmetry average, the correction's MPI_Allreduce; KS_MPI_ITEMS: the gather
- * of phi and the MPI_Allreduce of the gain). */
+ * of phi and the MPI_Allreduce of the gain), and seconds at the barrier
+ * before each of those exchanges (waiting for slower ranks). */
 int ks_collision_mpi_stats(const ks_collision_mpi *op, int *ffts_per_apply, long *applies,
-                           double *sec_transforms, double *sec_exchange);
+                           double *sec_transforms, double *sec_exchange, double *sec_wait);
 /* Collective.  Median over `repeat` (>= 1) runs of the global transpose
  * that one distributed transform contains (an FFTW-MPI transpose plan of the
  * same n x n x (n/2+1) complex array): the communication part of one FFT

@@ -231,7 +231,7 @@ typedef struct {
   double ms, cpu_ms, fft_ms;
   int ffts, order, fund;
   ks_collision_options used;
-  double tr_ms, ex_ms, transpose_ms, share;
+  double tr_ms, ex_ms, wait_ms, transpose_ms, share;
 } op_result;
 
 static int run_one(const ks_grid *g, const ks_model *m, const ks_collision_options *o,
@@ -274,8 +274,10 @@ static int run_one(const ks_grid *g, const ks_model *m, const ks_collision_optio
 #ifdef KS_HAVE_MPI
 /* The distributed operator (d = 3 in an MPI build, any number of ranks): each
  * rank applies on its x-slab; the time of an apply is the slowest rank's
- * (barrier before each); J is gathered for the moments.  Communication share:
- * FFTs per apply x the median time of one bare transpose, over the apply. */
+ * (barrier before each), rank 0's times inside the transforms and exchanges
+ * are medians over the applies as well; J is gathered for the moments.
+ * Communication share: slabs, FFTs per apply x the median time of one bare
+ * transpose, over the apply; items, the exchanges over the apply. */
 static int run_one_mpi(const ks_grid *g, const ks_model *m, const ks_collision_options *o, int split,
                        const double *phi, double D, int repeat, double *J, op_result *res) {
   ks_collision_mpi *op = NULL;
@@ -287,15 +289,23 @@ static int run_one_mpi(const ks_grid *g, const ks_model *m, const ks_collision_o
   const size_t plane = (size_t)g->n * (size_t)g->n;
   double *Jl = malloc(sizeof(double) * (n0 ? (size_t)n0 * plane : 1));
   double *tw = malloc(sizeof(double) * (size_t)repeat), *tc = malloc(sizeof(double) * (size_t)repeat);
+  double *ttr = malloc(sizeof(double) * (size_t)repeat), *tex = malloc(sizeof(double) * (size_t)repeat);
+  double *twt = malloc(sizeof(double) * (size_t)repeat);
   int *cnt = malloc(sizeof(int) * (size_t)P), *dsp = malloc(sizeof(int) * (size_t)P);
-  int ok = Jl && tw && tc && cnt && dsp, all = 0;
+  int ok = Jl && tw && tc && ttr && tex && twt && cnt && dsp, all = 0;
   MPI_Allreduce(&ok, &all, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
   rc = all ? KS_OK : KS_ENOMEM;
   for (int r = 0; r < repeat && !rc; r++) {
     MPI_Barrier(MPI_COMM_WORLD);
+    double tr0 = 0, ex0 = 0, wt0 = 0, tr1 = 0, ex1 = 0, wt1 = 0;
+    ks_collision_mpi_stats(op, NULL, NULL, &tr0, &ex0, &wt0);
     double t0 = MPI_Wtime(), c0 = ks_cpu_seconds();
     rc = ks_collision_mpi_apply(op, phi + (size_t)x0 * plane, D, Jl);
     double t = 1e3 * (MPI_Wtime() - t0), c = 1e3 * (ks_cpu_seconds() - c0);
+    ks_collision_mpi_stats(op, NULL, NULL, &tr1, &ex1, &wt1);
+    ttr[r] = 1e3 * (tr1 - tr0); /* rank 0's */
+    tex[r] = 1e3 * (ex1 - ex0);
+    twt[r] = 1e3 * (wt1 - wt0);
     MPI_Allreduce(&t, &tw[r], 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
     MPI_Allreduce(&c, &tc[r], 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
   }
@@ -310,12 +320,12 @@ static int run_one_mpi(const ks_grid *g, const ks_model *m, const ks_collision_o
     res->ms = median(tw, repeat);
     res->cpu_ms = median(tc, repeat);
     ks_grid_moments_of(g, J, &res->mo);
-    long na = 0;
-    double str = 0, sex = 0, stp = 0;
-    ks_collision_mpi_stats(op, &res->ffts, &na, &str, &sex);
+    double stp = 0;
+    ks_collision_mpi_stats(op, &res->ffts, NULL, NULL, NULL, NULL);
     rc = ks_collision_mpi_time_transpose(op, 7, &stp);
-    res->tr_ms = 1e3 * str / (double)(na > 0 ? na : 1); /* rank 0's */
-    res->ex_ms = 1e3 * sex / (double)(na > 0 ? na : 1);
+    res->tr_ms = median(ttr, repeat);
+    res->ex_ms = median(tex, repeat);
+    res->wait_ms = median(twt, repeat);
     res->transpose_ms = 1e3 * stp;
     /* slabs: FFTs x one bare transpose; items: the two exchanges */
     res->share = P == 1 || res->ms <= 0 ? 0.0
@@ -327,6 +337,9 @@ static int run_one_mpi(const ks_grid *g, const ks_model *m, const ks_collision_o
   free(Jl);
   free(tw);
   free(tc);
+  free(ttr);
+  free(tex);
+  free(twt);
   free(cnt);
   free(dsp);
   ks_collision_mpi_free(&op);
@@ -613,6 +626,7 @@ int ks_cmd_operator(int argc, char **argv) {
       json_object_object_add(j, "mpi_split", json_object_new_string(a.split ? "items" : "slabs"));
       json_object_object_add(j, "mpi_transform_ms_per_apply", ks_cli_json_num(res.tr_ms));
       json_object_object_add(j, "mpi_exchange_ms_per_apply", ks_cli_json_num(res.ex_ms));
+      json_object_object_add(j, "mpi_wait_ms_per_apply", ks_cli_json_num(res.wait_ms));
       json_object_object_add(j, "mpi_transpose_ms", ks_cli_json_num(res.transpose_ms));
       json_object_object_add(j, "mpi_comm_share", ks_cli_json_num(res.share));
     }
@@ -639,9 +653,9 @@ int ks_cmd_operator(int argc, char **argv) {
     printf("ms_per_apply %.4g (median of %d; FFT bound %.4g ms, %d FFTs)\n", res.ms, a.repeat,
            res.fft_ms, res.ffts);
     if (distributed)
-      printf("distributed over %d ranks: transforms %.4g ms, other exchanges %.4g ms per apply; one "
-             "transpose %.4g ms; communication share %.3g\n", ks_par_size(), res.tr_ms, res.ex_ms,
-             res.transpose_ms, res.share);
+      printf("distributed over %d ranks: transforms %.4g ms, other exchanges %.4g ms (and %.4g ms waiting) "
+             "per apply; one transpose %.4g ms; communication share %.3g\n", ks_par_size(), res.tr_ms,
+             res.ex_ms, res.wait_ms, res.transpose_ms, res.share);
   }
   return KS_EXIT_OK;
 }

@@ -45,7 +45,7 @@ struct ks_collision_mpi {
   double *fa, *fb;       /* [n^3] whole grid, for the symmetry average */
   double complex *ph;    /* [3n] */
   fftw_plan p_r2c, p_c2r;
-  double t_fft, t_exch;
+  double t_fft, t_exch, t_wait;
   long napply;
 };
 
@@ -241,6 +241,14 @@ int ks_collision_mpi_slab(const ks_collision_mpi *op, ptrdiff_t *n0, ptrdiff_t *
   return KS_OK;
 }
 
+/* A barrier before each exchange other than the transforms, timed apart: the
+ * exchange times then hold the transfers, the barrier the load imbalance. */
+static void wait_others(ks_collision_mpi *op) {
+  const double t0 = MPI_Wtime();
+  MPI_Barrier(op->comm);
+  op->t_wait += MPI_Wtime() - t0;
+}
+
 /* One distributed c2r (timed): in is overwritten. */
 static void c2r(ks_collision_mpi *op, fftw_complex *in, double *outr) {
   const double t0 = MPI_Wtime();
@@ -260,6 +268,7 @@ static void acc_uv_slab(const ks_collision_mpi *op, double w, const double *u, c
 
 /* The slab's part of the symmetry average of a (slab, nslab doubles) into a. */
 static void slab_average(ks_collision_mpi *op, const double *a, double *whole, double *res) {
+  wait_others(op);
   const double t0 = MPI_Wtime();
   MPI_Allgatherv(a, (int)op->nslab, MPI_DOUBLE, whole, op->counts, op->displs, MPI_DOUBLE, op->comm);
   op->t_exch += MPI_Wtime() - t0;
@@ -271,12 +280,14 @@ static void slab_average(ks_collision_mpi *op, const double *a, double *whole, d
  * summed over the ranks, then J on the whole grid (the same on every rank). */
 static int apply_items(ks_collision_mpi *op, const double *phi, double D, double *J) {
   ks_collision *s = op->b;
+  wait_others(op);
   double t0 = MPI_Wtime();
   MPI_Allgatherv(phi, (int)op->nslab, MPI_DOUBLE, op->fa, op->counts, op->displs, MPI_DOUBLE, op->comm);
   op->t_exch += MPI_Wtime() - t0;
   const double *phis = ks_collision_prepare(s, op->fa);
   memset(s->acc[0], 0, sizeof(double) * s->ntot);
   for (int it = op->it0, last = -1; it < op->it1; it++) ks_collision_gain_item(s, 0, it, D, &last);
+  wait_others(op);
   t0 = MPI_Wtime();
   MPI_Allreduce(MPI_IN_PLACE, s->acc[0], (int)s->ntot, MPI_DOUBLE, MPI_SUM, op->comm);
   op->t_exch += MPI_Wtime() - t0;
@@ -352,6 +363,7 @@ int ks_collision_mpi_apply(ks_collision_mpi *op, const double *phi, double D, do
   const size_t row0 = (size_t)op->x0 * n, row1 = row0 + rows;
   double s[KS_CONSERVE_NSUM] = {0}, st[KS_CONSERVE_NSUM], y[4] = {0};
   ks_collision_conserve_sums(b, phis, J, row0, row1, s);
+  wait_others(op);
   const double t0 = MPI_Wtime();
   MPI_Allreduce(s, st, KS_CONSERVE_NSUM, MPI_DOUBLE, MPI_SUM, op->comm);
   op->t_exch += MPI_Wtime() - t0;
@@ -371,12 +383,13 @@ void ks_collision_mpi_get_options(const ks_collision_mpi *op, ks_collision_optio
 }
 
 int ks_collision_mpi_stats(const ks_collision_mpi *op, int *ffts, long *applies, double *sec_tr,
-                           double *sec_ex) {
+                           double *sec_ex, double *sec_wait) {
   if (!op) return KS_EINVAL;
   if (ffts) *ffts = op->ffts;
   if (applies) *applies = op->napply;
   if (sec_tr) *sec_tr = op->t_fft;
   if (sec_ex) *sec_ex = op->t_exch;
+  if (sec_wait) *sec_wait = op->t_wait;
   return KS_OK;
 }
 
