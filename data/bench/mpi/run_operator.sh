@@ -106,7 +106,7 @@ load=$(awk -F'\t' '!/^#/ && $1 != "variant" {print $14}' "$runs" | sort -g | awk
 gnuplot <<GP
 set terminal pngcairo noenhanced size 1000,600 font 'Sans,11'
 set output '$here/operator_scaling.png'
-set title "kinsolve distributed 3D operator, N = 64 apply (medians); shared 2-core machine, load average $load"
+set title "kinsolve distributed 3D collision operator, one N = 64 apply (medians of runs)\nshared 2-core machine, load average $load during the runs"
 set xlabel 'MPI ranks (1 thread each)'
 set ylabel 'wall ms per apply (slowest rank)'
 set xrange [0.7:2.3]
