@@ -41,3 +41,8 @@ foreach(np 2 3)
     COMMAND ${KS_MPIRUN} --allow-run-as-root --oversubscribe -np ${np} $<TARGET_FILE:test_collision_mpi>)
   set_tests_properties(mpi_collision_np${np} PROPERTIES LABELS "quick;mpi" TIMEOUT 120)
 endforeach()
+# kinsolve operator --dim 3 on the distributed operator: 2 ranks (both
+# splits) record "ranks" and agree with one rank (mpi_operator.sh).
+add_test(NAME mpi_operator COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi_operator.sh ${KS_MPIRUN} ${KS_CLI}
+         ${CMAKE_CURRENT_BINARY_DIR}/mpi_operator_out)
+set_tests_properties(mpi_operator PROPERTIES LABELS "quick;mpi" TIMEOUT 120)

@@ -605,7 +605,7 @@ int ks_cmd_operator(int argc, char **argv) {
     json_object_object_add(j, "init", json_object_new_string(a.init));
     json_object_object_add(j, "dirs", json_object_new_int(res.used.n_dirs));
     json_object_object_add(j, "rank", json_object_new_int(res.used.n_rank));
-    json_object_object_add(j, "threads", json_object_new_int(a.threads));
+    json_object_object_add(j, "threads", json_object_new_int(distributed ? 1 : a.threads)); /* one per rank */
     json_object_object_add(j, "symmetry", json_object_new_string(ks_symmetry_name(res.used.symmetry)));
     json_object_object_add(j, "group_order", json_object_new_int(res.order));
     json_object_object_add(j, "fund_dirs", json_object_new_int(res.fund));
