@@ -40,7 +40,7 @@ set(KS_APP_SOURCES src/app/scene.c src/app/scene_run.c src/app/solve.c src/app/t
   src/app/resources.c)
 list(APPEND KS_APP_SOURCES src/app/par.c)
 if(KS_MPI) # the distributed 3D collision operator (FFTW-MPI), core with KS_HAVE_MPI
-  list(APPEND KS_CORE_SOURCES src/core/collision_mpi.c)
+  list(APPEND KS_CORE_SOURCES src/core/collision_mpi.c src/core/solver_mpi.c)
 endif()
 set(KS_CLI_SOURCES
   src/cli/main.c src/cli/opts.c src/cli/cmd_solve.c src/cli/cmd_steady.c
@@ -121,7 +121,7 @@ else()
   # In the build tree kinsolve_core names the library holding the core, as
   # kinsolve::kinsolve_core does in an installed package.
   if(KS_MPI)
-    target_link_libraries(kinsolve PRIVATE MPI::MPI_C ${FFTW3_MPI_LIBRARY})
+    target_link_libraries(kinsolve PRIVATE MPI::MPI_C ${FFTW3_MPI_LIBRARY} SUNDIALS::nvecparallel_shared)
     target_include_directories(kinsolve PRIVATE ${FFTW3_MPI_INCLUDE_DIR})
     target_compile_definitions(kinsolve PRIVATE KS_HAVE_MPI=1)
   endif()
@@ -161,8 +161,9 @@ if(TARGET kinsolve_cli)
 endif()
 if(KS_MPI)
   install(DIRECTORY include/kinsolve DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-else() # ks_collision_mpi.h needs mpi.h and an MPI build
-  install(DIRECTORY include/kinsolve DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} PATTERN ks_collision_mpi.h EXCLUDE)
+else() # ks_collision_mpi.h and ks_solver_mpi.h need mpi.h and an MPI build
+  install(DIRECTORY include/kinsolve DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+          PATTERN ks_collision_mpi.h EXCLUDE PATTERN ks_solver_mpi.h EXCLUDE)
 endif()
 
 set(KS_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/kinsolve)

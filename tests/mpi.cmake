@@ -46,3 +46,12 @@ endforeach()
 add_test(NAME mpi_operator COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi_operator.sh ${KS_MPIRUN} ${KS_CLI}
          ${CMAKE_CURRENT_BINARY_DIR}/mpi_operator_out)
 set_tests_properties(mpi_operator PROPERTIES LABELS "quick;mpi" TIMEOUT 120)
+# The distributed 3D solver (CVODE on N_Vector_Parallel) against the serial
+# solver at N = 24: one right-hand side and a whole run (test_solver_mpi.c).
+add_executable(test_solver_mpi test_solver_mpi.c)
+ks_target_flags(test_solver_mpi)
+target_link_libraries(test_solver_mpi PRIVATE kinsolve MPI::MPI_C m)
+target_compile_definitions(test_solver_mpi PRIVATE KS_HAVE_MPI=1)
+add_test(NAME mpi_solver_np2
+  COMMAND ${KS_MPIRUN} --allow-run-as-root --oversubscribe -np 2 $<TARGET_FILE:test_solver_mpi>)
+set_tests_properties(mpi_solver_np2 PROPERTIES LABELS "long;mpi" TIMEOUT 600)
