@@ -11,9 +11,11 @@
  *  2. A whole run to s = 3 (T falls by about 2x): T and a2 at s = 1, 2, 3
  *     agree within 10 rtol (rtol = 1e-7 the 3D default), relative in T and
  *     absolute in a2.  Reason: both integrate the same ODE to the CVODE
- *     tolerance; they take different steps (no projection, a simpler
- *     preconditioner here), so each is within ~rtol of the exact solution
- *     in its error norm, and the difference is bounded by a few rtol. */
+ *     tolerance; they take different steps (a simpler preconditioner here),
+ *     so each is within ~rtol of the exact solution in its error norm, and
+ *     the difference is bounded by a few rtol.  (Measured at s = 1: 1.5e-7
+ *     in T at rtol 1e-7, 4.3e-9 at rtol 1e-9: integration error.)
+ * Optional arguments: rtol and the number of output points. */
 #include "kinsolve/ks_par.h"
 #include "kinsolve/ks_solver_mpi.h"
 
@@ -70,7 +72,8 @@ int main(int argc, char **argv) {
   /* 2. a whole run */
   KS_CHECK(ks_solver_mpi_set_state(P, phi0 + off, st.delta_star) == KS_OK, "mpi set state");
   const double tol = 10 * o.rtol;
-  for (int k = 1; k <= 3; k++) {
+  const int kmax = argc > 2 ? atoi(argv[2]) : 3; /* optional: fewer output points */
+  for (int k = 1; k <= kmax; k++) {
     ks_solver_stop why;
     ks_solver_state a, b;
     KS_CHECK(ks_solver_advance_s(S, k, &why) == KS_OK, "serial advance to s = %d", k);
@@ -79,7 +82,8 @@ int main(int argc, char **argv) {
     ks_solver_mpi_get_state(P, &b);
     if (me == 0) {
       char what[96];
-      printf("s = %d: T serial %.12g mpi %.12g, a2 serial %.10g mpi %.10g\n", k, a.T, b.T, a.a2, b.a2);
+      printf("s = %d: T serial %.12g mpi %.12g, a2 serial %.10g mpi %.10g, mass - 1 serial %.3g mpi %.3g\n", k,
+             a.T, b.T, a.a2, b.a2, a.mass_err, b.mass_err);
       snprintf(what, sizeof what, "T(s = %d) relative", k);
       KS_CHECK_CLOSE(what, b.T / a.T, 1.0, tol);
       snprintf(what, sizeof what, "a2(s = %d)", k);

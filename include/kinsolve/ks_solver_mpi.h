@@ -9,11 +9,11 @@
  *
  * What it does not have (use ks_solver.h for these): initial states (the
  * caller passes phi, e.g. from ks_solver_init), output times by root
- * finding, steady stop, KINSOL, Adams; BDF steps are not projected onto the
- * invariants and the preconditioner is the diagonal one without the moment
- * restoration, so over long runs mass and momentum drift by ~rtol per step
- * more than in ks_solver.  The vector holds the rank's slab (n0 n^2 values;
- * rank 0 also Delta* and t at the end), allocated with malloc. */
+ * finding, steady stop, KINSOL, Adams; the preconditioner is the diagonal
+ * one without ks_solver's moment restoration (BDF steps are projected onto
+ * mass, momentum and <c^2> as in ks_solver when options.project).  The
+ * vector holds the rank's slab (n0 n^2 values; rank 0 also Delta* and t at
+ * the end), allocated with malloc. */
 #ifndef KS_SOLVER_MPI_H
 #define KS_SOLVER_MPI_H
 
@@ -30,7 +30,7 @@ typedef struct ks_solver_mpi ks_solver_mpi;
 
 /* Collective.  grid.dim = 3; from o are used: rtol, atol, max_steps,
  * max_order, gmres_maxl, filter_order, absorb, absorb_r, absorb_heat,
- * dstar_weight, collision (its symmetry: the group of phi, as
+ * dstar_weight, project, collision (its symmetry: the group of phi, as
  * ks_collision_symmetry reports for the serial solver); KS_EUNSUPPORTED for
  * method Adams, hcs, drift_fix = 0, drift_form = 0 or collision_fn. */
 int ks_solver_mpi_create(const ks_grid *g, const ks_model *m, const ks_solver_options *o, MPI_Comm comm,

@@ -9,7 +9,8 @@
  * of the distributed collision operator (ks_collision_mpi.h, KS_MPI_SLABS):
  * the drift's transforms are FFTW-MPI slab plans (transposed k layout), and
  * every grid sum is a slab sum plus one MPI_Allreduce.  BDF + SPGMR with the
- * diagonal preconditioner 1 + gamma (nu + absorber rate).  Only with
+ * diagonal preconditioner 1 + gamma (nu + absorber rate), steps projected
+ * onto the invariants as in solver.c (options.project).  Only with
  * KS_HAVE_MPI. */
 #ifdef KS_HAVE_MPI
 #include "kinsolve/ks_solver_mpi.h"
@@ -19,6 +20,7 @@
 #include <complex.h>
 #include <cvode/cvode.h>
 #include <cvode/cvode_ls.h>
+#include <cvode/cvode_proj.h>
 #include <fftw3-mpi.h>
 #include <gsl/gsl_linalg.h>
 #include <math.h>
@@ -251,6 +253,56 @@ int ks_solver_mpi_rhs(ks_solver_mpi *S, const double *phi, double delta_star, do
   return rc ? KS_ENUMERIC : KS_OK;
 }
 
+/* The projection of solver.c: after each BDF step the state goes back to
+ * mass = 1, momentum = 0, <c^2> = 3/2 by corr = |phi| (x0 + x.c + x4 c^2)
+ * (least squares, its 5 x 5 sums over all ranks), and the error estimate
+ * loses its components along the same constraints. */
+static int project(sunrealtype s, N_Vector ycur, N_Vector corr, sunrealtype eps, N_Vector err, void *ud) {
+  (void)s;
+  (void)eps;
+  ks_solver_mpi *S = ud;
+  const double *Y = N_VGetArrayPointer(ycur);
+  double *C = N_VGetArrayPointer(corr), *E = err ? N_VGetArrayPointer(err) : NULL;
+  double sm[35] = {0}, t[35], psi[5]; /* M[5][5], r[5], re[5] */
+  for (size_t i = 0; i < S->ns; i++) {
+    const double w = fabs(Y[i]);
+    psi[0] = 1.0;
+    for (int b = 0; b < 3; b++) psi[b + 1] = S->cax[(size_t)b * S->ns + i];
+    psi[4] = S->c2[i];
+    for (int u = 0; u < 5; u++) {
+      sm[25 + u] -= psi[u] * Y[i];
+      if (E) sm[30 + u] -= psi[u] * E[i];
+      for (int v = 0; v < 5; v++) sm[5 * u + v] += psi[u] * psi[v] * w;
+    }
+  }
+  MPI_Allreduce(sm, t, 35, MPI_DOUBLE, MPI_SUM, S->comm);
+  if (!(t[0] > 0)) return 1;
+  t[25] += 1.0 / S->cell;
+  t[29] += 1.5 / S->cell;
+  double x[5], xe[5] = {0, 0, 0, 0, 0};
+  gsl_matrix_view M = gsl_matrix_view_array(t, 5, 5);
+  gsl_vector_view r = gsl_vector_view_array(t + 25, 5), re = gsl_vector_view_array(t + 30, 5);
+  gsl_vector_view xv = gsl_vector_view_array(x, 5), xev = gsl_vector_view_array(xe, 5);
+  gsl_permutation *p = gsl_permutation_alloc(5);
+  int sg = 0, bad = !p || gsl_linalg_LU_decomp(&M.matrix, p, &sg) ||
+                    gsl_linalg_LU_solve(&M.matrix, p, &r.vector, &xv.vector) ||
+                    (E && gsl_linalg_LU_solve(&M.matrix, p, &re.vector, &xev.vector));
+  gsl_permutation_free(p);
+  for (int u = 0; u < 5 && !bad; u++) bad = !isfinite(x[u]) || !isfinite(xe[u]);
+  if (bad) return 1; /* the same sums on every rank: the same answer */
+  for (size_t i = 0; i < S->ns; i++) {
+    double f = x[0] + x[4] * S->c2[i], fe = xe[0] + xe[4] * S->c2[i];
+    for (int b = 0; b < 3; b++) {
+      f += x[b + 1] * S->cax[(size_t)b * S->ns + i];
+      fe += xe[b + 1] * S->cax[(size_t)b * S->ns + i];
+    }
+    C[i] = f * fabs(Y[i]);
+    if (E) E[i] += fe * fabs(Y[i]);
+  }
+  if (S->rank == 0) C[S->ns] = C[S->ns + 1] = 0.0;
+  return 0;
+}
+
 static int psetup(sunrealtype s, N_Vector y, N_Vector fy, sunbooleantype jok, sunbooleantype *jcur,
                   sunrealtype gamma, void *ud) {
   (void)s;
@@ -442,6 +494,7 @@ int ks_solver_mpi_set_state(ks_solver_mpi *S, const double *phi, double delta_st
       flag = S->ls ? CVodeSetLinearSolver(S->cv, S->ls, NULL) : CV_MEM_FAIL;
     }
     if (flag == CV_SUCCESS) flag = CVodeSetPreconditioner(S->cv, psetup, psolve);
+    if (flag == CV_SUCCESS && S->o.project) flag = CVodeSetProjFn(S->cv, project);
   } else
     flag = CVodeReInit(S->cv, 0.0, S->y);
   if (flag != CV_SUCCESS) {
