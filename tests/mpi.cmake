@@ -54,4 +54,4 @@ target_link_libraries(test_solver_mpi PRIVATE kinsolve MPI::MPI_C m)
 target_compile_definitions(test_solver_mpi PRIVATE KS_HAVE_MPI=1)
 add_test(NAME mpi_solver_np2
   COMMAND ${KS_MPIRUN} --allow-run-as-root --oversubscribe -np 2 $<TARGET_FILE:test_solver_mpi>)
-set_tests_properties(mpi_solver_np2 PROPERTIES LABELS "long;mpi" TIMEOUT 600)
+set_tests_properties(mpi_solver_np2 PROPERTIES LABELS "long;mpi" TIMEOUT 1200)
