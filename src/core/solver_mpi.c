@@ -3,7 +3,8 @@
  *   d phi/ds = J[phi; Delta*] - (zeta/2) div_c(c phi) + A[phi],
  *   zeta = -(2/d) int c^2 J,  d(Delta*)/ds = (zeta/2) Delta*,  dt/ds = Delta*,
  * with the right-hand side of solver.c (same formulas: the collision term
- * with the least-squares fix of its mass and momentum, the skew-symmetric
+ * with the least-squares fix of its mass and momentum (the solver's own, skipped
+ * when the operator's correction is on, as in solver.c), the skew-symmetric
  * spectral drift with the exponential filter and the fix of its moments of
  * 1, c, c^2, the moment-corrected edge absorber A), evaluated on the x-slabs
  * of the distributed collision operator (ks_collision_mpi.h, KS_MPI_SLABS):
@@ -53,6 +54,7 @@ struct ks_solver_mpi {
   void *cv;
   SUNLinearSolver ls;
   double gamma, arate, last_zeta, pmax;
+  int op_conserves;
   long nrhs;
   char err[256];
 };
@@ -204,7 +206,7 @@ static int rhs_eval(ks_solver_mpi *S, const double *phi, double w, double *F, do
   if (!isfinite(w) || w <= 0) return 1;
   S->nrhs++;
   if (ks_collision_mpi_apply(S->op, phi, w, F) != KS_OK) return -1;
-  conserve_fix(S, phi, F);
+  if (!S->op_conserves) conserve_fix(S, phi, F); /* the operator's own correction does the same */
   double m2 = 0;
   for (size_t i = 0; i < S->ns; i++) m2 += S->c2[i] * F[i];
   const double zeta = -(2.0 / 3) * S->cell * sum_all(S, m2);
@@ -379,6 +381,8 @@ int ks_solver_mpi_create(const ks_grid *g, const ks_model *m, const ks_solver_op
     ks_solver_mpi_free(&S);
     return rc;
   }
+  ks_collision_mpi_get_options(S->op, &co);
+  S->op_conserves = co.conservative > 0;
   S->alloc = fftw_mpi_local_size_3d_transposed(n, n, S->nl, comm, &S->n0, &S->x0, &S->n1, &S->y1);
   S->ns = (size_t)S->n0 * (size_t)n * (size_t)n;
   S->nh = (size_t)S->n1 * (size_t)n * (size_t)S->nl;
