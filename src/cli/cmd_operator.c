@@ -8,6 +8,10 @@
 #include "kinsolve/ks_collision.h"
 #include "kinsolve/ks_sonine.h"
 #include "kinsolve/ks_io.h"
+#include "kinsolve/ks_par.h"
+#ifdef KS_HAVE_MPI
+#include "kinsolve/ks_collision_mpi.h"
+#endif
 
 #include <fftw3.h>
 #include <math.h>
@@ -25,6 +29,12 @@ static const char help[] =
     "also the exact values M2 = -(d/2) zeta*(alpha, Delta*, a2=0) of (3.14) and\n"
     "M4 = pref d B0/8 of Appendix (A3), and the errors (relative; absolute where the\n"
     "exact value is 0).\n\n"
+    "In an MPI build (-DKS_MPI=ON), --dim 3 uses the distributed operator: FFTW-MPI\n"
+    "slab transforms over the ranks of mpirun, one thread per rank; --json adds\n"
+    "\"ranks\" and the time in the transforms and transposes (docs/mpi.md).\n"
+    "  --mpi-split S     slabs | items: every FFT distributed (FFTW-MPI), or the\n"
+    "                    gain items (direction x rank term) split over the ranks with\n"
+    "                    local FFTs and one MPI_Allreduce per apply (default slabs)\n\n"
     "%s"
     "Other options:\n"
     "  --grid N          points per axis, even, 8 <= N <= 512 (default 64)\n"
@@ -76,7 +86,7 @@ static const char help[] =
 typedef struct {
   ks_model model;
   int grid, threads, repeat, dirs, rank, json, bench, quick, nocorr, estimate, patient, weighted;
-  int sym, dirset;
+  int sym, dirset, split;
   double delta, L, R, lr_tol;
   const char *init, *out, *kernel;
 } op_args;
@@ -146,6 +156,12 @@ static int parse(int argc, char **argv, op_args *a) {
         static const char *const ch[] = {"auto", "none", "reflect", "full", NULL};
         rc = ks_cli_choice("--symmetry", v, ch, &a->sym);
       }
+    } else if ((r = ks_cli_match(argc, argv, &i, "--mpi-split", &v)) != 0) {
+      if (r < 0) rc = KS_EXIT_USAGE;
+      else {
+        static const char *const ch[] = {"slabs", "items", NULL};
+        rc = ks_cli_choice("--mpi-split", v, ch, &a->split);
+      }
     } else if ((r = ks_cli_match(argc, argv, &i, "--dir-set", &v)) != 0) {
       if (r < 0) rc = KS_EXIT_USAGE;
       else {
@@ -209,12 +225,13 @@ static int parse(int argc, char **argv, op_args *a) {
   return KS_EXIT_OK;
 }
 
-/* One operator on one state: moments + timing. */
+/* One operator on one state: moments + timing (tr_ms..share: distributed only). */
 typedef struct {
   ks_grid_moments mo;
   double ms, cpu_ms, fft_ms;
   int ffts, order, fund;
   ks_collision_options used;
+  double tr_ms, ex_ms, wait_ms, transpose_ms, share;
 } op_result;
 
 static int run_one(const ks_grid *g, const ks_model *m, const ks_collision_options *o,
@@ -253,6 +270,82 @@ static int run_one(const ks_grid *g, const ks_model *m, const ks_collision_optio
   else ks_collision_free(&op);
   return rc;
 }
+
+#ifdef KS_HAVE_MPI
+/* The distributed operator (d = 3 in an MPI build, any number of ranks): each
+ * rank applies on its x-slab; the time of an apply is the slowest rank's
+ * (barrier before each), rank 0's times inside the transforms and exchanges
+ * are medians over the applies as well; J is gathered for the moments.
+ * Communication share: slabs, FFTs per apply x the median time of one bare
+ * transpose, over the apply; items, the exchanges over the apply. */
+static int run_one_mpi(const ks_grid *g, const ks_model *m, const ks_collision_options *o, int split,
+                       const double *phi, double D, int repeat, double *J, op_result *res) {
+  ks_collision_mpi *op = NULL;
+  int rc = ks_collision_mpi_create(g, m, o, MPI_COMM_WORLD, split, &op);
+  if (rc) return rc;
+  const int P = ks_par_size();
+  ptrdiff_t n0 = 0, x0 = 0;
+  ks_collision_mpi_slab(op, &n0, &x0);
+  const size_t plane = (size_t)g->n * (size_t)g->n;
+  double *Jl = malloc(sizeof(double) * (n0 ? (size_t)n0 * plane : 1));
+  double *tw = malloc(sizeof(double) * (size_t)repeat), *tc = malloc(sizeof(double) * (size_t)repeat);
+  double *ttr = malloc(sizeof(double) * (size_t)repeat), *tex = malloc(sizeof(double) * (size_t)repeat);
+  double *twt = malloc(sizeof(double) * (size_t)repeat);
+  int *cnt = malloc(sizeof(int) * (size_t)P), *dsp = malloc(sizeof(int) * (size_t)P);
+  int ok = Jl && tw && tc && ttr && tex && twt && cnt && dsp, all = 0;
+  MPI_Allreduce(&ok, &all, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
+  rc = all ? KS_OK : KS_ENOMEM;
+  for (int r = 0; r < repeat && !rc; r++) {
+    MPI_Barrier(MPI_COMM_WORLD);
+    double tr0 = 0, ex0 = 0, wt0 = 0, tr1 = 0, ex1 = 0, wt1 = 0;
+    ks_collision_mpi_stats(op, NULL, NULL, &tr0, &ex0, &wt0);
+    double t0 = MPI_Wtime(), c0 = ks_cpu_seconds();
+    rc = ks_collision_mpi_apply(op, phi + (size_t)x0 * plane, D, Jl);
+    double t = 1e3 * (MPI_Wtime() - t0), c = 1e3 * (ks_cpu_seconds() - c0);
+    ks_collision_mpi_stats(op, NULL, NULL, &tr1, &ex1, &wt1);
+    ttr[r] = 1e3 * (tr1 - tr0); /* rank 0's */
+    tex[r] = 1e3 * (ex1 - ex0);
+    twt[r] = 1e3 * (wt1 - wt0);
+    MPI_Allreduce(&t, &tw[r], 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+    MPI_Allreduce(&c, &tc[r], 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+  }
+  if (!rc) {
+    int c = (int)((size_t)n0 * plane);
+    MPI_Allgather(&c, 1, MPI_INT, cnt, 1, MPI_INT, MPI_COMM_WORLD);
+    for (int r = 0, s = 0; r < P; r++) {
+      dsp[r] = s;
+      s += cnt[r];
+    }
+    MPI_Allgatherv(Jl, c, MPI_DOUBLE, J, cnt, dsp, MPI_DOUBLE, MPI_COMM_WORLD);
+    res->ms = median(tw, repeat);
+    res->cpu_ms = median(tc, repeat);
+    ks_grid_moments_of(g, J, &res->mo);
+    double stp = 0;
+    ks_collision_mpi_stats(op, &res->ffts, NULL, NULL, NULL, NULL);
+    rc = ks_collision_mpi_time_transpose(op, 7, &stp);
+    res->tr_ms = median(ttr, repeat);
+    res->ex_ms = median(tex, repeat);
+    res->wait_ms = median(twt, repeat);
+    res->transpose_ms = 1e3 * stp;
+    /* slabs: FFTs x one bare transpose; items: the two exchanges */
+    res->share = P == 1 || res->ms <= 0 ? 0.0
+                 : split == KS_MPI_ITEMS ? res->ex_ms / res->ms : res->ffts * res->transpose_ms / res->ms;
+    res->fft_ms = 0; /* no serial FFT bound for the distributed transforms */
+    ks_collision_mpi_symmetry(op, NULL, &res->order, &res->fund);
+    ks_collision_mpi_get_options(op, &res->used);
+  }
+  free(Jl);
+  free(tw);
+  free(tc);
+  free(ttr);
+  free(tex);
+  free(twt);
+  free(cnt);
+  free(dsp);
+  ks_collision_mpi_free(&op);
+  return rc;
+}
+#endif
 
 static int bench(const op_args *a) {
   char path[4096], png[4096], comment[512];
@@ -477,7 +570,13 @@ int ks_cmd_operator(int argc, char **argv) {
     o.symmetry = grp;
   }
   op_result res;
-  rc = run_one(&g, &a.model, &o, phi, a.delta, a.repeat, J, &res, NULL);
+  memset(&res, 0, sizeof res);
+  const int distributed = ks_par_enabled() && a.model.dim == 3;
+#ifdef KS_HAVE_MPI
+  if (distributed) rc = run_one_mpi(&g, &a.model, &o, a.split, phi, a.delta, a.repeat, J, &res);
+  else
+#endif
+    rc = run_one(&g, &a.model, &o, phi, a.delta, a.repeat, J, &res, NULL);
   free(phi);
   free(J);
   if (rc) {
@@ -506,7 +605,7 @@ int ks_cmd_operator(int argc, char **argv) {
     json_object_object_add(j, "init", json_object_new_string(a.init));
     json_object_object_add(j, "dirs", json_object_new_int(res.used.n_dirs));
     json_object_object_add(j, "rank", json_object_new_int(res.used.n_rank));
-    json_object_object_add(j, "threads", json_object_new_int(a.threads));
+    json_object_object_add(j, "threads", json_object_new_int(distributed ? 1 : a.threads)); /* one per rank */
     json_object_object_add(j, "symmetry", json_object_new_string(ks_symmetry_name(res.used.symmetry)));
     json_object_object_add(j, "group_order", json_object_new_int(res.order));
     json_object_object_add(j, "fund_dirs", json_object_new_int(res.fund));
@@ -521,6 +620,16 @@ int ks_cmd_operator(int argc, char **argv) {
     json_object_object_add(j, "repeat", json_object_new_int(a.repeat));
     json_object_object_add(j, "ffts_per_apply", json_object_new_int(res.ffts));
     json_object_object_add(j, "fft_bound_ms", ks_cli_json_num(res.fft_ms));
+    json_object_object_add(j, "ranks", json_object_new_int(ks_par_size()));
+    if (distributed) { /* FFTW-MPI slabs (ks_collision_mpi.h); times per apply, rank 0 */
+      json_object_object_add(j, "operator", json_object_new_string("distributed"));
+      json_object_object_add(j, "mpi_split", json_object_new_string(a.split ? "items" : "slabs"));
+      json_object_object_add(j, "mpi_transform_ms_per_apply", ks_cli_json_num(res.tr_ms));
+      json_object_object_add(j, "mpi_exchange_ms_per_apply", ks_cli_json_num(res.ex_ms));
+      json_object_object_add(j, "mpi_wait_ms_per_apply", ks_cli_json_num(res.wait_ms));
+      json_object_object_add(j, "mpi_transpose_ms", ks_cli_json_num(res.transpose_ms));
+      json_object_object_add(j, "mpi_comm_share", ks_cli_json_num(res.share));
+    }
     if (exact) {
       json_object_object_add(j, "M2_exact", ks_cli_json_num(M2));
       json_object_object_add(j, "M4_exact", ks_cli_json_num(M4));
@@ -531,7 +640,7 @@ int ks_cmd_operator(int argc, char **argv) {
                              ks_cli_json_num(rel_err(res.mo.mxx, M2 / a.model.dim)));
     }
     ks_cli_print_json(j);
-  } else {
+  } else if (ks_par_rank() == 0) {
     printf("operator: d=%d N=%d L=%g R=%g alpha=%g Delta*=%g dirs=%d (%s) rank=%d symmetry=%s "
            "(order %d, %d fundamental directions)\n", a.model.dim, a.grid, a.L, res.used.R,
            a.model.alpha, a.delta, res.used.n_dirs, ks_dir_set_name(res.used.dir_set), res.used.n_rank,
@@ -543,6 +652,10 @@ int ks_cmd_operator(int argc, char **argv) {
              rel_err(res.mo.m2, M2), M4, rel_err(res.mo.m4, M4));
     printf("ms_per_apply %.4g (median of %d; FFT bound %.4g ms, %d FFTs)\n", res.ms, a.repeat,
            res.fft_ms, res.ffts);
+    if (distributed)
+      printf("distributed over %d ranks: transforms %.4g ms, other exchanges %.4g ms (and %.4g ms waiting) "
+             "per apply; one transpose %.4g ms; communication share %.3g\n", ks_par_size(), res.tr_ms,
+             res.ex_ms, res.wait_ms, res.transpose_ms, res.share);
   }
   return KS_EXIT_OK;
 }
