@@ -278,18 +278,11 @@ static int project(sunrealtype s, N_Vector ycur, N_Vector corr, sunrealtype eps,
   return 0;
 }
 
-static int op_conserves(const ks_collision *op) {
-  ks_collision_options uo;
-  ks_collision_get_options(op, &uo);
-  return uo.conservative > 0;
-}
-
 int ks_solver_collision_eval(ks_solver *S, const double *phi, double delta_star, double *out) {
   S->ncoll++;
   int rc = S->o.collision_fn ? S->o.collision_fn(S->o.collision_ctx, phi, delta_star, out)
                              : ks_collision_apply(S->op, phi, delta_star, out);
-  /* the built-in operator's own correction already does what conserve_fix does */
-  if (rc == KS_OK && S->o.drift_fix && !(S->op && S->op_conserves)) conserve_fix(S, phi, out);
+  if (rc == KS_OK && S->o.drift_fix) conserve_fix(S, phi, out);
   return rc;
 }
 
@@ -537,25 +530,8 @@ static int psetup(sunrealtype s, N_Vector y, N_Vector fy, sunbooleantype jok,
   (void)jok;
   ks_solver *S = ud;
   S->gamma = gamma;
-  S->pgamma = 0; /* the absorber rate may have changed: psolve rebuilds */
   *jcur = SUNTRUE;
   return 0;
-}
-
-/* The diagonal weights and their Gram matrix for gamma (kept across the
- * GMRES iterations of one Newton solve, which share gamma). */
-static void pc_build(ks_solver *S, double gamma) {
-  const int k = S->g.dim + 2;
-  double psi[5];
-  memset(S->pM, 0, sizeof S->pM);
-  for (size_t i = 0; i < S->np; i++) {
-    double w = 1.0 / (1.0 + gamma * (S->nu[i] + S->arate * S->absorb[i]));
-    S->pw[i] = w;
-    basis_at(S, i, psi);
-    gram_add(k, S->pM, psi, w);
-  }
-  gram_finish(k, S->pM);
-  S->pgamma = gamma;
 }
 
 static int psolve(sunrealtype s, N_Vector y, N_Vector fy, N_Vector r, N_Vector z,
@@ -575,17 +551,21 @@ static int psolve(sunrealtype s, N_Vector y, N_Vector fy, N_Vector r, N_Vector z
   /* ... and <c^2>: the scaled system conserves it up to the factor
      1 - gamma zeta of the linearised drift */
   const int d = S->g.dim, k = d + 2;
-  double M[5][5], rhs[5] = {0}, psi[5], beta[5] = {0};
-  if (gamma != S->pgamma) pc_build(S, gamma);
-  const double *pw = S->pw, zf = 1.0 / (1.0 - gamma * S->last_zeta);
+  double M[5][5] = {{0}}, rhs[5] = {0}, psi[5], beta[5] = {0};
   for (size_t i = 0; i < S->np; i++) {
-    Z[i] = R[i] * pw[i];
+    double w = 1.0 / (1.0 + gamma * (S->nu[i] + S->arate * S->absorb[i]));
+    Z[i] = R[i] * w;
     basis_at(S, i, psi);
-    for (int u = 0; u < k; u++) rhs[u] += psi[u] * ((u == d + 1 ? R[i] * zf : R[i]) - Z[i]);
+    for (int u = 0; u < k; u++)
+      rhs[u] += psi[u] * ((u == d + 1 ? R[i] / (1.0 - gamma * S->last_zeta) : R[i]) - Z[i]);
+    gram_add(k, M, psi, w);
   }
-  memcpy(M, S->pM, sizeof M);
+  gram_finish(k, M);
   solve_small(k, M, rhs, beta);
-  for (size_t i = 0; i < S->np; i++) Z[i] += combo_at(S, i, d + 2, beta) * pw[i];
+  for (size_t i = 0; i < S->np; i++) {
+    double corr = combo_at(S, i, d + 2, beta);
+    Z[i] += corr / (1.0 + gamma * (S->nu[i] + S->arate * S->absorb[i]));
+  }
   Z[S->np] = R[S->np];
   Z[S->np + 1] = R[S->np + 1];
   return 0;
@@ -617,7 +597,6 @@ void ks_solver_free(ks_solver **pp) {
   free(S->g0);
   free(S->nu);
   free(S->absorb);
-  free(S->pw);
   free(S->D);
   free(S->wphi);
   free(S->kd);
@@ -660,7 +639,6 @@ int ks_solver_create(const ks_grid *g, const ks_model *m, const ks_solver_option
   S->g0 = malloc(np * sizeof(double));
   S->nu = malloc(np * sizeof(double));
   S->absorb = malloc(np * sizeof(double));
-  S->pw = malloc(np * sizeof(double));
   S->D = malloc(np * sizeof(double));
   S->wphi = malloc(np * sizeof(double));
   S->fr = fftw_malloc(np * sizeof(double));
@@ -670,7 +648,7 @@ int ks_solver_create(const ks_grid *g, const ks_model *m, const ks_solver_option
   S->cax = malloc((size_t)d * np * sizeof(double));
   S->kax = malloc((size_t)d * S->nc * sizeof(double));
   S->kf = malloc(S->nc * sizeof(double));
-  if (!S->c1 || !S->ct || !S->kd || !S->sig || !S->sig0 || !S->c2 || !S->g0 || !S->nu || !S->absorb || !S->pw ||
+  if (!S->c1 || !S->ct || !S->kd || !S->sig || !S->sig0 || !S->c2 || !S->g0 || !S->nu || !S->absorb ||
       !S->D || !S->wphi || !S->fr || !S->fc || !S->acc || !S->cta || !S->cax || !S->kax || !S->kf) {
     ks_solver_free(&S);
     return KS_ENOMEM;
@@ -725,7 +703,6 @@ int ks_solver_create(const ks_grid *g, const ks_model *m, const ks_solver_option
       ks_solver_free(&S);
       return rc;
     }
-    S->op_conserves = op_conserves(S->op);
   }
   if (SUNContext_Create(KS_SUN_COMM, &S->ctx) != 0) {
     ks_solver_free(&S);
@@ -978,7 +955,6 @@ static int sym_setup(ks_solver *S, const double *phi) {
   ks_collision_free(&S->op);
   int rc = ks_collision_create(&S->g, &S->m, &co, &S->op);
   if (rc) set_err(S, "symmetry = auto: the reduced operator could not be created (%s)", ks_strerror(rc));
-  else S->op_conserves = op_conserves(S->op);
   return rc;
 }
 
@@ -1310,7 +1286,7 @@ int ks_solver_memory_estimate(const ks_grid *g, const ks_model *m, const ks_solv
   const size_t np = ks_grid_size(g), nc = np / (size_t)n * (size_t)(n / 2 + 1);
   const size_t r8 = sizeof(double), cz = 2 * sizeof(double);
   /* the handle's grid arrays (ks_solver_create) */
-  size_t b = (8 + (size_t)d) * np * r8 + 2 * nc * cz + ((size_t)d + 1) * nc * r8 + 5 * (size_t)n * r8;
+  size_t b = (7 + (size_t)d) * np * r8 + 2 * nc * cz + ((size_t)d + 1) * nc * r8 + 5 * (size_t)n * r8;
   /* N_Vectors of np + 2: y, dky, atol and CVODE's (cvode_vectors) */
   b += (3 + cvode_vectors(o)) * (np + 2) * r8;
   /* ks_solver_init: the initial data (np) and the square's moment basis (3 np) */

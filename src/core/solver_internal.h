@@ -31,10 +31,6 @@ struct ks_solver {
   double *g0;         /* pi^{-d/2} exp(-c^2) per grid point */
   double *nu;         /* approximate loss frequency (preconditioner) */
   double *absorb;     /* edge absorber rate per grid point */
-  double *pw;         /* preconditioner: 1 / (1 + gamma (nu + arate absorb)) at pgamma */
-  double pM[5][5];    /* ... its weighted Gram matrix of the moment basis */
-  double pgamma;      /* gamma of pw and pM (0: not set) */
-  int op_conserves;   /* the built-in operator restores mass and momentum itself */
   double *D;          /* drift term div(c phi) */
   double *wphi;       /* work: n^d */
   /* spectral drift */
