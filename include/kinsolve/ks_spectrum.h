@@ -17,6 +17,7 @@
 
 #include <stddef.h>
 
+#include "kinsolve/ks_io.h"
 #include "kinsolve/ks_model.h"
 #include "kinsolve/ks_solver.h"
 
@@ -151,6 +152,14 @@ int ks_spectrum_scan(const ks_model *m, const ks_grid *g, const ks_solver_option
  * (3.22) and (3.24) against alpha, log scale.  KS_EUNSUPPORTED without
  * gnuplot (ks_plot_png). */
 int ks_spectrum_alpha_figure(const char *tsv, const char *png, int dim, int n, int nrates);
+/* Progress line of one spectrum computation: pass ks_spectrum_progress_update
+ * as ks_spectrum_options.progress with user = a ks_spectrum_progress whose
+ * ncv is the Arnoldi basis size (about 3 ncv applications in all). */
+typedef struct ks_spectrum_progress {
+  ks_progress pg;
+  int ncv;
+} ks_spectrum_progress;
+void ks_spectrum_progress_update(void *user, long mv, double elapsed);
 #ifdef __cplusplus
 }
 #endif

@@ -755,13 +755,8 @@ int ks_spectrum_alpha_figure(const char *tsv, const char *png, int dim, int n, i
   return ks_plot_png(png, 1500, 650, script, 1, files);
 }
 
-typedef struct {
-  ks_progress pg;
-  int ncv;
-} scan_prog;
-
-static void scan_progress(void *user, long mv, double el) {
-  scan_prog *p = user;
+void ks_spectrum_progress_update(void *user, long mv, double el) {
+  ks_spectrum_progress *p = user;
   char what[64];
   snprintf(what, sizeof what, "%ld applications of exp(tau A)", mv);
   double f = mv / (3.0 * p->ncv);
@@ -814,12 +809,12 @@ int ks_spectrum_scan(const ks_model *m, const ks_grid *g, const ks_solver_option
     char em[KS_MSG_MAX] = "";
     rc = ks_spectrum_steady(&ma, g, so, ko, &S, &phi, &D, em, sizeof em);
     ks_spectrum_options oa = *o;
-    scan_prog pg;
+    ks_spectrum_progress pg;
     pg.ncv = o->ncv > 0 ? o->ncv : 2 * (o->nev + 2) + 1;
     char label[64];
     snprintf(label, sizeof label, "spectrum alpha = %g", al[a]);
     ks_progress_init(&pg.pg, label, sc->progress);
-    if (!oa.progress) oa.progress = scan_progress, oa.user = &pg;
+    if (!oa.progress) oa.progress = ks_spectrum_progress_update, oa.user = &pg;
     ks_spectrum_result r;
     memset(&r, 0, sizeof r);
     if (!rc) rc = ks_spectrum_compute(S, phi, D, 0, &oa, &r, em, sizeof em);

@@ -47,19 +47,6 @@ static const char help[] =
     "  --quiet         no progress line on stderr\n";
 
 typedef struct {
-  ks_progress pg;
-  int ncv;
-} prog_ctx;
-
-static void progress(void *user, long mv, double el) {
-  prog_ctx *p = user;
-  char what[64];
-  snprintf(what, sizeof what, "%ld applications of exp(tau A)", mv);
-  double f = mv / (3.0 * p->ncv);
-  ks_progress_update(&p->pg, el, f < 0.99 ? f : 0.99, what);
-}
-
-typedef struct {
   ks_model m;
   ks_grid g;
   ks_solver_options so;
@@ -75,12 +62,12 @@ static int run_one(const run_cfg *c, ks_spectrum_result *r, double *Tst, char *m
   int rc = ks_spectrum_steady(&c->m, &c->g, &c->so, &c->ko, &S, &phi, &D, msg, len);
   if (rc) return rc;
   ks_spectrum_options sp = c->sp;
-  prog_ctx pc;
+  ks_spectrum_progress pc;
   pc.ncv = sp.ncv > 0 ? sp.ncv : 2 * (sp.nev + c->m.dim + 2) + 1;
   char label[64];
   snprintf(label, sizeof label, "spectrum alpha = %g", c->m.alpha);
   ks_progress_init(&pc.pg, label, !c->quiet);
-  sp.progress = progress;
+  sp.progress = ks_spectrum_progress_update;
   sp.user = &pc;
   *Tst = c->m.alpha < 1 ? 1.0 / (2 * D * D) : INFINITY;
   rc = ks_spectrum_compute(S, phi, D, !(c->m.alpha < 1), &sp, r, msg, len);
