@@ -49,6 +49,11 @@ typedef int (*ks_solver_collision_fn)(void *ctx, const double *phi, double delta
 /* Default edge absorber: rate 1 + 400 max(0, -zeta) beyond |c| = 0.7 L
  * (src/solver.c). */
 #define KS_SOLVER_ABSORB 1.0
+/* 3D: rate 20.  At rate 1 the absorber's own modes decay at ~0.06 (N = 16),
+ * slower than the hydrodynamic lambda = 0.339, and pollute the late decay;
+ * at 20 (N = 48) lambda is 0.3389 from both branches, the T(t) error against
+ * N = 64 drops from 1.6e-4 to 3e-5, at 12 % less CPU (docs/solver3d.md). */
+#define KS_SOLVER_ABSORB_3D 20.0
 #define KS_SOLVER_ABSORB_R 0.7
 #define KS_SOLVER_ABSORB_HEAT 400.0
 

@@ -59,7 +59,8 @@ static const char help[] =
     "  --atol A         absolute tolerance on phi relative to max phi, 1e-18..1e-2 (default 1e-12 in\n"
     "                   2D, 1e-10 in 3D)\n"
     "  --filter P       exponential drift filter order (even, 0 = off, default 0)\n"
-    "  --absorb K       rate of the moment-free edge absorber, 0..1000 (default 1; 0 = off)\n"
+    "  --absorb K       rate of the moment-free edge absorber, 0..1000 (default 1 in 2D, 20 in 3D;\n"
+    "                   0 = off)\n"
     "  --absorb-r X     the absorber acts beyond |c| = X L, 0.1..1.4 (default 0.7)\n"
     "  --absorb-heat K  extra absorber rate per unit contraction -zeta > 0 (heating),\n"
     "                   0..1e5 (default 400)\n"
@@ -181,11 +182,11 @@ int ks_cmd_solve(int argc, char **argv) {
   int grid = 0, have_T0 = 0, hcs = 0, method = 1, nout = 200, have_smax = 0, have_nout = 0;
   int filter = 0, init_filter = 8, threads = 0, have_tmax = 0;
   long max_steps = 2000000;
-  int have_atol = 0;
+  int have_atol = 0, have_absorb = 0;
   int max_order = 0, fp_accel = 0, dirs = 0, patient = 0, have_rtol = 0, sym = KS_SYM_AUTO,
       dir_set = KS_DIRS_AUTO;
   double lr_tol = 0, tol = 0, ds = 2.0;
-  double absorb = KS_SOLVER_ABSORB, absorb_r = KS_SOLVER_ABSORB_R, absorb_heat = KS_SOLVER_ABSORB_HEAT;
+  double absorb = -1, absorb_r = KS_SOLVER_ABSORB_R, absorb_heat = KS_SOLVER_ABSORB_HEAT;
   double L = 0, rtol = 1e-8, atol = 1e-12, tmax = 0, smax = 2000, steady_tol = 1e-7;
   const char *init = "gauss", *out = "out";
   int rc = 0, cold_ok = 0;
@@ -228,7 +229,7 @@ int ks_cmd_solve(int argc, char **argv) {
       have_atol = 1;
     }
     else if (OPT("--filter")) rc = rc ? rc : ks_cli_int_value("--filter", v, &filter);
-    else if (OPT("--absorb")) rc = rc ? rc : ks_cli_num("--absorb", v, &absorb);
+    else if (OPT("--absorb")) rc = rc ? rc : (have_absorb = 1, ks_cli_num("--absorb", v, &absorb));
     else if (OPT("--absorb-heat")) rc = rc ? rc : ks_cli_num("--absorb-heat", v, &absorb_heat);
     else if (OPT("--absorb-r")) rc = rc ? rc : ks_cli_num("--absorb-r", v, &absorb_r);
     else if (OPT("--init-filter")) rc = rc ? rc : ks_cli_int_value("--init-filter", v, &init_filter);
@@ -339,7 +340,7 @@ int ks_cmd_solve(int argc, char **argv) {
   if (patient) c.so.collision.fftw_flags = FFTW_PATIENT;
   c.so.filter_order = filter;
   c.so.init_filter_order = init_filter;
-  c.so.absorb = absorb;
+  if (have_absorb) c.so.absorb = absorb; /* else the library default: 1 in 2D, 20 in 3D */
   c.so.absorb_r = absorb_r;
   c.so.absorb_heat = absorb_heat;
   c.so.hcs = hcs;

@@ -100,6 +100,7 @@ void ks_solver_options_default(const ks_grid *g, ks_solver_options *o) {
     o->collision.lr_tol = KS_SOLVER_LR_TOL_3D;
     o->rtol = KS_SOLVER_RTOL_3D;
     o->atol = KS_SOLVER_ATOL_3D;
+    o->absorb = KS_SOLVER_ABSORB_3D;
   }
   o->collision_fn = NULL;
   o->collision_ctx = NULL;
