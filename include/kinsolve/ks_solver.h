@@ -48,7 +48,7 @@ typedef int (*ks_solver_collision_fn)(void *ctx, const double *phi, double delta
 
 /* Default edge absorber: rate 1 + 400 max(0, -zeta) beyond |c| = 0.7 L
  * (src/solver.c); in 3D rate 20: the absorber's own decay modes (rate
- * ~0.18 K) then lie above the hydrodynamic one, and N = 40 has the T(t)
+ * ~0.085 K in 3D, 0.18 K in 2D) then lie above the hydrodynamic one, and N = 40 has the T(t)
  * error that N = 48 had with rate 1 (docs/solver3d.md). */
 #define KS_SOLVER_ABSORB 1.0
 #define KS_SOLVER_ABSORB_3D 20.0
