@@ -765,14 +765,20 @@ static void zscore(const double *x, const double *y, const double *se, const dou
 }
 
 /* Two-grid error bound of the solver (fine Ts/As against coarse Tc/Ac, into
- * bT/bA and the result's maxima) and the per-state verdict against DSMC. */
+ * bT/bA and the result's maxima) and the per-state verdict against DSMC.
+ * The bound at t_i is the largest |fine - coarse| at t_{i-1}, t_i, t_{i+1}:
+ * where the two curves cross, the difference at t_i alone vanishes while the
+ * error of either does not (a2 at t = 1.4 from T0 = 200, d = 3, N = 24). */
 static int judge(const ks_scene *sc, const double *Ts, const double *As, const double *Tc, const double *Ac,
                  const double *Td, const double *Tdse, const double *Ad, const double *Adse, int nt,
                  int with_a2, long N, double *bT, double *bA, ks_scene_state_result *r) {
   r->solver_bound_T = r->solver_bound_a2 = 0.0;
   for (int i = 0; i < nt; i++) {
-    bT[i] = fabs(Ts[i] - Tc[i]);
-    bA[i] = fabs(As[i] - Ac[i]);
+    bT[i] = bA[i] = 0.0;
+    for (int j = i > 0 ? i - 1 : 0; j <= i + 1 && j < nt; j++) {
+      bT[i] = fmax(bT[i], fabs(Ts[j] - Tc[j]));
+      bA[i] = fmax(bA[i], fabs(As[j] - Ac[j]));
+    }
     r->solver_bound_T = fmax(r->solver_bound_T, bT[i]);
     r->solver_bound_a2 = fmax(r->solver_bound_a2, bA[i]);
   }
