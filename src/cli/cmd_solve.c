@@ -184,7 +184,8 @@ int ks_cmd_solve(int argc, char **argv) {
   int filter = 0, init_filter = 8, threads = 0, have_tmax = 0;
   long max_steps = 2000000;
   int have_atol = 0;
-  int max_order = 0, have_max_order = 0, have_absorb = 0, fp_accel = 0, dirs = 0, patient = 0, have_rtol = 0, sym = KS_SYM_AUTO,
+  int max_order = 0, have_max_order = 0, have_absorb = 0, fp_accel = 0, dirs = 0, patient = 0,
+      have_rtol = 0, sym = KS_SYM_AUTO,
       dir_set = KS_DIRS_AUTO;
   double lr_tol = 0, tol = 0, ds = 2.0;
   double absorb = 0, absorb_r = KS_SOLVER_ABSORB_R, absorb_heat = KS_SOLVER_ABSORB_HEAT;
