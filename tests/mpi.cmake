@@ -55,3 +55,7 @@ target_compile_definitions(test_solver_mpi PRIVATE KS_HAVE_MPI=1)
 add_test(NAME mpi_solver_np2
   COMMAND ${KS_MPIRUN} --allow-run-as-root --oversubscribe -np 2 $<TARGET_FILE:test_solver_mpi>)
 set_tests_properties(mpi_solver_np2 PROPERTIES LABELS "long;mpi" TIMEOUT 1200)
+# The same at N = 32 (issue 14 item 3), one output point (s = 1).
+add_test(NAME mpi_solver_np2_n32
+  COMMAND ${KS_MPIRUN} --allow-run-as-root --oversubscribe -np 2 $<TARGET_FILE:test_solver_mpi> 1e-7 1 32)
+set_tests_properties(mpi_solver_np2_n32 PROPERTIES LABELS "long;mpi" TIMEOUT 1200)

@@ -15,7 +15,8 @@
  *     so each is within ~rtol of the exact solution in its error norm, and
  *     the difference is bounded by a few rtol.  (Measured at s = 1: 1.5e-7
  *     in T at rtol 1e-7, 4.3e-9 at rtol 1e-9: integration error.)
- * Optional arguments: rtol and the number of output points. */
+ * Optional arguments: rtol, the number of output points and the grid N
+ * (mpi_solver_np2_n32 runs N = 32 to s = 1). */
 #include "kinsolve/ks_par.h"
 #include "kinsolve/ks_solver_mpi.h"
 
@@ -27,7 +28,8 @@
 int main(int argc, char **argv) {
   if (ks_par_init(&argc, &argv) != 0) return 3;
   const int me = ks_par_rank();
-  ks_grid g = {3, 24, ks_solver_default_L(3, 24)};
+  const int n = argc > 3 ? atoi(argv[3]) : 24;
+  ks_grid g = {3, n, ks_solver_default_L(3, n)};
   ks_model m = ks_model_default();
   m.dim = 3;
   m.alpha = 0.8;
