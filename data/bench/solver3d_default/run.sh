@@ -7,7 +7,7 @@
 # Usage: run.sh KINSOLVE [K] [OUTDIR] [BASELINE_KINSOLVE]
 set -eu
 KS=$1; K=${2:-3}; OUT=${3:-$(dirname "$0")}; BASE=${4:-}
-W=$(mktemp -d)
+W=$(mktemp -d); mkdir -p "$OUT"
 trap 'rm -rf "$W"' EXIT
 TAB=$W/runs
 printf "binary\trun\tload_before\twall_s\tcpu_s\trhs_T200\trhs_T10\tT_st_T200\tT_st_T10\ta2_st_T200\ta2_st_T10\tlambda_T200\tlambda_err_T200\tlambda_T10\tlambda_err_T10\n" >"$TAB"
