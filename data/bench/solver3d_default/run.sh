@@ -5,7 +5,21 @@
 # baseline binary when one is given (ratios in the same session), plus each
 # run's right-hand sides, T_st, a2_st and lambda_fit from --json.
 # Usage: run.sh KINSOLVE [K] [OUTDIR] [BASELINE_KINSOLVE]
+#        run.sh --plot OUTDIR   (only redraw OUTDIR/default_3d.png from its TSV)
 set -eu
+plot() { # wall and CPU per run, both binaries
+  command -v gnuplot >/dev/null 2>&1 || return 0
+  gnuplot -e "set terminal pngcairo size 900,500; set output '$1/default_3d.png.tmp';
+    set datafile separator '\t'; set grid; set key outside right; set yrange [0:*]; set offsets 0.5, 0.5, 0, 0;
+    set xlabel 'run (in order; baseline runs interleaved)'; set ylabel 'seconds';
+    set title 'kinsolve --dim 3 (default 3D scene): wall and CPU per run';
+    plot '$1/default_3d.tsv' using (\$0):(strcol(1) eq 'new' ? \$4 : 1/0) every ::1 with points pt 7 ps 1.5 title 'new, wall',
+         '' using (\$0):(strcol(1) eq 'new' ? \$5 : 1/0) every ::1 with points pt 6 ps 1.5 title 'new, CPU',
+         '' using (\$0):(strcol(1) eq 'baseline' ? \$4 : 1/0) every ::1 with points pt 5 ps 1.5 title 'baseline, wall',
+         '' using (\$0):(strcol(1) eq 'baseline' ? \$5 : 1/0) every ::1 with points pt 4 ps 1.5 title 'baseline, CPU',
+         30 with lines dt 2 title 'issue 11 target (30 s wall)'" && mv "$1/default_3d.png.tmp" "$1/default_3d.png"
+}
+if [ "${1:-}" = --plot ]; then plot "$2"; exit 0; fi
 KS=$1; K=${2:-3}; OUT=${3:-$(dirname "$0")}; BASE=${4:-}
 W=$(mktemp -d); mkdir -p "$OUT"
 trap 'rm -rf "$W"' EXIT
@@ -36,3 +50,4 @@ med() { awk -F'\t' -v b="$1" -v c="$2" '$1 == b {print $c}' "$TAB" | sort -g | a
   cat "$TAB"
 } >"$OUT/default_3d.tsv.tmp" && mv "$OUT/default_3d.tsv.tmp" "$OUT/default_3d.tsv"
 cat "$OUT/default_3d.tsv"
+plot "$OUT"
