@@ -4,6 +4,10 @@ ks_add_test(test_collision_bkw2 test_collision_bkw.c quick 2 64 1e-6)
 ks_add_test(test_collision_props2 test_collision_props.c quick 2 64)
 ks_add_test(test_collision_props3 test_collision_props.c quick 3 32)
 ks_add_test(test_collision_gauss3 test_collision_gauss.c quick 3 32 1e-4)
+# Issue 11 item 2: d = 3, N = 32 with the solver's 3D operator (32 offset directions,
+# lr_tol 1e-6, R_perp = 0.94 R): the Gaussian moments to 1e-5, the issue's target
+# (measured max 3.8e-6 at alpha = 0.8, docs/operator.md; 2.2e-5 with R_perp = R).
+ks_add_test(test_collision_gauss3_solver test_collision_gauss.c quick 3 32 1e-5 0 32 0 offset 1e-6)
 ks_add_test(test_collision_conv2 test_collision_conv.c quick 2 0.3)
 # CLI: strict input checking and the exact Gaussian comparison (error <= 1e-8).
 add_test(NAME cli_operator_bad_grid COMMAND ${KS_CLI} operator --grid 7)

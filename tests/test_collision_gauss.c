@@ -4,13 +4,16 @@
  *   M4 = int c^4 n*J = pref d B0 / 8,  B0 of (A3)
  * (the a2-independent term of the a2 equation is the Gaussian's fourth
  * moment production; checked symbolically while writing this test).
- * Args: dim N tol [L dirs weighted] — relative tolerance (absolute where
- * exact = 0); weighted = 1 selects the weighted low-rank SVD (lr_weight). */
+ * Args: dim N tol [L dirs weighted set lr_tol] — relative tolerance
+ * (absolute where exact = 0); weighted = 1 selects the weighted low-rank SVD
+ * (lr_weight); set "offset" the offset direction set; L, dirs, lr_tol <= 0:
+ * the operator's defaults. */
 #include "kinsolve/ks_collision.h"
 #include "kinsolve/ks_sonine.h"
 #include "ks_test.h"
 
 #include <fftw3.h>
+#include <string.h>
 #include <gsl/gsl_errno.h>
 #include <math.h>
 #include <stdlib.h>
@@ -31,6 +34,8 @@ int main(int argc, char **argv) {
   double L = argc > 4 ? atof(argv[4]) : 0;
   int dirs = argc > 5 ? atoi(argv[5]) : 0;
   int weighted = argc > 6 ? atoi(argv[6]) : 0;
+  const char *set = argc > 7 ? argv[7] : "";
+  double lrtol = argc > 8 ? atof(argv[8]) : 0;
   ks_grid g = {d, N, L > 0 ? L : ks_grid_default_L(d, N)};
   ks_init init = {.kind = KS_INIT_GAUSS};
   size_t tot = ks_grid_size(&g);
@@ -47,6 +52,8 @@ int main(int argc, char **argv) {
     ks_collision_options_default(&g, &o);
     o.fftw_flags = FFTW_ESTIMATE;
     if (dirs > 0) o.n_dirs = dirs;
+    if (strcmp(set, "offset") == 0) o.dir_set = KS_DIRS_OFFSET;
+    if (lrtol > 0) o.lr_tol = lrtol;
     if (weighted > 0) {
       o.lr_weight = 1;
       o.lr_tol = d == 2 ? 1e-8 : 1e-5;
@@ -56,7 +63,7 @@ int main(int argc, char **argv) {
     KS_CHECK(rc == KS_OK, "create rc %d", rc);
     if (rc) continue;
     ks_collision_get_options(op, &o);
-    printf("alpha %.2f: dirs %d rank %d R %.3f\n", m.alpha, o.n_dirs, o.n_rank, o.R);
+    printf("alpha %.2f: dirs %d rank %d R %.3f R_perp %.3f\n", m.alpha, o.n_dirs, o.n_rank, o.R, o.R_perp);
     for (int id = 0; id < 3; id++) {
       double D = Ds[id], al = m.alpha;
       KS_CHECK(ks_collision_apply(op, phi, D, J) == KS_OK, "apply");

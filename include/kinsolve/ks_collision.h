@@ -114,6 +114,10 @@ int ks_lebedev_size(int n);
 
 /* Options; 0 means "choose automatically" (ks_collision_options_default
  * fills in the benchmark-chosen values). */
+/* Default R_perp / R in d = 3 (the middle of the 0.93-0.95 optimum of the
+ * Gaussian moment errors at N = 32..48, docs/operator.md). */
+#define KS_COLLISION_RPERP_3D 0.94
+
 typedef struct ks_collision_options {
   int n_dirs;          /* directions n on the full S^{d-1}; 0 = auto (24 for
                           d = 2, 72 for d = 3).  d = 2: rounded up to a
@@ -124,6 +128,9 @@ typedef struct ks_collision_options {
   int n_rank;          /* terms of the low-rank expansion of the inelastic
                           r-coupling (alpha < 1); 0 = auto */
   double R;            /* truncation radius of g (<= 0: auto, from L) */
+  double R_perp;       /* radius of the cylinder across n, |g_perp| <= R_perp
+                          (<= 0: R for d = 2, KS_COLLISION_RPERP_3D R for
+                          d = 3) */
   int threads;         /* OpenMP threads over directions (+ FFTW threads for
                           transforms >= 32768 points); 0 = 1 */
   unsigned fftw_flags; /* planner flags; 0 = FFTW_MEASURE */

@@ -357,6 +357,7 @@ static int part_operator_sym(bctx *c) {
   static const cfg full[] = {{2, 64, 16, KS_DIRS_PRODUCT, 0}, {2, 64, 16, KS_DIRS_OFFSET, 0},
                              {2, 64, 24, KS_DIRS_PRODUCT, 0}, {2, 128, 32, KS_DIRS_PRODUCT, 0},
                              {3, 32, 72, KS_DIRS_PRODUCT, 0}, {3, 32, 32, KS_DIRS_OFFSET, 0},
+                             {3, 32, 32, KS_DIRS_OFFSET, 1e-6},
                              {3, 32, 50, KS_DIRS_LEBEDEV, 0}, {3, 32, 14, KS_DIRS_LEBEDEV, 0},
                              {3, 32, 6, KS_DIRS_LEBEDEV, 0}, {3, 40, 32, KS_DIRS_OFFSET, 1e-6},
                              {3, 48, 72, KS_DIRS_PRODUCT, 1e-6}, {3, 48, 32, KS_DIRS_OFFSET, 1e-6},
@@ -373,14 +374,15 @@ static int part_operator_sym(bctx *c) {
   char path[4096], extra[1024];
   snprintf(extra, sizeof extra,
            "full (symmetry none) against reduced (symmetry %s; group order in group_order) operator, "
-           "alpha = 0.8, one thread, FFTW_MEASURE, L = ks_grid_default_L, Gaussian input, timed at "
+           "alpha = 0.8, one thread, FFTW_MEASURE, L = ks_grid_default_L, R = 2L/(1+sqrt 2), R_perp = R (d = 2) "
+           "or %g R (d = 3), Gaussian input, timed at "
            "Delta* = 0.15, the two alternating (repeat x 3 applies each, medians)\n"
            "dir_set: 1 product (2D 2 pi k/M; 3D Gauss-Legendre x azimuth), 2 offset (half-step shift), "
            "3 Lebedev-Laikov\n"
            "fft_ms = measured time of one c2r (ks_collision_time_fft); *_fft_bound_ms = ffts x fft_ms\n"
            "err_gauss: max over Delta* in {0, 0.15, 0.5} of the relative M2, M4 errors against (3.14), "
            "(A3); red_vs_full = max|J_red - J_full|/max|J_full| at Delta* = 0.5",
-           ks_symmetry_name(sym));
+           ks_symmetry_name(sym), KS_COLLISION_RPERP_3D);
   ks_tsv *t = NULL;
   int rc = open_tsv(c, "bench_operator_sym.tsv", 21, cols, extra, &t, path, sizeof path);
   if (rc) return rc;

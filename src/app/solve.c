@@ -223,7 +223,7 @@ int ks_solve(const ks_solve_config *c, ks_solve_result *res, ks_scene_log_fn log
     snprintf(header, sizeof header,
              "kinsolve solve: dim=%d alpha=%.17g ge=%.17g grid=%d L=%.17g T0=%.17g hcs=%d "
              "method=%s max_order=%d rtol=%g atol=%g filter=%d absorb=%g absorb_r=%g absorb_heat=%g "
-             "dirs=%d dir_set=%s symmetry=%s (group order %d, "
+             "dirs=%d dir_set=%s rank=%d lr_tol=%g R=%.6g R_perp=%.6g symmetry=%s (group order %d, "
              "%d directions evaluated); seed none (deterministic); kinsolve %s; "
              "command: %s\n"
              "units: m = Delta = 1, t in l/Delta, s of (3.19); zeta_star = -dlnT/ds / g_e; "
@@ -232,7 +232,8 @@ int ks_solve(const ks_solve_config *c, ks_solve_result *res, ks_scene_log_fn log
              c->model.dim, c->model.alpha, c->model.ge, c->grid.n, c->grid.L, r->T0, c->so.hcs,
              c->so.method == KS_SOLVER_BDF ? "bdf" : "adams", c->so.max_order, c->so.rtol, c->so.atol,
              c->so.filter_order, c->so.absorb, c->so.absorb_r, c->so.absorb_heat,
-             uo.n_dirs, ks_dir_set_name(uo.dir_set), ks_symmetry_name(r->group), r->group_order,
+             uo.n_dirs, ks_dir_set_name(uo.dir_set), uo.n_rank, uo.lr_tol, uo.R, uo.R_perp,
+             ks_symmetry_name(r->group), r->group_order,
              r->fund_dirs, ks_version(), c->command ? c->command : "(library call)",
              KS_SOLVER_TAIL_LAYER);
     r->status = ks_run_writer_open(&wr[i], c->out, i, header);

@@ -43,6 +43,7 @@ static const char help[] =
     "  --L X             box half-width, 0 < X <= 100 (default 1.15 sqrt(N) for d = 2,\n"
     "                    1.28 sqrt(N) for d = 3)\n"
     "  --R X             collision-cylinder radius, 0 < X <= 2L (default 2L/(1+sqrt 2))\n"
+    "  --R-perp X        cylinder radius across each direction, 0 < X <= 2L (default R)\n"
     "  --dirs K          directions on the sphere, 4 <= K <= 4096 (default 24 for d = 2,\n"
     "                    72 for d = 3; rounded to the quadrature's sizes)\n"
     "  --rank P          terms of the low-rank r-expansion, 0 <= P <= 200 (0 = from\n"
@@ -87,7 +88,7 @@ typedef struct {
   ks_model model;
   int grid, threads, repeat, dirs, rank, json, bench, quick, nocorr, estimate, patient, weighted;
   int sym, dirset, split;
-  double delta, L, R, lr_tol;
+  double delta, L, R, Rp, lr_tol;
   const char *init, *out, *kernel;
 } op_args;
 
@@ -133,6 +134,8 @@ static int parse(int argc, char **argv, op_args *a) {
       else a->init = v;
     } else if ((r = ks_cli_match(argc, argv, &i, "--L", &v)) != 0) {
       rc = r < 0 ? KS_EXIT_USAGE : ks_cli_double("--L", v, 0.0, 100.0, KS_CLI_LO_OPEN, &a->L);
+    } else if ((r = ks_cli_match(argc, argv, &i, "--R-perp", &v)) != 0) {
+      rc = r < 0 ? KS_EXIT_USAGE : ks_cli_double("--R-perp", v, 0.0, 200.0, KS_CLI_LO_OPEN, &a->Rp);
     } else if ((r = ks_cli_match(argc, argv, &i, "--R", &v)) != 0) {
       rc = r < 0 ? KS_EXIT_USAGE : ks_cli_double("--R", v, 0.0, 200.0, KS_CLI_LO_OPEN, &a->R);
     } else if ((r = ks_cli_match(argc, argv, &i, "--dirs", &v)) != 0) {
@@ -537,6 +540,7 @@ int ks_cmd_operator(int argc, char **argv) {
   if (a.lr_tol > 0) o.lr_tol = a.lr_tol;
   if (a.weighted) o.lr_weight = 1;
   o.R = a.R;
+  o.R_perp = a.Rp;
   o.threads = a.threads;
   o.conservative = a.nocorr ? -1 : 1;
   o.fftw_flags = a.estimate ? FFTW_ESTIMATE : a.patient ? FFTW_PATIENT : FFTW_MEASURE;
@@ -598,6 +602,7 @@ int ks_cmd_operator(int argc, char **argv) {
     json_object_object_add(j, "grid", json_object_new_int(a.grid));
     json_object_object_add(j, "L", ks_cli_json_num(a.L));
     json_object_object_add(j, "R", ks_cli_json_num(res.used.R));
+    json_object_object_add(j, "R_perp", ks_cli_json_num(res.used.R_perp));
     json_object_object_add(j, "alpha", ks_cli_json_num(a.model.alpha));
     json_object_object_add(j, "delta_star", ks_cli_json_num(a.delta));
     json_object_object_add(j, "kernel", json_object_new_string(

@@ -30,7 +30,11 @@
  * then the periodisation of the true truncated gain, whose support
  * (about sqrt(2) S + Delta*) lies inside the box for moderate Delta*.
  * Default R = 2L/(1+sqrt 2).  For a Gaussian all neglected weights are
- * ~ exp(-2 S^2).  Directions: d = 2 trapezoidal rule in angle; d = 3
+ * ~ exp(-2 S^2).  The radius across n, R_perp, defaults to R in d = 2 and to
+ * KS_COLLISION_RPERP_3D R in d = 3: the rate and the energy change weigh
+ * r = g.n, not g_perp, and a narrower cylinder reaches less far into the
+ * periodic images (sqrt(R^2 + R_perp^2)); the factor is measured
+ * (docs/operator.md).  Directions: d = 2 trapezoidal rule in angle; d = 3
  * Gauss-Legendre in cos(theta) x uniform azimuth (exactly symmetric under
  * reflections x, y, z and 90-degree rotations about z).  Directions come in
  * exact antipodal pairs; the factors for -n are the complex conjugates of
@@ -603,6 +607,7 @@ void ks_collision_get_options(const ks_collision *op, ks_collision_options *o) {
   o->n_dirs = op->ndir;
   o->n_rank = op->rank;
   o->R = op->R;
+  o->R_perp = op->Rp;
   o->threads = op->nthr;
   o->symmetry = op->sym;
 }
@@ -701,6 +706,7 @@ int ks_collision_setup(const ks_grid *grid, const ks_model *model, const ks_coll
   if (o.lr_weight == 0) o.lr_weight = def.lr_weight;
   if (o.n_rank < 0 || o.n_rank > 500 || o.n_dirs > 100000 || o.n_radial < 0) return KS_EINVAL;
   if (!isfinite(o.R) || o.R > 2 * grid->L) return KS_EINVAL;
+  if (!isfinite(o.R_perp) || o.R_perp > 2 * grid->L) return KS_EINVAL;
 
   ks_collision *op = calloc(1, sizeof *op);
   if (!op) return KS_ENOMEM;
@@ -715,7 +721,7 @@ int ks_collision_setup(const ks_grid *grid, const ks_model *model, const ks_coll
   op->nh = op->ntot / (size_t)op->n * (size_t)op->nl;
   op->ku = M_PI / grid->L;
   op->R = o.R > 0 ? o.R : 2 * grid->L / (1 + M_SQRT2);
-  op->Rp = op->R;
+  op->Rp = o.R_perp > 0 ? o.R_perp : grid->dim == 3 ? KS_COLLISION_RPERP_3D * op->R : op->R;
   op->a = 0.5 * (1 + model->alpha);
   op->b = 0.5 * (1 - model->alpha);
   op->svd_tol = o.lr_tol > 0 ? o.lr_tol : def.lr_tol;
