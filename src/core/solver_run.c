@@ -33,12 +33,12 @@ static const tol_row tol_2d[] = {
 };
 
 static const tol_row tol_3d[] = {
-    {24, 32, 1e-7, 3.86e-3},
-    {32, 32, 1e-7, 1.50e-3},
-    {40, 32, 1e-6, 2.15e-4},
-    {40, 32, 1e-7, 2.12e-4},
-    {40, 32, 1e-8, 2.11e-4},
-    {48, 32, 1e-7, 2.73e-5},
+    {24, 32, 1e-7, 3.43e-3},
+    {32, 32, 1e-7, 1.20e-3},
+    {40, 32, 1e-6, 1.74e-4},
+    {40, 32, 1e-7, 1.71e-4},
+    {40, 32, 1e-8, 1.70e-4},
+    {48, 32, 1e-7, 2.13e-5},
 };
 
 int ks_solver_config_for_tol(int dim, double tol, int *n, int *dirs, double *rtol, double *err) {
