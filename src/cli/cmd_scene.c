@@ -182,7 +182,7 @@ static const char figures_help[] =
     "(about 3 min CPU; docs/spectrum.md).\n"
     "--dsmc-data DIR  use the stored DSMC results DIR/fig2 (Figs. 2, 3) and DIR/fig4\n"
     "                 (e.g. data/dsmc) instead of running DSMC at the paper's sizes\n"
-    "--dim 3          hard spheres: Fig. 2 only, as DIR/fig2_3d (solver N = 48; stored DSMC\n"
+    "--dim 3          hard spheres: Fig. 2 only, as DIR/fig2_3d (solver N = 40, the 3D default; stored DSMC\n"
     "                 in DIR/fig2_3d with --dsmc-data); no spectrum\n"
     "--quick          small DSMC ensembles (R = 200) and a 32-point grid: a fast look\n"
     "                 only, the 32-point solver is not converged (nor is the first kinetic\n"
