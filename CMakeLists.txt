@@ -38,7 +38,7 @@ set(KS_OUTPUT_SOURCES src/output/io.c src/output/solver_out.c)
 set(KS_APP_SOURCES src/app/scene.c src/app/scene_run.c src/app/solve.c src/app/table.c src/app/bench.c src/app/coldstart.c
   src/app/memory.c src/app/spectrum.c
   src/app/resources.c)
-list(APPEND KS_APP_SOURCES src/app/par.c)
+list(APPEND KS_APP_SOURCES src/app/par.c src/app/solve_mpi.c)
 if(KS_MPI) # the distributed 3D collision operator (FFTW-MPI), core with KS_HAVE_MPI
   list(APPEND KS_CORE_SOURCES src/core/collision_mpi.c src/core/solver_mpi.c)
 endif()

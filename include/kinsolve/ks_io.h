@@ -107,6 +107,13 @@ int ks_snapshot_load(const ks_grid *g, const char *path, double *phi, char *msg,
 /* Radial average (ks_solver_radial, nbins shells) as a TSV (c, phi_avg, npoints). */
 int ks_radial_write(const char *path, const ks_solver *s, int nbins, double s_now,
                     const char *header);
+/* The same two files from grid values (phi: n^d values on g; the radial
+ * average r, f, cnt of nbins shells of width L/nbins), e.g. gathered from the
+ * ranks of the distributed solver. */
+int ks_snapshot_write_data(const char *path, const ks_grid *g, const double *phi, const ks_solver_state *st,
+                           const char *header);
+int ks_radial_write_data(const char *path, double L, int nbins, const double *r, const double *f,
+                         const long *cnt, double s_now, const char *header);
 /* ks_solver_init, reading file:PATH data with ks_snapshot_load first;
  * msg gets the reason on failure. */
 int ks_solver_init_from(ks_solver *s, const ks_init *init, double T0, char *msg, size_t msglen);

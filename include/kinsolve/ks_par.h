@@ -14,6 +14,8 @@
 #include <stddef.h>
 
 #include "kinsolve/ks_dsmc.h"
+#include "kinsolve/ks_scene.h"
+#include "kinsolve/ks_solver.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -66,6 +68,25 @@ int ks_par_dsmc_attach(ks_dsmc *h);
  * before each (load imbalance).  ks_par_agree is not counted. */
 double ks_par_comm_seconds(void);
 double ks_par_wait_seconds(void);
+
+/* ---- the distributed 3D solver (src/app/solve_mpi.c, ks_solver_mpi.h) ---- */
+
+/* NULL if ks_par_solve can run c, else the option it lacks and why. */
+const char *ks_par_solve_unsupported(const ks_solve_config *c);
+/* Collective: ks_solve on the distributed solver (d = 3): the runs one
+ * after the other, each over all ranks; rank 0 writes run_<i>.tsv (header
+ * with ranks=K), the final snapshot and radial files, sonine_<i>.tsv and
+ * temperature.png.  The returned status is the same on every rank.
+ * KS_EUNSUPPORTED without MPI or for what ks_par_solve_unsupported names. */
+int ks_par_solve(const ks_solve_config *c, ks_solve_result *res, ks_scene_log_fn log, void *user, char *msg,
+                 size_t msglen);
+/* Collective: the KINSOL steady state (ks_solver_mpi_steady) from a
+ * Gaussian at T0 (symmetry as so->collision.symmetry resolves on it); rank 0
+ * writes steady.tsv, steady_radial.tsv and steady_snapshot.tsv into out, as
+ * `kinsolve steady` does.  The same status on every rank. */
+int ks_par_steady(const ks_grid *g, const ks_model *m, const ks_solver_options *so, double T0,
+                  const ks_steady_options *ko, const char *out, const char *header, ks_steady_result *res,
+                  char *msg, size_t msglen);
 
 #ifdef __cplusplus
 }

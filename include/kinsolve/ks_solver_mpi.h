@@ -7,11 +7,15 @@
  * moment as a slab sum plus MPI_Allreduce.  Only with -DKS_MPI=ON
  * (KS_HAVE_MPI); docs/mpi.md.
  *
- * What it does not have (use ks_solver.h for these): initial states (the
- * caller passes phi, e.g. from ks_solver_init), output times by root
- * finding, steady stop, KINSOL, Adams; the preconditioner is the diagonal
- * one without ks_solver's moment restoration (BDF steps are projected onto
- * mass, momentum and <c^2> as in ks_solver when options.project).  The
+ * It has: output at physical times (CVODE root finding on t, broadcast
+ * from rank 0), the steady stop and s_max (ks_solver_mpi_advance), the run
+ * driver of ks_solver_run (ks_solver_mpi_run) and the KINSOL steady state of
+ * ks_steady_solve (ks_solver_mpi_steady).  What it does not have (use
+ * ks_solver.h for these): initial states (the caller passes phi, e.g. from
+ * ks_solver_init), snapshots during a run, the T stop, Adams, HCS; the
+ * preconditioner is the diagonal one without ks_solver's moment restoration
+ * (BDF steps are projected onto mass, momentum and <c^2> as in ks_solver
+ * when options.project).  The
  * vector holds the rank's slab (n0 n^2 values; rank 0 also Delta* and t at
  * the end), allocated with malloc. */
 #ifndef KS_SOLVER_MPI_H
@@ -20,6 +24,7 @@
 #include <mpi.h>
 #include <stddef.h>
 
+#include "kinsolve/ks_collision_mpi.h"
 #include "kinsolve/ks_solver.h"
 
 #ifdef __cplusplus
@@ -40,12 +45,37 @@ int ks_solver_mpi_slab(const ks_solver_mpi *S, ptrdiff_t *n0, ptrdiff_t *x0);
 int ks_solver_mpi_set_state(ks_solver_mpi *S, const double *phi, double delta_star);
 /* Collective: integrates to s_out > current s. */
 int ks_solver_mpi_advance_s(ks_solver_mpi *S, double s_out);
-/* Collective: s, t, T, Delta*, zeta (last right-hand side), a2 and the mass
- * of the current state (st->mass_err = mass - 1; other fields 0). */
+/* Collective: every field of ks_solver_get_state for the current state
+ * (zeta exact: one collision evaluation). */
 int ks_solver_mpi_get_state(ks_solver_mpi *S, ks_solver_state *st);
 /* Collective: F = the right-hand side at (phi slab, Delta*), the rank's
  * slab of d phi/ds, and *dD = d(Delta*)/ds (for tests against ks_solver_rhs). */
 int ks_solver_mpi_rhs(ks_solver_mpi *S, const double *phi, double delta_star, double *F, double *dD);
+/* Collective: advance to s = target (by_t = 0) or to the physical time
+ * t = target (by_t = 1, root finding), stopping early at the steady state
+ * (|zeta| < options.steady_tol) or s_max, as ks_solver_advance_s/_t. */
+int ks_solver_mpi_advance(ks_solver_mpi *S, int by_t, double target, ks_solver_stop *why);
+/* Observer of ks_solver_mpi_run, called on every rank at every row
+ * (smp->phi = the rank's slab); a status that differs between ranks is
+ * agreed (the lowest failing rank's) before the run goes on or stops. */
+typedef int (*ks_solver_mpi_observer)(const ks_solver_mpi *S, const ks_solver_sample *smp, void *user);
+/* Collective: ks_solver_run for the distributed solver (rows, stops, tail
+ * watch, lambda fit, error estimates); o->observer is ignored (obs is used),
+ * snapshots (o->nsnaps > 0) give KS_EUNSUPPORTED. */
+int ks_solver_mpi_run(ks_solver_mpi *S, const ks_solver_run_options *o, ks_solver_mpi_observer obs, void *user,
+                      ks_solver_run_result *r);
+/* Collective: the KINSOL steady state of ks_steady_solve (same equations,
+ * preconditioner and options), on N_Vector_Parallel; on success the state is
+ * the steady state. */
+int ks_solver_mpi_steady(ks_solver_mpi *S, const ks_steady_options *o, ks_steady_result *res);
+/* Collective: the whole phi (n^3 values, row-major) on rank root. */
+int ks_solver_mpi_gather(const ks_solver_mpi *S, int root, double *phi);
+/* Collective: ks_solver_radial of the current phi, on every rank. */
+int ks_solver_mpi_radial(const ks_solver_mpi *S, int nbins, double *r, double *f, long *count);
+/* The distributed collision operator in use (its symmetry and options). */
+const ks_collision_mpi *ks_solver_mpi_collision(const ks_solver_mpi *S);
+/* CVODE statistics as ks_solver_get_stats. */
+void ks_solver_mpi_get_stats(const ks_solver_mpi *S, ks_solver_stats *st);
 /* CVODE steps and right-hand sides so far. */
 void ks_solver_mpi_counts(const ks_solver_mpi *S, long *steps, long *rhs);
 const char *ks_solver_mpi_error(const ks_solver_mpi *S);

@@ -4,7 +4,12 @@
 #define KS_APP_LOG_H
 
 #include "kinsolve/ks_scene.h"
+#include "kinsolve/ks_sonine.h"
 
+/* solve.c's Sonine curve (sonine_<irun>.tsv) and temperature.png, shared
+ * with the distributed solve (solve_mpi.c). */
+int app_sonine_curve(const ks_solve_config *c, int irun, const ks_solve_run *r, const ks_sonine *son);
+int app_solve_plot(const ks_solve_config *c, const ks_solve_result *res);
 void app_say(ks_scene_log_fn log, void *user, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
 
 #endif

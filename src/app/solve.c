@@ -68,7 +68,7 @@ int ks_solve_config_check(const ks_solve_config *c, char *msg, size_t msglen) {
 }
 
 /* Sonine T(t) at the run's rows into sonine_<i>.tsv. */
-static int sonine_curve(const ks_solve_config *c, int irun, const ks_solve_run *r, const ks_sonine *son) {
+int app_sonine_curve(const ks_solve_config *c, int irun, const ks_solve_run *r, const ks_sonine *son) {
   const int n = r->rr.nrows;
   if (n < 2) return KS_EINVAL;
   double *buf = malloc(sizeof(double) * 4 * (size_t)n);
@@ -100,7 +100,7 @@ static int sonine_curve(const ks_solve_config *c, int irun, const ks_solve_run *
   return rc;
 }
 
-static int plot(const ks_solve_config *c, const ks_solve_result *res) {
+int app_solve_plot(const ks_solve_config *c, const ks_solve_result *res) {
   char script[16384], png[1300];
   int len = 0;
   len += snprintf(script + len, sizeof script - len,
@@ -307,7 +307,7 @@ int ks_solve(const ks_solve_config *c, ks_solve_result *res, ks_scene_log_fn log
     ks_run_writer_free(&wr[i]);
     ks_solve_run *r = &res->run[i];
     if (son && !c->so.hcs && !r->status) {
-      int src = sonine_curve(c, i, r, son);
+      int src = app_sonine_curve(c, i, r, son);
       r->have_sonine = src == KS_OK;
       if (src == KS_EIO) { /* a file that cannot be written is an error, not a gap */
         r->status = src;
@@ -316,7 +316,7 @@ int ks_solve(const ks_solve_config *c, ks_solve_result *res, ks_scene_log_fn log
     }
   }
   if (c->plot) {
-    int prc = plot(c, res);
+    int prc = app_solve_plot(c, res);
     if (prc) app_say(log, user, "warning: temperature.png not drawn (%s)", ks_strerror(prc));
   }
   ks_sonine_free(&son);

@@ -7,6 +7,7 @@
 #include "cli.h"
 
 #include "kinsolve/ks_io.h"
+#include "kinsolve/ks_par.h"
 #include "kinsolve/ks_resources.h"
 #include "kinsolve/ks_scene.h"
 #include "kinsolve/ks_solver.h"
@@ -87,7 +88,15 @@ static const char help[] =
     "                   (default: a warning): the box is too small for the tails\n"
     "  --json           summary as JSON on stdout\n"
     "  --quiet          no progress line on stderr (shown on a terminal for runs over 2 s)\n"
-    "  --verbose        integrator statistics on stderr\n";
+    "  --verbose        integrator statistics on stderr\n"
+#ifdef KS_HAVE_MPI
+    "\nMPI build: under mpirun with more than one rank, --dim 3 runs the distributed\n"
+    "solver (CVODE on N_Vector_Parallel, FFTW-MPI slabs, one thread per rank; the\n"
+    "runs one after the other); rank 0 writes the files and --json adds \"ranks\".\n"
+    "Not there: --method adams, --hcs, --snapshots, --fp-accel, --threads > 1\n"
+    "(docs/mpi.md).  --dim 2 runs the serial solver on every rank.\n"
+#endif
+    ;
 
 static void log_line(const char *line, void *user) {
   (void)user;
@@ -122,6 +131,13 @@ static void summary(const ks_solve_config *c, const ks_solve_result *res) {
   if (c->so.hcs && res->have_hcs && res->n > 0)
     fprintf(stderr, "HCS a2: solver %.8f, van Noije-Ernst (Sonine, Delta* -> 0) %.8f\n",
             res->run[0].rr.fin.a2, res->a2_hcs);
+#ifdef KS_HAVE_MPI
+  if (ks_par_size() > 1 && c->model.dim == 3) {
+    fprintf(stderr, "wall %.2f s for %d run(s) on %d MPI ranks (distributed solver); outputs in %s/\n",
+            res->wall, res->n, ks_par_size(), c->out);
+    return;
+  }
+#endif
   fprintf(stderr, "wall %.2f s for %d run(s) on %d thread(s); outputs in %s/\n", res->wall, res->n,
           res->threads, c->out);
 }
@@ -172,6 +188,12 @@ static void json_out(const ks_solve_config *c, const ks_solve_result *res) {
     json_object_object_add(o, "lambda_3_24", ks_cli_json_num(res->sst.lambda_gauss));
   }
   if (c->so.hcs && res->have_hcs) json_object_object_add(o, "a2_hcs_sonine", ks_cli_json_num(res->a2_hcs));
+#ifdef KS_HAVE_MPI
+  if (ks_par_size() > 1 && c->model.dim == 3) { /* the distributed solver (ks_par_solve) */
+    json_object_object_add(o, "ranks", json_object_new_int(ks_par_size()));
+    json_object_object_add(o, "solver", json_object_new_string("distributed"));
+  }
+#endif
   ks_cli_print_json(o);
 }
 
@@ -374,9 +396,23 @@ int ks_cmd_solve(int argc, char **argv) {
   if (ks_solver_options_check(&c.grid, &c.model, &chk, msg, sizeof msg) ||
       ks_solve_config_check(&c, msg, sizeof msg))
     return ks_cli_lib_error(msg);
+  int distributed = 0;
+#ifdef KS_HAVE_MPI
+  if (ks_par_size() > 1 && c.model.dim == 3) { /* the distributed solver, or a clear refusal */
+    const char *why = ks_par_solve_unsupported(&c);
+    if (!why && threads > 1) why = "--threads > 1: the distributed solver runs one thread per rank";
+    if (why) {
+      if (ks_par_rank() == 0)
+        ks_cli_error("mpirun with %d ranks, --dim 3: %s (docs/mpi.md); run it without mpirun for the serial solver",
+                     ks_par_size(), why);
+      return KS_EXIT_USAGE; /* the same command line on every rank: each exits 2 by itself */
+    }
+    distributed = 1;
+  }
+#endif
   size_t mem = 0;
   char src[128];
-  if (ks_solve_memory_estimate(&c, ks_cli_memory_limit(src, sizeof src), &mem) == KS_OK) {
+  if (!distributed && ks_solve_memory_estimate(&c, ks_cli_memory_limit(src, sizeof src), &mem) == KS_OK) {
     char what[160];
     snprintf(what, sizeof what, "%d run(s) on a %d^%d grid", c.nT0, c.grid.n, c.grid.dim);
     if ((rc = ks_cli_memory_guard("solve", what, mem))) return rc;
@@ -395,12 +431,14 @@ int ks_cmd_solve(int argc, char **argv) {
       return KS_EXIT_USAGE;
     }
   }
-  if (ks_cli_make_outdir(c.out)) return KS_EXIT_FAIL;
+  if (!distributed && ks_cli_make_outdir(c.out)) return KS_EXIT_FAIL; /* distributed: agreed in ks_par_solve */
   ks_solve_result res;
-  rc = ks_solve(&c, &res, log_line, NULL, msg, sizeof msg);
+  rc = distributed ? ks_par_solve(&c, &res, ks_par_rank() == 0 ? log_line : NULL, NULL, msg, sizeof msg)
+                   : ks_solve(&c, &res, log_line, NULL, msg, sizeof msg);
   int failed = rc != KS_OK;
-  if (res.n == 0 && rc) ks_cli_error("%s", msg);
-  for (int i = 0; i < res.n; i++) {
+  const int speak = !distributed || ks_par_rank() == 0;
+  if (res.n == 0 && rc && speak) ks_cli_error("%s", msg);
+  for (int i = 0; i < res.n && speak; i++) {
     const ks_solve_run *r = &res.run[i];
     if (r->status)
       ks_cli_error("run T0 = %g: %s (rows written so far kept in %s)", r->T0, r->error,
@@ -422,8 +460,10 @@ int ks_cmd_solve(int argc, char **argv) {
               r->rr.wall);
     }
   }
-  summary(&c, &res);
+  if (speak) summary(&c, &res);
   if (json) json_out(&c, &res);
   ks_solve_result_free(&res);
+  if (distributed) /* the same status on every rank (agreed or collective): an agreed end, no abort */
+    failed = ks_par_agree(failed ? KS_EIO : KS_OK, msg, sizeof msg, NULL) != KS_OK;
   return failed ? KS_EXIT_FAIL : KS_EXIT_OK;
 }

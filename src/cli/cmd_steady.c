@@ -7,6 +7,7 @@
 #include "cli.h"
 
 #include "kinsolve/ks_io.h"
+#include "kinsolve/ks_par.h"
 #include "kinsolve/ks_solver.h"
 #include "kinsolve/ks_sonine.h"
 
@@ -31,7 +32,80 @@ static const char help[] =
     "  --check         also integrate to |zeta| < 1e-10 and compare\n"
     "  --out DIR       output folder (default out)\n"
     "  --json          summary as JSON on stdout\n"
-    "  --quiet         no progress line for --check on stderr\n";
+    "  --quiet         no progress line for --check on stderr\n"
+#ifdef KS_HAVE_MPI
+    "\nMPI build: under mpirun with more than one rank, --dim 3 runs the distributed\n"
+    "solve (CVODE, then KINSOL on N_Vector_Parallel; FFTW-MPI slabs, one thread per\n"
+    "rank); rank 0 writes the files and --json adds \"ranks\".  Not there: --check,\n"
+    "--threads > 1 (docs/mpi.md).\n"
+#endif
+    ;
+
+#ifdef KS_HAVE_MPI
+/* `mpirun -np K kinsolve steady --dim 3` (K > 1): ks_par_steady, rank 0's
+ * summary and --json as below (plus "ranks"). */
+static int steady_mpi(int argc, char **argv, const ks_model *m, const ks_grid *g, const ks_solver_options *so,
+                      double T0, double pre_s, double tol, const char *out, int json) {
+  ks_sonine *son = NULL;
+  ks_sonine_steady sst;
+  int have_sst = ks_sonine_create(m, &son) == KS_OK && ks_sonine_steady_state(son, &sst) == KS_OK;
+  ks_sonine_free(&son);
+  if (T0 == 0) T0 = have_sst ? sst.T_st : 20.0;
+  char cmdline[2048], header[2400], msg[KS_MSG_MAX] = "";
+  ks_cli_command_line(argc, argv, cmdline, sizeof cmdline);
+  snprintf(header, sizeof header,
+           "kinsolve %s; steady state (KINSOL), grid %d^%d, L = %.17g; ranks=%d (distributed: KINSOL on "
+           "N_Vector_Parallel); command: %s",
+           ks_version(), g->n, m->dim, g->L, ks_par_size(), cmdline);
+  ks_steady_options ko;
+  ks_steady_options_default(&ko);
+  ko.fnorm_tol = tol;
+  ko.pre_s = pre_s;
+  ks_steady_result res;
+  const double w0 = ks_wall_seconds();
+  int rc = ks_par_steady(g, m, so, T0, &ko, out, header, &res, msg, sizeof msg);
+  const double wall = ks_wall_seconds() - w0;
+  rc = ks_par_agree(rc, msg, sizeof msg, NULL); /* already the same on every rank: an agreed end */
+  if (ks_par_rank() != 0) return rc ? KS_EXIT_FAIL : KS_EXIT_OK;
+  if (rc) {
+    ks_cli_error("steady: %s", msg);
+    return KS_EXIT_FAIL;
+  }
+  fprintf(stderr,
+          "kinsolve steady: d=%d alpha=%g ge=%g N=%d L=%g, %d MPI ranks (distributed)\n"
+          "  T_st = %.12g  Delta*_st = %.12g  a2_st = %.10f  a3_st = %.10f\n"
+          "  residual |F| = %.2e, zeta at solution = %.2e, mass err %.1e, <c^2>-d/2 %.1e\n"
+          "  KINSOL: %ld Newton iterations, %ld GMRES iterations, %ld F evaluations; wall "
+          "%.2f s\n",
+          m->dim, m->alpha, m->ge, g->n, g->L, ks_par_size(), res.T, res.delta_star, res.a2, res.a3, res.res_norm,
+          res.zeta_residual, res.mass_err, res.m2_err, res.newton_iters, res.lin_iters, res.func_evals, wall);
+  if (have_sst)
+    fprintf(stderr, "  Sonine: T_st = %.9g, Delta*_st = %.9f, a2_st = %.8f (rel. T diff %.2e)\n", sst.T_st,
+            sst.delta_star_st, sst.a2_st, res.T / sst.T_st - 1);
+  if (json) {
+    json_object *o = json_object_new_object();
+    json_object_object_add(o, "T_st", ks_cli_json_num(res.T));
+    json_object_object_add(o, "Delta_star_st", ks_cli_json_num(res.delta_star));
+    json_object_object_add(o, "a2_st", ks_cli_json_num(res.a2));
+    json_object_object_add(o, "a3_st", ks_cli_json_num(res.a3));
+    json_object_object_add(o, "residual", ks_cli_json_num(res.res_norm));
+    json_object_object_add(o, "zeta_residual", ks_cli_json_num(res.zeta_residual));
+    json_object_object_add(o, "newton_iters", json_object_new_int64(res.newton_iters));
+    json_object_object_add(o, "gmres_iters", json_object_new_int64(res.lin_iters));
+    json_object_object_add(o, "wall_s", ks_cli_json_num(wall));
+    json_object_object_add(o, "grid", json_object_new_int(g->n));
+    json_object_object_add(o, "L", ks_cli_json_num(g->L));
+    if (have_sst) {
+      json_object_object_add(o, "sonine_T_st", ks_cli_json_num(sst.T_st));
+      json_object_object_add(o, "sonine_a2_st", ks_cli_json_num(sst.a2_st));
+    }
+    json_object_object_add(o, "ranks", json_object_new_int(ks_par_size()));
+    json_object_object_add(o, "solver", json_object_new_string("distributed"));
+    ks_cli_print_json(o);
+  }
+  return KS_EXIT_OK;
+}
+#endif
 
 int ks_cmd_steady(int argc, char **argv) {
   ks_model m = ks_model_default();
@@ -90,6 +164,20 @@ int ks_cmd_steady(int argc, char **argv) {
   so.collision.symmetry = sym;
   if (ks_solver_options_check(&g, &m, &so, msg, sizeof msg)) return ks_cli_lib_error(msg);
   if (ks_cli_solver_guard("steady", &g, &m, &so, 70)) return KS_EXIT_USAGE; /* KINSOL: GMRES maxl 60 + work */
+#ifdef KS_HAVE_MPI
+  if (ks_par_size() > 1 && m.dim == 3) { /* the distributed solve, or a clear refusal */
+    const char *why = check ? "--check: the distributed steady solve has no long-time comparison"
+                      : threads > 1 ? "--threads > 1: the distributed solver runs one thread per rank"
+                                    : NULL;
+    if (why) {
+      if (ks_par_rank() == 0)
+        ks_cli_error("mpirun with %d ranks, --dim 3: %s (docs/mpi.md); run it without mpirun for the serial solve",
+                     ks_par_size(), why);
+      return KS_EXIT_USAGE;
+    }
+    return steady_mpi(argc, argv, &m, &g, &so, T0, pre_s, tol, out, json);
+  }
+#endif
   ks_sonine *son = NULL;
   ks_sonine_steady sst;
   int have_sst = ks_sonine_create(&m, &son) == KS_OK && ks_sonine_steady_state(son, &sst) == KS_OK;

@@ -23,6 +23,8 @@
 #include <cvode/cvode_ls.h>
 #include <cvode/cvode_proj.h>
 #include <fftw3-mpi.h>
+#include <kinsol/kinsol.h>
+#include <kinsol/kinsol_ls.h>
 #include <gsl/gsl_linalg.h>
 #include <math.h>
 #include <nvector/nvector_parallel.h>
@@ -55,9 +57,13 @@ struct ks_solver_mpi {
   SUNLinearSolver ls;
   double gamma, arate, last_zeta, pmax;
   int op_conserves;
-  long nrhs;
-  char err[256];
+  long nrhs, ncoll, roots;
+  N_Vector dky;         /* CVodeGetDky work (the steady test) */
+  double t_target;      /* root of t(s) - t_target (output at physical times) */
+  char err[512];
 };
+
+#define KS_NOT_A_TIME 1e300
 
 static void set_err(ks_solver_mpi *S, const char *what) { snprintf(S->err, sizeof S->err, "%s", what); }
 
@@ -69,6 +75,7 @@ void ks_solver_mpi_free(ks_solver_mpi **pp) {
   if (S->cv) CVodeFree(&S->cv);
   if (S->ls) SUNLinSolFree(S->ls);
   if (S->y) N_VDestroy(S->y);
+  if (S->dky) N_VDestroy(S->dky);
   if (S->ctx) SUNContext_Free(&S->ctx);
   free(S->ydata);
   if (S->fwd) fftw_destroy_plan(S->fwd);
@@ -205,6 +212,7 @@ static void drift(ks_solver_mpi *S, const double *phi, double *D) {
 static int rhs_eval(ks_solver_mpi *S, const double *phi, double w, double *F, double *zeta_out) {
   if (!isfinite(w) || w <= 0) return 1;
   S->nrhs++;
+  S->ncoll++;
   if (ks_collision_mpi_apply(S->op, phi, w, F) != KS_OK) return -1;
   if (!S->op_conserves) conserve_fix(S, phi, F); /* the operator's own correction does the same */
   double m2 = 0;
@@ -472,6 +480,18 @@ int ks_solver_mpi_slab(const ks_solver_mpi *S, ptrdiff_t *n0, ptrdiff_t *x0) {
   return KS_OK;
 }
 
+/* g = t - t_target; t lives on rank 0 and is broadcast, so every rank sees
+ * the same g and CVODE's root search takes the same course everywhere. */
+static int rootfn(sunrealtype s, N_Vector y, sunrealtype *gout, void *ud) {
+  (void)s;
+  ks_solver_mpi *S = ud;
+  const double *Y = N_VGetArrayPointer(y);
+  double t = S->rank == 0 ? Y[S->ns + 1] : 0.0;
+  MPI_Bcast(&t, 1, MPI_DOUBLE, 0, S->comm);
+  gout[0] = t - S->t_target;
+  return 0;
+}
+
 int ks_solver_mpi_set_state(ks_solver_mpi *S, const double *phi, double delta_star) {
   if (!S || (!phi && S->ns) || !(delta_star > 0) || !isfinite(delta_star)) return KS_EINVAL;
   memcpy(S->ydata, phi, S->ns * sizeof(double));
@@ -483,6 +503,9 @@ int ks_solver_mpi_set_state(ks_solver_mpi *S, const double *phi, double delta_st
   for (size_t i = 0; i < S->ns; i++) pm = fmax(pm, fabs(phi[i]));
   MPI_Allreduce(&pm, &S->pmax, 1, MPI_DOUBLE, MPI_MAX, S->comm);
   S->s_cur = 0;
+  S->t_target = KS_NOT_A_TIME;
+  S->roots = 0;
+  S->err[0] = 0;
   int flag;
   if (!S->cv) {
     S->cv = CVodeCreate(CV_BDF, S->ctx);
@@ -499,6 +522,17 @@ int ks_solver_mpi_set_state(ks_solver_mpi *S, const double *phi, double delta_st
     }
     if (flag == CV_SUCCESS) flag = CVodeSetPreconditioner(S->cv, psetup, psolve);
     if (flag == CV_SUCCESS && S->o.project) flag = CVodeSetProjFn(S->cv, project);
+    if (flag == CV_SUCCESS) flag = CVodeRootInit(S->cv, 1, rootfn); /* output at physical times */
+    if (flag == CV_SUCCESS) {
+      int dir[1] = {1};
+      flag = CVodeSetRootDirection(S->cv, dir);
+    }
+    if (flag == CV_SUCCESS) flag = CVodeSetNoInactiveRootWarn(S->cv);
+    if (flag == CV_SUCCESS) flag = CVodeSetMaxHnilWarns(S->cv, -1);
+    if (flag == CV_SUCCESS && !S->dky) {
+      S->dky = N_VClone(S->y);
+      if (!S->dky) flag = CV_MEM_FAIL;
+    }
   } else
     flag = CVodeReInit(S->cv, 0.0, S->y);
   if (flag != CV_SUCCESS) {
@@ -520,31 +554,76 @@ int ks_solver_mpi_advance_s(ks_solver_mpi *S, double s_out) {
   return KS_OK;
 }
 
+/* Delta* and t (rank 0's) on every rank. */
+static void ext_get(const ks_solver_mpi *S, double *w, double *t) {
+  double e[2] = {0, 0};
+  if (S->rank == 0) {
+    e[0] = S->ydata[S->ns];
+    e[1] = S->ydata[S->ns + 1];
+  }
+  MPI_Bcast(e, 2, MPI_DOUBLE, 0, S->comm);
+  *w = e[0];
+  *t = e[1];
+}
+
+/* Exact zeta = -(2/3) int c^2 J at (phi, w): the collision term with the fix
+ * the right-hand side applies, as ks_solver_get_state evaluates it. */
+static int zeta_exact(ks_solver_mpi *S, const double *phi, double w, double *z) {
+  S->ncoll++;
+  if (ks_collision_mpi_apply(S->op, phi, w, S->A) != KS_OK) return KS_ENUMERIC;
+  if (!S->op_conserves) conserve_fix(S, phi, S->A);
+  double m2 = 0;
+  for (size_t i = 0; i < S->ns; i++) m2 += S->c2[i] * S->A[i];
+  *z = -(2.0 / 3) * S->cell * sum_all(S, m2);
+  return isfinite(*z) ? KS_OK : KS_ENUMERIC;
+}
+
 int ks_solver_mpi_get_state(ks_solver_mpi *S, ks_solver_state *st) {
   if (!S || !st) return KS_EINVAL;
   memset(st, 0, sizeof *st);
-  double loc[3] = {0, 0, 0}, tot[3];
+  /* the fields of ks_solver_get_state, as slab sums over all ranks */
+  double loc[10] = {0}, tot[10], mm[2] = {-HUGE_VAL, -HUGE_VAL}, gm[2];
+  const double edge = KS_SOLVER_TAIL_LAYER * S->g.L;
+  const double *Y = S->ydata;
   for (size_t i = 0; i < S->ns; i++) {
-    loc[0] += S->ydata[i];
-    loc[1] += S->c2[i] * S->ydata[i];
-    loc[2] += S->c2[i] * S->c2[i] * S->ydata[i];
+    const double v = Y[i], c2 = S->c2[i];
+    loc[0] += v;
+    loc[1] += c2 * v;
+    loc[2] += c2 * c2 * v;
+    loc[3] += c2 * c2 * c2 * v;
+    double cm = 0;
+    for (int b = 0; b < 3; b++) {
+      const double c = S->cax[(size_t)b * S->ns + i];
+      loc[4 + b] += c * v;
+      cm = fmax(cm, fabs(c));
+    }
+    if (v < 0) loc[7] -= v;
+    if (cm > edge) loc[8] += fabs(v);
+    mm[0] = fmax(mm[0], -v);
+    mm[1] = fmax(mm[1], v);
   }
-  MPI_Allreduce(loc, tot, 3, MPI_DOUBLE, MPI_SUM, S->comm);
-  double ext[2] = {0, 0};
-  if (S->rank == 0) {
-    ext[0] = S->ydata[S->ns];
-    ext[1] = S->ydata[S->ns + 1];
-  }
-  MPI_Bcast(ext, 2, MPI_DOUBLE, 0, S->comm);
+  MPI_Allreduce(loc, tot, 10, MPI_DOUBLE, MPI_SUM, S->comm);
+  MPI_Allreduce(mm, gm, 2, MPI_DOUBLE, MPI_MAX, S->comm);
+  double w, t;
+  ext_get(S, &w, &t);
+  const double cell = S->cell, mass = tot[0] * cell, pmin = -gm[0], pmax = gm[1];
   st->s = S->s_cur;
-  st->delta_star = ext[0];
-  st->t = ext[1];
-  st->T = ks_T_from_delta_star(ext[0]);
-  st->zeta = S->last_zeta;
-  st->zeta_star = S->last_zeta / S->m.ge;
+  st->delta_star = w;
+  st->t = t;
+  st->T = ks_T_from_delta_star(w);
   st->a2 = ks_a2_from_raw(3, tot[1] / tot[0], tot[2] / tot[0]);
-  st->mass_err = tot[0] * S->cell - 1.0;
-  return KS_OK;
+  st->a3 = ks_a3_from_raw(3, tot[1] / tot[0], tot[2] / tot[0], tot[3] / tot[0]);
+  st->mass_err = mass - 1.0;
+  st->mom_err = cell * sqrt(tot[4] * tot[4] + tot[5] * tot[5] + tot[6] * tot[6]);
+  st->m2_err = tot[1] * cell - 1.5;
+  st->tail_mass = tot[8] * cell;
+  st->min_phi = pmax > 0 ? pmin / pmax : pmin;
+  st->neg_mass = tot[7] * cell;
+  double z = 0;
+  int rc = zeta_exact(S, Y, w, &z);
+  st->zeta = z;
+  st->zeta_star = z / S->m.ge;
+  return rc;
 }
 
 void ks_solver_mpi_counts(const ks_solver_mpi *S, long *steps, long *nrhs) {
@@ -552,6 +631,533 @@ void ks_solver_mpi_counts(const ks_solver_mpi *S, long *steps, long *nrhs) {
   if (S && S->cv) CVodeGetNumSteps(S->cv, &ns);
   if (steps) *steps = ns;
   if (nrhs) *nrhs = S ? S->nrhs : 0;
+}
+
+const ks_collision_mpi *ks_solver_mpi_collision(const ks_solver_mpi *S) { return S ? S->op : NULL; }
+
+void ks_solver_mpi_get_stats(const ks_solver_mpi *S, ks_solver_stats *st) {
+  memset(st, 0, sizeof *st);
+  if (!S) return;
+  st->collision_evals = S->ncoll;
+  st->roots = S->roots;
+  if (!S->cv) return;
+  sunrealtype h = 0;
+  long nfl = 0;
+  CVodeGetNumSteps(S->cv, &st->steps);
+  CVodeGetNumRhsEvals(S->cv, &st->rhs_evals);
+  CVodeGetNumNonlinSolvIters(S->cv, &st->nonlin_iters);
+  CVodeGetNumNonlinSolvConvFails(S->cv, &st->nonlin_fails);
+  CVodeGetNumErrTestFails(S->cv, &st->err_fails);
+  CVodeGetLastStep(S->cv, &h);
+  CVodeGetLastOrder(S->cv, &st->last_order);
+  st->last_step = h;
+  CVodeGetNumLinIters(S->cv, &st->lin_iters);
+  CVodeGetNumPrecSolves(S->cv, &st->prec_solves);
+  CVodeGetNumLinRhsEvals(S->cv, &nfl);
+  st->rhs_evals += nfl;
+}
+
+/* ---- advancing with the serial solver's stops (solver.c: advance) ---- */
+
+static int cv_fail(ks_solver_mpi *S, int flag, double s) {
+#if SUNDIALS_VERSION_MAJOR >= 7
+  const char *nm = CVodeGetReturnFlagName(flag);
+#else
+  char *nm = CVodeGetReturnFlagName(flag); /* malloc'd in SUNDIALS 6 */
+#endif
+  snprintf(S->err, sizeof S->err, "CVODE failed at s = %.6g (flag %d, %s)", s, flag, nm ? nm : "?");
+#if SUNDIALS_VERSION_MAJOR < 7
+  free(nm);
+#endif
+  return (flag == CV_CONV_FAILURE || flag == CV_ERR_FAILURE || flag == CV_TOO_MUCH_WORK) ? KS_ECONV
+                                                                                         : KS_ENUMERIC;
+}
+
+/* |zeta| < steady_tol at the current state: the interpolant's d(ln Delta*) by ds
+ * first (rank 0's, broadcast), then the exact zeta, as in solver.c. */
+static int steady_now(ks_solver_mpi *S) {
+  if (!(S->o.steady_tol > 0)) return 0;
+  if (CVodeGetDky(S->cv, S->s_cur, 1, S->dky) != CV_SUCCESS) return 0;
+  double z = S->rank == 0 ? 2.0 * N_VGetArrayPointer(S->dky)[S->ns] / S->ydata[S->ns] : 0.0;
+  MPI_Bcast(&z, 1, MPI_DOUBLE, 0, S->comm);
+  if (!(fabs(z) < 10 * S->o.steady_tol)) return 0;
+  double w, t;
+  ext_get(S, &w, &t);
+  if (zeta_exact(S, S->ydata, w, &z) != KS_OK) return 0;
+  return fabs(z) < S->o.steady_tol;
+}
+
+static int all_finite(const ks_solver_mpi *S) {
+  const size_t nloc = S->ns + (S->rank == 0 ? 2 : 0);
+  int bad = 0, any = 0;
+  for (size_t i = 0; i < nloc && !bad; i++) bad = !isfinite(S->ydata[i]);
+  MPI_Allreduce(&bad, &any, 1, MPI_INT, MPI_MAX, S->comm);
+  return !any;
+}
+
+/* Every decision below depends on CVODE's flags and global norms, or on
+ * values broadcast from rank 0, so all ranks take the same branches. */
+int ks_solver_mpi_advance(ks_solver_mpi *S, int by_t, double target, ks_solver_stop *why) {
+  if (!S || !why) return KS_EINVAL;
+  *why = KS_SOLVER_REACHED;
+  if (!S->cv) {
+    set_err(S, "no initial state");
+    return KS_EINVAL;
+  }
+  double w, tnow;
+  ext_get(S, &w, &tnow);
+  const double cur = by_t ? tnow : S->s_cur;
+  if (!(target >= cur)) {
+    snprintf(S->err, sizeof S->err, "requested %s = %g is in the past", by_t ? "t" : "s", target);
+    return KS_EINVAL;
+  }
+  if (target == cur) return KS_OK;
+  if (S->s_cur >= S->o.s_max) {
+    *why = KS_SOLVER_SMAX;
+    return KS_OK;
+  }
+  const double stop = S->o.s_max;
+  const int interp = !by_t && target < S->o.s_max;
+  S->t_target = by_t ? target : KS_NOT_A_TIME;
+  CVodeSetStopTime(S->cv, stop);
+  sunrealtype tn = S->s_cur;
+  if (interp && CVodeGetCurrentTime(S->cv, &tn) == CV_SUCCESS && tn >= target) {
+    if (CVodeGetDky(S->cv, target, 0, S->y) != CV_SUCCESS) {
+      snprintf(S->err, sizeof S->err, "interpolation to s = %.6g failed", target);
+      return KS_ENUMERIC;
+    }
+    S->s_cur = target;
+    S->t_target = KS_NOT_A_TIME;
+    if (steady_now(S)) *why = KS_SOLVER_STEADY;
+    return KS_OK;
+  }
+  long nstep = 0;
+  for (;;) {
+    sunrealtype sr = S->s_cur;
+    int flag = CVode(S->cv, stop, S->y, &sr, CV_ONE_STEP);
+    if (flag < 0) {
+      CVodeGetCurrentTime(S->cv, &sr);
+      CVodeGetDky(S->cv, sr, 0, S->y);
+      S->s_cur = sr;
+      S->t_target = KS_NOT_A_TIME;
+      return cv_fail(S, flag, sr);
+    }
+    S->s_cur = sr;
+    if (interp && sr >= target) {
+      if (CVodeGetDky(S->cv, target, 0, S->y) != CV_SUCCESS) {
+        snprintf(S->err, sizeof S->err, "interpolation to s = %.6g failed", target);
+        return KS_ENUMERIC;
+      }
+      S->s_cur = target;
+      if (steady_now(S)) *why = KS_SOLVER_STEADY;
+      break;
+    }
+    if (flag == CV_ROOT_RETURN) {
+      S->roots++;
+      if (S->rank == 0) S->ydata[S->ns + 1] = target; /* exact output time */
+      break;
+    }
+    if (flag == CV_TSTOP_RETURN) {
+      *why = (by_t || target > S->o.s_max) ? KS_SOLVER_SMAX : KS_SOLVER_REACHED;
+      break;
+    }
+    if (steady_now(S)) {
+      *why = KS_SOLVER_STEADY;
+      break;
+    }
+    if (++nstep > S->o.max_steps) {
+      snprintf(S->err, sizeof S->err, "more than %ld steps in one output interval (at s = %.6g)",
+               S->o.max_steps, (double)sr);
+      S->t_target = KS_NOT_A_TIME;
+      return KS_ECONV;
+    }
+  }
+  S->t_target = KS_NOT_A_TIME;
+  if (!all_finite(S)) {
+    snprintf(S->err, sizeof S->err, "non-finite state at s = %.6g", S->s_cur);
+    return KS_ENUMERIC;
+  }
+  return KS_OK;
+}
+
+/* ---- the run driver (solver_run.c: ks_solver_run, mirrored) ---- */
+
+static int state_finite(const ks_solver_state *st) {
+  const double v[] = {st->s, st->t, st->T, st->delta_star, st->zeta, st->zeta_star, st->a2, st->a3,
+                      st->mass_err, st->mom_err, st->m2_err, st->min_phi, st->neg_mass, st->tail_mass};
+  for (size_t i = 0; i < sizeof v / sizeof v[0]; i++)
+    if (!isfinite(v[i])) return 0;
+  return 1;
+}
+
+static int push_row(ks_solver_run_result *r, int *cap, const ks_solver_state *st) {
+  if (r->nrows == *cap) {
+    int nc = *cap ? 2 * *cap : 256;
+    ks_solver_state *nr = realloc(r->rows, (size_t)nc * sizeof *nr);
+    if (!nr) return KS_ENOMEM;
+    r->rows = nr;
+    *cap = nc;
+  }
+  r->rows[r->nrows++] = *st;
+  return KS_OK;
+}
+
+static double progress_of(const ks_solver_mpi *S, const ks_solver_run_options *o, const ks_solver_state *st,
+                          double z0) {
+  if (o->ntimes > 0) return fmin(1.0, st->t / o->times[o->ntimes - 1]);
+  double end = o->s_end > 0 ? fmin(o->s_end, S->o.s_max) : S->o.s_max;
+  double p = st->s / end;
+  if (S->o.steady_tol > 0 && st->s > 0 && fabs(st->zeta) > 0 && z0 > 0) {
+    double q = log(z0 / fabs(st->zeta)) / log(z0 / S->o.steady_tol);
+    if (isfinite(q)) p = fmax(p, q);
+  }
+  return fmin(1.0, fmax(0.0, p));
+}
+
+/* The status of the lowest failing rank, on every rank (0 if none). */
+static int agree(const ks_solver_mpi *S, int rc) {
+  int size = 1, mine, low;
+  MPI_Comm_size(S->comm, &size);
+  mine = rc ? S->rank : size;
+  MPI_Allreduce(&mine, &low, 1, MPI_INT, MPI_MIN, S->comm);
+  if (low == size) return KS_OK;
+  MPI_Bcast(&rc, 1, MPI_INT, low, S->comm);
+  return rc;
+}
+
+int ks_solver_mpi_run(ks_solver_mpi *S, const ks_solver_run_options *o, ks_solver_mpi_observer obs, void *user,
+                      ks_solver_run_result *r) {
+  if (!r) return KS_EINVAL;
+  memset(r, 0, sizeof *r);
+  r->lambda.lambda = r->lambda.err = NAN;
+  r->T_err = r->a2_err = NAN;
+  if (!S) return r->status = KS_EINVAL;
+  char m[200];
+  if (ks_solver_run_options_check(o, m, sizeof m)) {
+    set_err(S, m);
+    return r->status = KS_EINVAL;
+  }
+  if (o->nsnaps > 0) {
+    set_err(S, "snapshots: not supported by the distributed solver");
+    return r->status = KS_EUNSUPPORTED;
+  }
+  const double t0 = MPI_Wtime();
+  ks_solver_state st;
+  memset(&st, 0, sizeof st);
+  int k = 0, cap = 0, rc = KS_OK;
+  double z0 = 0;
+  r->stop = KS_SOLVER_REACHED;
+  S->err[0] = 0;
+  for (;;) {
+    rc = ks_solver_mpi_get_state(S, &st);
+    if (rc) {
+      snprintf(S->err, sizeof S->err, "state evaluation failed at s = %.6g", S->s_cur);
+      break;
+    }
+    if (r->nrows > 0 && st.s == r->rows[r->nrows - 1].s) break; /* nothing advanced (s_max) */
+    if (r->nrows == 0) z0 = fabs(st.zeta);
+    if (!state_finite(&st)) {
+      snprintf(S->err, sizeof S->err, "non-finite values in the state at s = %.6g", st.s);
+      rc = KS_ENUMERIC;
+      break;
+    }
+    rc = agree(S, push_row(r, &cap, &st));
+    if (rc) {
+      set_err(S, "out of memory for the output rows");
+      break;
+    }
+    if (obs) {
+      ks_solver_sample smp = {&st, r->nrows - 1, 0, NAN, S->ydata, progress_of(S, o, &st, z0), MPI_Wtime() - t0};
+      rc = agree(S, obs(S, &smp, user)); /* e.g. rank 0 cannot write its row: every rank stops */
+      if (rc) {
+        if (!S->err[0]) snprintf(S->err, sizeof S->err, "the observer stopped the run (%s)", ks_strerror(rc));
+        break;
+      }
+    }
+    r->tail_max = fmax(r->tail_max, st.tail_mass);
+    if (o->tail_warn > 0 && st.tail_mass > o->tail_warn && !r->tail_flag) {
+      r->tail_flag = 1;
+      if (o->strict) {
+        snprintf(S->err, sizeof S->err,
+                 "tail_mass = %.2e at s = %.4g: exceeds tail_warn = %.1e; the box is too small "
+                 "for the tails (raise L or n)",
+                 st.tail_mass, st.s, o->tail_warn);
+        rc = KS_EDOMAIN;
+        break;
+      }
+    }
+    if (r->stop != KS_SOLVER_REACHED) break;
+    if (o->ntimes > 0 && k >= o->ntimes) break;
+    if (o->ntimes <= 0 && o->s_end > 0 && st.s >= o->s_end) break;
+    ks_solver_stop why;
+    const int by_t = o->ntimes > 0;
+    const double target = by_t ? o->times[k++] : st.s + o->ds;
+    rc = ks_solver_mpi_advance(S, by_t, target, &why);
+    if (rc) {
+      char keep[sizeof S->err];
+      memcpy(keep, S->err, sizeof keep);
+      if (ks_solver_mpi_get_state(S, &st) != KS_OK) st = r->rows[r->nrows - 1];
+      memcpy(S->err, keep, sizeof keep);
+      break;
+    }
+    r->stop = why;
+  }
+  r->fin = r->nrows ? (rc && st.s > r->rows[r->nrows - 1].s ? st : r->rows[r->nrows - 1]) : st;
+  ks_solver_mpi_get_stats(S, &r->stats);
+  r->status = rc;
+  if (o->lambda_ref > 0 && r->nrows >= 3) ks_solver_fit_lambda(r->rows, r->nrows, o->lambda_ref, &r->lambda);
+  const double lam = r->lambda.lambda;
+  if (r->nrows >= 2 && isfinite(lam) && lam > 0) {
+    const ks_solver_state *a = &r->rows[r->nrows - 2], *b = &r->rows[r->nrows - 1];
+    r->T_err = fabs(b->zeta) * b->T / lam;
+    double da2 = (b->a2 - a->a2) / (b->s - a->s);
+    if (isfinite(da2)) r->a2_err = fabs(da2) / lam;
+  }
+  r->wall = MPI_Wtime() - t0;
+  return r->status;
+}
+
+/* ---- the whole grid and its radial average ---- */
+
+int ks_solver_mpi_gather(const ks_solver_mpi *S, int root, double *phi) {
+  if (!S) return KS_EINVAL;
+  int size = 1;
+  MPI_Comm_size(S->comm, &size);
+  int *cnt = malloc(sizeof(int) * 2 * (size_t)size), c = (int)S->ns, bad = !cnt, any = 0;
+  MPI_Allreduce(&bad, &any, 1, MPI_INT, MPI_MAX, S->comm);
+  if (any) {
+    free(cnt);
+    return KS_ENOMEM;
+  }
+  int *dsp = cnt + size;
+  MPI_Allgather(&c, 1, MPI_INT, cnt, 1, MPI_INT, S->comm);
+  for (int r = 0, off = 0; r < size; r++) {
+    dsp[r] = off;
+    off += cnt[r];
+  }
+  MPI_Gatherv(S->ydata, c, MPI_DOUBLE, phi, cnt, dsp, MPI_DOUBLE, root, S->comm);
+  free(cnt);
+  return KS_OK;
+}
+
+int ks_solver_mpi_radial(const ks_solver_mpi *S, int nbins, double *r, double *f, long *count) {
+  if (!S || nbins < 1 || !r || !f) return KS_EINVAL;
+  double *sum = calloc(2 * (size_t)nbins, sizeof(double)), *tot = calloc(2 * (size_t)nbins, sizeof(double));
+  int bad = !sum || !tot, any = 0;
+  MPI_Allreduce(&bad, &any, 1, MPI_INT, MPI_MAX, S->comm);
+  if (any) {
+    free(sum);
+    free(tot);
+    return KS_ENOMEM;
+  }
+  const double dr = S->g.L / nbins;
+  for (size_t i = 0; i < S->ns; i++) { /* as ks_solver_radial: shells of width L/nbins */
+    int b = (int)(sqrt(S->c2[i]) / dr);
+    if (b < nbins) {
+      sum[b] += S->ydata[i];
+      sum[nbins + b] += 1.0;
+    }
+  }
+  MPI_Allreduce(sum, tot, 2 * nbins, MPI_DOUBLE, MPI_SUM, S->comm);
+  for (int b = 0; b < nbins; b++) {
+    const long cb = (long)tot[nbins + b];
+    r[b] = (b + 0.5) * dr;
+    f[b] = cb ? tot[b] / (double)cb : 0.0;
+    if (count) count[b] = cb;
+  }
+  free(sum);
+  free(tot);
+  return KS_OK;
+}
+
+/* ---- the steady state by KINSOL on N_Vector_Parallel (solver_steady.c, mirrored) ----
+ * F_phi = J[phi; D] + A[phi] + (mass - 1) M0 + sum_i mom_i 2 c_i M0,
+ * F_D = <c^2> - 3/2 (on rank 0, behind its slab), A the moment-free absorber
+ * at the fixed rate options.absorb, M0 = pi^{-3/2} e^{-c^2}; preconditioner
+ * -nu(c) on phi, 1 on D; KINSOL line search; every sum a slab sum plus one
+ * MPI_Allreduce, so KINSOL's norms and decisions are the same on every rank. */
+typedef struct {
+  ks_solver_mpi *S;
+  double *g0;
+  int fail;
+} steady_ctx;
+
+static int steady_f(N_Vector u, N_Vector f, void *ud) {
+  steady_ctx *C = ud;
+  ks_solver_mpi *S = C->S;
+  const double *U = N_VGetArrayPointer(u);
+  double *F = N_VGetArrayPointer(f);
+  double D = S->rank == 0 ? U[S->ns] : 0.0;
+  MPI_Bcast(&D, 1, MPI_DOUBLE, 0, S->comm);
+  if (!(D > 0) || !isfinite(D)) return 1;
+  S->ncoll++;
+  if (ks_collision_mpi_apply(S->op, U, D, F) != KS_OK) {
+    C->fail = 1;
+    return -1;
+  }
+  if (!S->op_conserves) conserve_fix(S, U, F);
+  if (S->o.absorb > 0) {
+    for (size_t i = 0; i < S->ns; i++) S->A[i] = -S->o.absorb * S->absorb[i] * U[i];
+    moment_fix(S, U, S->A, 0);
+    for (size_t i = 0; i < S->ns; i++) F[i] += S->A[i];
+  }
+  double loc[5] = {0}, tot[5];
+  for (size_t i = 0; i < S->ns; i++) {
+    loc[0] += U[i];
+    loc[1] += S->c2[i] * U[i];
+    for (int b = 0; b < 3; b++) loc[2 + b] += S->cax[(size_t)b * S->ns + i] * U[i];
+  }
+  MPI_Allreduce(loc, tot, 5, MPI_DOUBLE, MPI_SUM, S->comm);
+  for (int k = 0; k < 5; k++) tot[k] *= S->cell;
+  int bad = 0;
+  for (size_t i = 0; i < S->ns; i++) {
+    double add = tot[0] - 1.0;
+    for (int b = 0; b < 3; b++) add += 2.0 * S->cax[(size_t)b * S->ns + i] * tot[2 + b];
+    F[i] += add * C->g0[i];
+    bad |= !isfinite(F[i]);
+  }
+  int any = 0;
+  MPI_Allreduce(&bad, &any, 1, MPI_INT, MPI_MAX, S->comm);
+  if (any) return 1;
+  if (S->rank == 0) F[S->ns] = tot[1] - 1.5;
+  return 0;
+}
+
+static int steady_psetup(N_Vector u, N_Vector us, N_Vector f, N_Vector fs, void *ud) {
+  (void)u;
+  (void)us;
+  (void)f;
+  (void)fs;
+  (void)ud;
+  return 0;
+}
+
+static int steady_psolve(N_Vector u, N_Vector us, N_Vector f, N_Vector fs, N_Vector v, void *ud) {
+  (void)u;
+  (void)us;
+  (void)f;
+  (void)fs;
+  ks_solver_mpi *S = ((steady_ctx *)ud)->S;
+  double *V = N_VGetArrayPointer(v);
+  for (size_t i = 0; i < S->ns; i++) V[i] /= -S->nu[i];
+  return 0;
+}
+
+int ks_solver_mpi_steady(ks_solver_mpi *S, const ks_steady_options *o, ks_steady_result *res) {
+  if (!S || !o || !res) return KS_EINVAL;
+  memset(res, 0, sizeof *res);
+  if (!S->cv) {
+    set_err(S, "no initial state");
+    return KS_EINVAL;
+  }
+  if (!(S->m.alpha < 1)) {
+    snprintf(S->err, sizeof S->err,
+             "alpha = %g: no finite steady state without energy loss (needs alpha < 1)", S->m.alpha);
+    return KS_EINVAL;
+  }
+  char why[200] = "";
+  if (!(o->fnorm_tol > 0)) snprintf(why, sizeof why, "fnorm_tol = %g: must be > 0", o->fnorm_tol);
+  else if (!(o->pre_s >= 0)) snprintf(why, sizeof why, "pre_s = %g: must be >= 0", o->pre_s);
+  else if (o->max_iters < 1) snprintf(why, sizeof why, "max_iters = %d: must be >= 1", o->max_iters);
+  else if (o->maxl < 1) snprintf(why, sizeof why, "maxl = %d: must be >= 1", o->maxl);
+  if (why[0]) {
+    set_err(S, why);
+    return KS_EINVAL;
+  }
+  int rc = KS_OK;
+  if (o->pre_s > 0) {
+    ks_solver_stop stp;
+    rc = ks_solver_mpi_advance(S, 0, S->s_cur + o->pre_s, &stp);
+    if (rc) return rc;
+  }
+  const size_t nloc = S->ns + (S->rank == 0 ? 1 : 0);
+  const sunindextype nglob = (sunindextype)ks_grid_size(&S->g) + 1;
+  steady_ctx C = {S, malloc(sizeof(double) * (S->ns ? S->ns : 1)), 0};
+  N_Vector u = N_VNew_Parallel(S->comm, (sunindextype)nloc, nglob, S->ctx);
+  N_Vector sc = u ? N_VClone(u) : NULL, fs = u ? N_VClone(u) : NULL;
+  SUNLinearSolver ls = NULL;
+  void *kin = NULL;
+  int bad = !C.g0 || !u || !sc || !fs, any = 0;
+  MPI_Allreduce(&bad, &any, 1, MPI_INT, MPI_MAX, S->comm);
+  if (any) {
+    rc = KS_ENOMEM;
+    goto done;
+  }
+  for (size_t i = 0; i < S->ns; i++) C.g0[i] = pow(M_PI, -1.5) * exp(-S->c2[i]);
+  double *U = N_VGetArrayPointer(u);
+  memcpy(U, S->ydata, nloc * sizeof(double));
+  N_VConst(1.0, sc);
+  N_VConst(1.0, fs);
+  kin = KINCreate(S->ctx);
+  int flag = kin ? KINInit(kin, steady_f, u) : KIN_MEM_NULL;
+  if (flag == KIN_SUCCESS) flag = KINSetUserData(kin, &C);
+  if (flag == KIN_SUCCESS) flag = KINSetFuncNormTol(kin, o->fnorm_tol);
+  if (flag == KIN_SUCCESS) flag = KINSetScaledStepTol(kin, 1e-15);
+  if (flag == KIN_SUCCESS) flag = KINSetNumMaxIters(kin, o->max_iters);
+  if (flag == KIN_SUCCESS) {
+    ls = SUNLinSol_SPGMR(u, SUN_PREC_RIGHT, o->maxl, S->ctx);
+    flag = ls ? KINSetLinearSolver(kin, ls, NULL) : KIN_MEM_FAIL;
+  }
+  if (flag == KIN_SUCCESS) flag = KINSetPreconditioner(kin, steady_psetup, steady_psolve);
+  if (flag != KIN_SUCCESS) {
+    snprintf(S->err, sizeof S->err, "KINSOL setup failed (flag %d)", flag);
+    rc = KS_EINVAL;
+    goto done;
+  }
+  flag = KINSol(kin, u, KIN_LINESEARCH, sc, fs);
+  long nni = 0, nli = 0, nfe = 0;
+  sunrealtype fnorm = 0;
+  KINGetNumNonlinSolvIters(kin, &nni);
+  KINGetNumLinIters(kin, &nli);
+  KINGetNumFuncEvals(kin, &nfe);
+  KINGetFuncNorm(kin, &fnorm);
+  res->newton_iters = nni;
+  res->lin_iters = nli;
+  res->func_evals = nfe;
+  res->res_norm = fnorm;
+  if (flag < 0) {
+#if SUNDIALS_VERSION_MAJOR >= 7
+    const char *nm = KINGetReturnFlagName(flag);
+#else
+    char *nm = KINGetReturnFlagName(flag);
+#endif
+    snprintf(S->err, sizeof S->err, "KINSOL failed (flag %d, %s) after %ld Newton iterations", flag, nm ? nm : "?",
+             nni);
+#if SUNDIALS_VERSION_MAJOR < 7
+    free(nm);
+#endif
+    rc = C.fail ? KS_ENUMERIC : KS_ECONV;
+    goto done;
+  }
+  /* the steady state becomes the state (s and t unchanged) */
+  memcpy(S->ydata, U, nloc * sizeof(double));
+  double pm = 0;
+  for (size_t i = 0; i < S->ns; i++) pm = fmax(pm, fabs(U[i]));
+  MPI_Allreduce(&pm, &S->pmax, 1, MPI_DOUBLE, MPI_MAX, S->comm);
+  if (CVodeReInit(S->cv, S->s_cur, S->y) != CV_SUCCESS) {
+    set_err(S, "CVodeReInit failed after the steady solve");
+    rc = KS_EINVAL;
+    goto done;
+  }
+  ks_solver_state st;
+  rc = ks_solver_mpi_get_state(S, &st);
+  if (rc) goto done;
+  res->delta_star = st.delta_star;
+  res->T = st.T;
+  res->a2 = st.a2;
+  res->a3 = st.a3;
+  res->zeta_residual = st.zeta;
+  res->mass_err = st.mass_err;
+  res->mom_err = st.mom_err;
+  res->m2_err = st.m2_err;
+done:
+  if (kin) KINFree(&kin);
+  if (ls) SUNLinSolFree(ls);
+  if (u) N_VDestroy(u);
+  if (sc) N_VDestroy(sc);
+  if (fs) N_VDestroy(fs);
+  free(C.g0);
+  return rc;
 }
 #else
 typedef int ks_solver_mpi_unused;

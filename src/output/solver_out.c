@@ -14,7 +14,12 @@
 int ks_snapshot_write(const char *path, const ks_solver *S, const ks_solver_state *st,
                       const char *header) {
   if (!path || !S || !st) return KS_EINVAL;
-  const ks_grid *g = ks_solver_grid(S);
+  return ks_snapshot_write_data(path, ks_solver_grid(S), ks_solver_phi(S), st, header);
+}
+
+int ks_snapshot_write_data(const char *path, const ks_grid *g, const double *Y, const ks_solver_state *st,
+                           const char *header) {
+  if (!path || !g || !Y || !st) return KS_EINVAL;
   const int d = g->dim, n = g->n;
   const char *names3[] = {"c_x", "c_y", "c_z", "phi"};
   const char *names2[] = {"c_x", "c_y", "phi"};
@@ -22,7 +27,6 @@ int ks_snapshot_write(const char *path, const ks_solver *S, const ks_solver_stat
   snprintf(comment, sizeof comment,
            "kinsolve snapshot: dim=%d n=%d L=%.17g s=%.17g t=%.17g Delta_star=%.17g%s%s", d, n,
            g->L, st->s, st->t, st->delta_star, header ? "\n" : "", header ? header : "");
-  const double *Y = ks_solver_phi(S);
   const size_t np = ks_grid_size(g);
   ks_tsv *t = NULL;
   int rc = ks_tsv_open(&t, path, d + 1, d == 3 ? names3 : names2, comment);
@@ -47,20 +51,27 @@ int ks_radial_write(const char *path, const ks_solver *S, int nbins, double s, c
   double *r = malloc(sizeof(double) * 2 * (size_t)nbins);
   long *cnt = malloc(sizeof(long) * (size_t)nbins);
   int rc = (r && cnt) ? ks_solver_radial(S, nbins, r, r + nbins, cnt) : KS_ENOMEM;
+  if (!rc) rc = ks_radial_write_data(path, ks_solver_grid(S)->L, nbins, r, r + nbins, cnt, s, header);
+  free(r);
+  free(cnt);
+  return rc;
+}
+
+int ks_radial_write_data(const char *path, double L, int nbins, const double *r, const double *f,
+                         const long *cnt, double s, const char *header) {
+  if (!path || nbins < 1 || !r || !f || !cnt) return KS_EINVAL;
   const char *names[] = {"c", "phi_avg", "npoints"};
   ks_tsv *t = NULL;
   char comment[2048];
   snprintf(comment, sizeof comment, "angular average of phi over shells of width %.6g, s=%.17g%s%s",
-           ks_solver_grid(S)->L / nbins, s, header ? "\n" : "", header ? header : "");
-  if (!rc) rc = ks_tsv_open(&t, path, 3, names, comment);
+           L / nbins, s, header ? "\n" : "", header ? header : "");
+  int rc = ks_tsv_open(&t, path, 3, names, comment);
   for (int b = 0; b < nbins && !rc; b++) {
-    double row[3] = {r[b], r[nbins + b], (double)cnt[b]};
+    double row[3] = {r[b], f[b], (double)cnt[b]};
     rc = ks_tsv_row(t, row);
   }
   if (!rc) rc = ks_tsv_finish(t, NULL);
   ks_tsv_free(&t);
-  free(r);
-  free(cnt);
   return rc;
 }
 
