@@ -59,3 +59,15 @@ set_tests_properties(mpi_solver_np2 PROPERTIES LABELS "long;mpi" TIMEOUT 1200)
 add_test(NAME mpi_solver_np2_n32
   COMMAND ${KS_MPIRUN} --allow-run-as-root --oversubscribe -np 2 $<TARGET_FILE:test_solver_mpi> 1e-7 1 32)
 set_tests_properties(mpi_solver_np2_n32 PROPERTIES LABELS "long;mpi" TIMEOUT 1200)
+# kinsolve solve --dim 3 under mpirun -np 2 on the distributed solver (ks_par_solve)
+# against the serial CLI run at N = 32: physical output times (root finding),
+# rows in s, the final snapshot, refused options (exit 2, no hang), a failing
+# rank 0 (mpi_solve.sh).
+add_test(NAME mpi_solve COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi_solve.sh ${KS_MPIRUN} ${KS_CLI}
+         ${CMAKE_CURRENT_BINARY_DIR}/mpi_solve_out 32)
+set_tests_properties(mpi_solve PROPERTIES LABELS "long;mpi" TIMEOUT 900)
+# kinsolve steady --dim 3 under mpirun -np 2 (KINSOL on N_Vector_Parallel)
+# against the serial steady solve at N = 16 (mpi_steady.sh).
+add_test(NAME mpi_steady COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi_steady.sh ${KS_MPIRUN} ${KS_CLI}
+         ${CMAKE_CURRENT_BINARY_DIR}/mpi_steady_out 16)
+set_tests_properties(mpi_steady PROPERTIES LABELS "long;mpi" TIMEOUT 900)
