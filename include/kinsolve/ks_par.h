@@ -71,15 +71,29 @@ double ks_par_wait_seconds(void);
 
 /* ---- the distributed 3D solver (src/app/solve_mpi.c, ks_solver_mpi.h) ---- */
 
+/* Where the distributed runs' time went, summed over the runs: rank 0's
+ * wall and CPU seconds of the runs and the CPU of all ranks; rank 0's
+ * seconds in the solver's own reductions and the drift's FFTW-MPI
+ * transforms (ks_solver_mpi_timing), in the operator's transforms and
+ * exchanges; the transforms' count; one bare FFTW-MPI transpose of the grid
+ * (median of 7, measured after the runs); the reductions inside CVODE's
+ * vector operations are not timed. */
+typedef struct ks_par_comm {
+  double wall_s, cpu_s, cpu_all_s;
+  double reduce_s, drift_s, op_transform_s, op_exchange_s, op_wait_s, transpose_s;
+  long reduce_n, transforms_n;
+} ks_par_comm;
+
 /* NULL if ks_par_solve can run c, else the option it lacks and why. */
 const char *ks_par_solve_unsupported(const ks_solve_config *c);
 /* Collective: ks_solve on the distributed solver (d = 3): the runs one
  * after the other, each over all ranks; rank 0 writes run_<i>.tsv (header
  * with ranks=K), the final snapshot and radial files, sonine_<i>.tsv and
- * temperature.png.  The returned status is the same on every rank.
+ * temperature.png.  The returned status is the same on every rank; comm
+ * (may be NULL) gets the timings.
  * KS_EUNSUPPORTED without MPI or for what ks_par_solve_unsupported names. */
 int ks_par_solve(const ks_solve_config *c, ks_solve_result *res, ks_scene_log_fn log, void *user, char *msg,
-                 size_t msglen);
+                 size_t msglen, ks_par_comm *comm);
 /* Collective: the KINSOL steady state (ks_solver_mpi_steady) from a
  * Gaussian at T0 (symmetry as so->collision.symmetry resolves on it); rank 0
  * writes steady.tsv, steady_radial.tsv and steady_snapshot.tsv into out, as

@@ -74,6 +74,24 @@ int ks_solver_mpi_gather(const ks_solver_mpi *S, int root, double *phi);
 int ks_solver_mpi_radial(const ks_solver_mpi *S, int nbins, double *r, double *f, long *count);
 /* The distributed collision operator in use (its symmetry and options). */
 const ks_collision_mpi *ks_solver_mpi_collision(const ks_solver_mpi *S);
+/* Where this rank's time went (MPI_Wtime, seconds since create):
+ * reduce_s/_n: the solver's own MPI_Allreduce/MPI_Bcast (moments, fixes,
+ * projection, state, root function, KINSOL residual), each including the
+ * wait for the other ranks; drift_s/_n: the drift's FFTW-MPI transforms
+ * (local FFTs, transposes and waiting); op_*: ks_collision_mpi_stats.  Not
+ * counted: the reductions inside CVODE/KINSOL's vector operations (norms
+ * and dot products of N_Vector_Parallel). */
+typedef struct ks_solver_mpi_timing {
+  double reduce_s, drift_s;
+  long reduce_n, drift_n;
+  double op_transform_s, op_exchange_s, op_wait_s;
+  long op_applies;
+  int op_ffts;
+} ks_solver_mpi_timing;
+void ks_solver_mpi_timing_get(const ks_solver_mpi *S, ks_solver_mpi_timing *t);
+/* Collective: ks_collision_mpi_time_transpose of the solver's operator
+ * (one bare transpose of the grid's modes, the communication of one FFT). */
+int ks_solver_mpi_time_transpose(ks_solver_mpi *S, int repeat, double *sec);
 /* CVODE statistics as ks_solver_get_stats. */
 void ks_solver_mpi_get_stats(const ks_solver_mpi *S, ks_solver_stats *st);
 /* CVODE steps and right-hand sides so far. */

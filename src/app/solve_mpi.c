@@ -166,9 +166,11 @@ static int observe(const ks_solver_mpi *S, const ks_solver_sample *smp, void *us
 }
 
 int ks_par_solve(const ks_solve_config *c, ks_solve_result *res, ks_scene_log_fn log, void *user, char *msg,
-                 size_t msglen) {
+                 size_t msglen, ks_par_comm *comm) {
   if (!c || !res) return KS_EINVAL;
   memset(res, 0, sizeof *res);
+  ks_par_comm cm;
+  memset(&cm, 0, sizeof cm);
   char m0[KS_MSG_MAX] = "";
   int rc = ks_solve_config_check(c, m0, sizeof m0);
   const char *why = rc ? NULL : ks_par_solve_unsupported(c);
@@ -253,7 +255,25 @@ int ks_par_solve(const ks_solve_config *c, ks_solve_result *res, ks_scene_log_fn
     ro.lambda_ref = res->have_sst ? res->sst.lambda : 0.0;
     if (c->verbose)
       app_say(log, user, "run %d: T0 = %g on %d^3, L = %g, %d ranks ...", i, r->T0, c->grid.n, c->grid.L, K);
+    MPI_Barrier(MPI_COMM_WORLD); /* the runs' times start together */
+    const double w0 = MPI_Wtime(), c0 = ks_cpu_seconds();
     r->status = ks_solver_mpi_run(P, &ro, observe, &ob, &r->rr);
+    const double dc = ks_cpu_seconds() - c0;
+    cm.wall_s += MPI_Wtime() - w0;
+    cm.cpu_s += dc;
+    cm.cpu_all_s += ks_par_sum(dc);
+    ks_solver_mpi_timing tm;
+    ks_solver_mpi_timing_get(P, &tm);
+    cm.reduce_s += tm.reduce_s;
+    cm.reduce_n += tm.reduce_n;
+    cm.drift_s += tm.drift_s;
+    cm.op_transform_s += tm.op_transform_s;
+    cm.op_exchange_s += tm.op_exchange_s;
+    cm.op_wait_s += tm.op_wait_s;
+    cm.transforms_n += tm.drift_n + (long)tm.op_ffts * tm.op_applies;
+    double tr = 0;
+    if (ks_solver_mpi_time_transpose(P, 7, &tr) == KS_OK)
+      cm.transpose_s = tr;
     ks_progress_done(&pg);
     if (r->status == KS_ESTOPPED) ks_stop_reason(r->error, sizeof r->error, &r->rr.fin);
     else if (r->status == KS_EIO)
@@ -292,6 +312,7 @@ int ks_par_solve(const ks_solve_config *c, ks_solve_result *res, ks_scene_log_fn
     if (prc) app_say(log, user, "warning: temperature.png not drawn (%s)", ks_strerror(prc));
   }
   ks_sonine_free(&son);
+  if (comm) *comm = cm;
   for (int i = 0; i < n; i++)
     if (res->run[i].status) return res->run[i].status;
   return KS_OK;
@@ -334,8 +355,9 @@ const char *ks_par_solve_unsupported(const ks_solve_config *c) {
   return "this kinsolve is built without MPI (-DKS_MPI=ON)";
 }
 int ks_par_solve(const ks_solve_config *c, ks_solve_result *res, ks_scene_log_fn log, void *user, char *msg,
-                 size_t msglen) {
+                 size_t msglen, ks_par_comm *comm) {
   (void)c, (void)log, (void)user;
+  if (comm) memset(comm, 0, sizeof *comm);
   if (res) memset(res, 0, sizeof *res);
   if (msg && msglen) snprintf(msg, msglen, "built without MPI");
   return KS_EUNSUPPORTED;

@@ -95,8 +95,14 @@ static const char help[] =
     "runs one after the other); rank 0 writes the files and --json adds \"ranks\".\n"
     "Not there: --method adams, --hcs, --snapshots, --fp-accel, --threads > 1\n"
     "(docs/mpi.md).  --dim 2 runs the serial solver on every rank.\n"
+    "  --distributed    the distributed solver also on one rank (for scaling studies)\n"
 #endif
     ;
+
+#ifdef KS_HAVE_MPI
+static int solve_distributed = 0; /* this run is on the distributed solver (ks_par_solve) */
+static ks_par_comm solve_comm;
+#endif
 
 static void log_line(const char *line, void *user) {
   (void)user;
@@ -132,8 +138,8 @@ static void summary(const ks_solve_config *c, const ks_solve_result *res) {
     fprintf(stderr, "HCS a2: solver %.8f, van Noije-Ernst (Sonine, Delta* -> 0) %.8f\n",
             res->run[0].rr.fin.a2, res->a2_hcs);
 #ifdef KS_HAVE_MPI
-  if (ks_par_size() > 1 && c->model.dim == 3) {
-    fprintf(stderr, "wall %.2f s for %d run(s) on %d MPI ranks (distributed solver); outputs in %s/\n",
+  if (solve_distributed) {
+    fprintf(stderr, "wall %.2f s for %d run(s) on %d MPI rank(s) (distributed solver); outputs in %s/\n",
             res->wall, res->n, ks_par_size(), c->out);
     return;
   }
@@ -189,9 +195,21 @@ static void json_out(const ks_solve_config *c, const ks_solve_result *res) {
   }
   if (c->so.hcs && res->have_hcs) json_object_object_add(o, "a2_hcs_sonine", ks_cli_json_num(res->a2_hcs));
 #ifdef KS_HAVE_MPI
-  if (ks_par_size() > 1 && c->model.dim == 3) { /* the distributed solver (ks_par_solve) */
+  if (solve_distributed) { /* the distributed solver (ks_par_solve); times of rank 0 (ks_par.h) */
+    const ks_par_comm *m = &solve_comm;
     json_object_object_add(o, "ranks", json_object_new_int(ks_par_size()));
     json_object_object_add(o, "solver", json_object_new_string("distributed"));
+    json_object_object_add(o, "mpi_run_wall_s", ks_cli_json_num(m->wall_s));
+    json_object_object_add(o, "mpi_run_cpu_s", ks_cli_json_num(m->cpu_s));
+    json_object_object_add(o, "mpi_run_cpu_all_ranks_s", ks_cli_json_num(m->cpu_all_s));
+    json_object_object_add(o, "mpi_reduce_s", ks_cli_json_num(m->reduce_s));
+    json_object_object_add(o, "mpi_reduce_count", json_object_new_int64(m->reduce_n));
+    json_object_object_add(o, "mpi_drift_transform_s", ks_cli_json_num(m->drift_s));
+    json_object_object_add(o, "mpi_operator_transform_s", ks_cli_json_num(m->op_transform_s));
+    json_object_object_add(o, "mpi_operator_exchange_s", ks_cli_json_num(m->op_exchange_s));
+    json_object_object_add(o, "mpi_operator_wait_s", ks_cli_json_num(m->op_wait_s));
+    json_object_object_add(o, "mpi_transforms", json_object_new_int64(m->transforms_n));
+    json_object_object_add(o, "mpi_transpose_s", ks_cli_json_num(m->transpose_s));
   }
 #endif
   ks_cli_print_json(o);
@@ -234,6 +252,9 @@ int ks_cmd_solve(int argc, char **argv) {
     else if (ks_cli_flag(argv, i, "--strict")) strict = 1;
     else if (ks_cli_flag(argv, i, "--patient")) patient = 1;
     else if (ks_cli_flag(argv, i, "--cold-unresolved")) cold_ok = 1;
+#ifdef KS_HAVE_MPI
+    else if (ks_cli_flag(argv, i, "--distributed")) solve_distributed = 1;
+#endif
     else if (OPT("--grid")) rc = rc ? rc : ks_cli_int_value("--grid", v, &grid);
     else if (OPT("--L")) rc = rc ? rc : ks_cli_num("--L", v, &L);
     else if (OPT("--threads")) rc = rc ? rc : ks_cli_int_value("--threads", v, &threads);
@@ -398,7 +419,11 @@ int ks_cmd_solve(int argc, char **argv) {
     return ks_cli_lib_error(msg);
   int distributed = 0;
 #ifdef KS_HAVE_MPI
-  if (ks_par_size() > 1 && c.model.dim == 3) { /* the distributed solver, or a clear refusal */
+  if (solve_distributed && c.model.dim != 3) {
+    if (ks_par_rank() == 0) ks_cli_error("option --distributed: the distributed solver is 3D only (--dim 3)");
+    return KS_EXIT_USAGE;
+  }
+  if ((ks_par_size() > 1 || solve_distributed) && c.model.dim == 3) { /* the distributed solver, or a clear refusal */
     const char *why = ks_par_solve_unsupported(&c);
     if (!why && threads > 1) why = "--threads > 1: the distributed solver runs one thread per rank";
     if (why) {
@@ -407,7 +432,7 @@ int ks_cmd_solve(int argc, char **argv) {
                      ks_par_size(), why);
       return KS_EXIT_USAGE; /* the same command line on every rank: each exits 2 by itself */
     }
-    distributed = 1;
+    distributed = solve_distributed = 1;
   }
 #endif
   size_t mem = 0;
@@ -433,8 +458,12 @@ int ks_cmd_solve(int argc, char **argv) {
   }
   if (!distributed && ks_cli_make_outdir(c.out)) return KS_EXIT_FAIL; /* distributed: agreed in ks_par_solve */
   ks_solve_result res;
-  rc = distributed ? ks_par_solve(&c, &res, ks_par_rank() == 0 ? log_line : NULL, NULL, msg, sizeof msg)
+#ifdef KS_HAVE_MPI
+  rc = distributed ? ks_par_solve(&c, &res, ks_par_rank() == 0 ? log_line : NULL, NULL, msg, sizeof msg, &solve_comm)
                    : ks_solve(&c, &res, log_line, NULL, msg, sizeof msg);
+#else
+  rc = ks_solve(&c, &res, log_line, NULL, msg, sizeof msg);
+#endif
   int failed = rc != KS_OK;
   const int speak = !distributed || ks_par_rank() == 0;
   if (res.n == 0 && rc && speak) ks_cli_error("%s", msg);

@@ -60,8 +60,25 @@ struct ks_solver_mpi {
   long nrhs, ncoll, roots;
   N_Vector dky;         /* CVodeGetDky work (the steady test) */
   double t_target;      /* root of t(s) - t_target (output at physical times) */
+  ks_solver_mpi_timing *tm; /* MPI_Wtime around this file's exchanges (writable through const S) */
   char err[512];
 };
+
+/* An exchange of this file, timed into S->tm->reduce_s. */
+#define KS_TIMED(S, call)                        \
+  do {                                            \
+    const double t0_ = MPI_Wtime();               \
+    call;                                         \
+    (S)->tm->reduce_s += MPI_Wtime() - t0_;       \
+    (S)->tm->reduce_n++;                          \
+  } while (0)
+#define KS_TIMED_FFT(S, call)                    \
+  do {                                            \
+    const double t0_ = MPI_Wtime();               \
+    call;                                         \
+    (S)->tm->drift_s += MPI_Wtime() - t0_;        \
+    (S)->tm->drift_n++;                           \
+  } while (0)
 
 #define KS_NOT_A_TIME 1e300
 
@@ -93,7 +110,7 @@ void ks_solver_mpi_free(ks_solver_mpi **pp) {
 
 static double sum_all(const ks_solver_mpi *S, double x) {
   double y = 0;
-  MPI_Allreduce(&x, &y, 1, MPI_DOUBLE, MPI_SUM, S->comm);
+  KS_TIMED(S, MPI_Allreduce(&x, &y, 1, MPI_DOUBLE, MPI_SUM, S->comm));
   return y;
 }
 
@@ -133,7 +150,7 @@ static void moment_fix(ks_solver_mpi *S, const double *phi, double *D, int exact
       s[12 + b] += c * D[i];
     }
   }
-  MPI_Allreduce(s, t, 15, MPI_DOUBLE, MPI_SUM, S->comm);
+  KS_TIMED(S, MPI_Allreduce(s, t, 15, MPI_DOUBLE, MPI_SUM, S->comm));
   const double p0 = t[0], p2 = t[1], p4 = t[2];
   const double r0 = -t[4], r2 = (exact ? -2 * t[3] : 0.0) - t[5], det = p0 * p4 - p2 * p2;
   if (!(fabs(det) > 0)) return;
@@ -161,7 +178,7 @@ static void conserve_fix(ks_solver_mpi *S, const double *phi, double *J) {
       for (int v = 0; v < 4; v++) s[4 * u + v] += psi[u] * psi[v] * w;
     }
   }
-  MPI_Allreduce(s, t, 20, MPI_DOUBLE, MPI_SUM, S->comm);
+  KS_TIMED(S, MPI_Allreduce(s, t, 20, MPI_DOUBLE, MPI_SUM, S->comm));
   if (!(t[0] > 0)) return;
   double x[4];
   gsl_matrix_view M = gsl_matrix_view_array(t, 4, 4);
@@ -189,19 +206,19 @@ static void drift(ks_solver_mpi *S, const double *phi, double *D) {
     const double *cta = S->cta + (size_t)a * S->ns, *ka = S->kax + (size_t)a * nh;
     for (size_t i = 0; i < S->ns; i++) S->phis[i] = cta[i] * phi[i];
     pack(S, S->phis);
-    fftw_mpi_execute_dft_r2c(S->fwd, S->fr, S->fc);
+    KS_TIMED_FFT(S, fftw_mpi_execute_dft_r2c(S->fwd, S->fr, S->fc));
     for (size_t k = 0; k < nh; k++) acc[k] += I * ka[k] * fc[k];
   }
   for (size_t k = 0; k < nh; k++) fc[k] = acc[k] * S->kf[k];
-  fftw_mpi_execute_dft_c2r(S->bwd, S->fc, S->fr);
+  KS_TIMED_FFT(S, fftw_mpi_execute_dft_c2r(S->bwd, S->fc, S->fr));
   unpack(S, D, 0, NULL);
   pack(S, phi);
-  fftw_mpi_execute_dft_r2c(S->fwd, S->fr, S->fc);
+  KS_TIMED_FFT(S, fftw_mpi_execute_dft_r2c(S->fwd, S->fr, S->fc));
   memcpy(S->acc, S->fc, nh * sizeof(fftw_complex));
   for (int a = 0; a < 3; a++) {
     const double *ka = S->kax + (size_t)a * nh;
     for (size_t k = 0; k < nh; k++) fc[k] = I * ka[k] * acc[k] * S->kf[k];
-    fftw_mpi_execute_dft_c2r(S->bwd, S->fc, S->fr);
+    KS_TIMED_FFT(S, fftw_mpi_execute_dft_c2r(S->bwd, S->fc, S->fr));
     unpack(S, D, 1, S->cta + (size_t)a * S->ns);
   }
   for (size_t i = 0; i < S->ns; i++) D[i] = 0.5 * D[i] + 1.5 * phi[i];
@@ -235,7 +252,7 @@ static int rhs_eval(ks_solver_mpi *S, const double *phi, double w, double *F, do
 /* Delta* and t live on rank 0 behind its slab. */
 static double bcast_w(const ks_solver_mpi *S, const double *Y) {
   double w = S->rank == 0 ? Y[S->ns] : 0;
-  MPI_Bcast(&w, 1, MPI_DOUBLE, 0, S->comm);
+  KS_TIMED(S, MPI_Bcast(&w, 1, MPI_DOUBLE, 0, S->comm));
   return w;
 }
 
@@ -285,7 +302,7 @@ static int project(sunrealtype s, N_Vector ycur, N_Vector corr, sunrealtype eps,
       for (int v = 0; v < 5; v++) sm[5 * u + v] += psi[u] * psi[v] * w;
     }
   }
-  MPI_Allreduce(sm, t, 35, MPI_DOUBLE, MPI_SUM, S->comm);
+  KS_TIMED(S, MPI_Allreduce(sm, t, 35, MPI_DOUBLE, MPI_SUM, S->comm));
   if (!(t[0] > 0)) return 1;
   t[25] += 1.0 / S->cell;
   t[29] += 1.5 / S->cell;
@@ -374,6 +391,7 @@ int ks_solver_mpi_create(const ks_grid *g, const ks_model *m, const ks_solver_op
   if (ks_solver_options_check(g, m, o, NULL, 0) != KS_OK) return KS_EINVAL;
   ks_solver_mpi *S = calloc(1, sizeof *S);
   if (!S) return KS_ENOMEM;
+
   S->g = *g;
   S->m = *m;
   S->o = *o;
@@ -414,8 +432,9 @@ int ks_solver_mpi_create(const ks_grid *g, const ks_model *m, const ks_solver_op
   S->acc = fftw_alloc_complex(na);
   const size_t nloc = S->ns + (S->rank == 0 ? 2 : 0);
   S->ydata = malloc(sizeof(double) * (nloc ? nloc : 1)); /* CVODE data: malloc, not fftw_malloc */
+  S->tm = calloc(1, sizeof *S->tm);
   int bad = !S->c1 || !S->ct || !S->kd || !S->sig || !S->c2 || !S->cax || !S->cta || !S->absorb || !S->nu ||
-            !S->D || !S->A || !S->phis || !S->kax || !S->kf || !S->fr || !S->fc || !S->acc || !S->ydata;
+            !S->D || !S->A || !S->phis || !S->kax || !S->kf || !S->fr || !S->fc || !S->acc || !S->ydata || !S->tm;
   if (!bad) {
     for (int j = 0; j < n; j++) {
       S->c1[j] = ks_grid_coord(g, j);
@@ -487,7 +506,7 @@ static int rootfn(sunrealtype s, N_Vector y, sunrealtype *gout, void *ud) {
   ks_solver_mpi *S = ud;
   const double *Y = N_VGetArrayPointer(y);
   double t = S->rank == 0 ? Y[S->ns + 1] : 0.0;
-  MPI_Bcast(&t, 1, MPI_DOUBLE, 0, S->comm);
+  KS_TIMED(S, MPI_Bcast(&t, 1, MPI_DOUBLE, 0, S->comm));
   gout[0] = t - S->t_target;
   return 0;
 }
@@ -501,7 +520,7 @@ int ks_solver_mpi_set_state(ks_solver_mpi *S, const double *phi, double delta_st
   }
   double pm = 0;
   for (size_t i = 0; i < S->ns; i++) pm = fmax(pm, fabs(phi[i]));
-  MPI_Allreduce(&pm, &S->pmax, 1, MPI_DOUBLE, MPI_MAX, S->comm);
+  KS_TIMED(S, MPI_Allreduce(&pm, &S->pmax, 1, MPI_DOUBLE, MPI_MAX, S->comm));
   S->s_cur = 0;
   S->t_target = KS_NOT_A_TIME;
   S->roots = 0;
@@ -561,7 +580,7 @@ static void ext_get(const ks_solver_mpi *S, double *w, double *t) {
     e[0] = S->ydata[S->ns];
     e[1] = S->ydata[S->ns + 1];
   }
-  MPI_Bcast(e, 2, MPI_DOUBLE, 0, S->comm);
+  KS_TIMED(S, MPI_Bcast(e, 2, MPI_DOUBLE, 0, S->comm));
   *w = e[0];
   *t = e[1];
 }
@@ -602,8 +621,8 @@ int ks_solver_mpi_get_state(ks_solver_mpi *S, ks_solver_state *st) {
     mm[0] = fmax(mm[0], -v);
     mm[1] = fmax(mm[1], v);
   }
-  MPI_Allreduce(loc, tot, 10, MPI_DOUBLE, MPI_SUM, S->comm);
-  MPI_Allreduce(mm, gm, 2, MPI_DOUBLE, MPI_MAX, S->comm);
+  KS_TIMED(S, MPI_Allreduce(loc, tot, 10, MPI_DOUBLE, MPI_SUM, S->comm));
+  KS_TIMED(S, MPI_Allreduce(mm, gm, 2, MPI_DOUBLE, MPI_MAX, S->comm));
   double w, t;
   ext_get(S, &w, &t);
   const double cell = S->cell, mass = tot[0] * cell, pmin = -gm[0], pmax = gm[1];
@@ -634,6 +653,17 @@ void ks_solver_mpi_counts(const ks_solver_mpi *S, long *steps, long *nrhs) {
 }
 
 const ks_collision_mpi *ks_solver_mpi_collision(const ks_solver_mpi *S) { return S ? S->op : NULL; }
+
+int ks_solver_mpi_time_transpose(ks_solver_mpi *S, int repeat, double *sec) {
+  return S ? ks_collision_mpi_time_transpose(S->op, repeat, sec) : KS_EINVAL;
+}
+
+void ks_solver_mpi_timing_get(const ks_solver_mpi *S, ks_solver_mpi_timing *t) {
+  memset(t, 0, sizeof *t);
+  if (!S) return;
+  *t = *S->tm;
+  ks_collision_mpi_stats(S->op, &t->op_ffts, &t->op_applies, &t->op_transform_s, &t->op_exchange_s, &t->op_wait_s);
+}
 
 void ks_solver_mpi_get_stats(const ks_solver_mpi *S, ks_solver_stats *st) {
   memset(st, 0, sizeof *st);
@@ -679,7 +709,7 @@ static int steady_now(ks_solver_mpi *S) {
   if (!(S->o.steady_tol > 0)) return 0;
   if (CVodeGetDky(S->cv, S->s_cur, 1, S->dky) != CV_SUCCESS) return 0;
   double z = S->rank == 0 ? 2.0 * N_VGetArrayPointer(S->dky)[S->ns] / S->ydata[S->ns] : 0.0;
-  MPI_Bcast(&z, 1, MPI_DOUBLE, 0, S->comm);
+  KS_TIMED(S, MPI_Bcast(&z, 1, MPI_DOUBLE, 0, S->comm));
   if (!(fabs(z) < 10 * S->o.steady_tol)) return 0;
   double w, t;
   ext_get(S, &w, &t);
@@ -691,7 +721,7 @@ static int all_finite(const ks_solver_mpi *S) {
   const size_t nloc = S->ns + (S->rank == 0 ? 2 : 0);
   int bad = 0, any = 0;
   for (size_t i = 0; i < nloc && !bad; i++) bad = !isfinite(S->ydata[i]);
-  MPI_Allreduce(&bad, &any, 1, MPI_INT, MPI_MAX, S->comm);
+  KS_TIMED(S, MPI_Allreduce(&bad, &any, 1, MPI_INT, MPI_MAX, S->comm));
   return !any;
 }
 
@@ -819,9 +849,9 @@ static int agree(const ks_solver_mpi *S, int rc) {
   int size = 1, mine, low;
   MPI_Comm_size(S->comm, &size);
   mine = rc ? S->rank : size;
-  MPI_Allreduce(&mine, &low, 1, MPI_INT, MPI_MIN, S->comm);
+  KS_TIMED(S, MPI_Allreduce(&mine, &low, 1, MPI_INT, MPI_MIN, S->comm));
   if (low == size) return KS_OK;
-  MPI_Bcast(&rc, 1, MPI_INT, low, S->comm);
+  KS_TIMED(S, MPI_Bcast(&rc, 1, MPI_INT, low, S->comm));
   return rc;
 }
 
@@ -924,7 +954,7 @@ int ks_solver_mpi_gather(const ks_solver_mpi *S, int root, double *phi) {
   int size = 1;
   MPI_Comm_size(S->comm, &size);
   int *cnt = malloc(sizeof(int) * 2 * (size_t)size), c = (int)S->ns, bad = !cnt, any = 0;
-  MPI_Allreduce(&bad, &any, 1, MPI_INT, MPI_MAX, S->comm);
+  KS_TIMED(S, MPI_Allreduce(&bad, &any, 1, MPI_INT, MPI_MAX, S->comm));
   if (any) {
     free(cnt);
     return KS_ENOMEM;
@@ -944,7 +974,7 @@ int ks_solver_mpi_radial(const ks_solver_mpi *S, int nbins, double *r, double *f
   if (!S || nbins < 1 || !r || !f) return KS_EINVAL;
   double *sum = calloc(2 * (size_t)nbins, sizeof(double)), *tot = calloc(2 * (size_t)nbins, sizeof(double));
   int bad = !sum || !tot, any = 0;
-  MPI_Allreduce(&bad, &any, 1, MPI_INT, MPI_MAX, S->comm);
+  KS_TIMED(S, MPI_Allreduce(&bad, &any, 1, MPI_INT, MPI_MAX, S->comm));
   if (any) {
     free(sum);
     free(tot);
@@ -958,7 +988,7 @@ int ks_solver_mpi_radial(const ks_solver_mpi *S, int nbins, double *r, double *f
       sum[nbins + b] += 1.0;
     }
   }
-  MPI_Allreduce(sum, tot, 2 * nbins, MPI_DOUBLE, MPI_SUM, S->comm);
+  KS_TIMED(S, MPI_Allreduce(sum, tot, 2 * nbins, MPI_DOUBLE, MPI_SUM, S->comm));
   for (int b = 0; b < nbins; b++) {
     const long cb = (long)tot[nbins + b];
     r[b] = (b + 0.5) * dr;
@@ -988,7 +1018,7 @@ static int steady_f(N_Vector u, N_Vector f, void *ud) {
   const double *U = N_VGetArrayPointer(u);
   double *F = N_VGetArrayPointer(f);
   double D = S->rank == 0 ? U[S->ns] : 0.0;
-  MPI_Bcast(&D, 1, MPI_DOUBLE, 0, S->comm);
+  KS_TIMED(S, MPI_Bcast(&D, 1, MPI_DOUBLE, 0, S->comm));
   if (!(D > 0) || !isfinite(D)) return 1;
   S->ncoll++;
   if (ks_collision_mpi_apply(S->op, U, D, F) != KS_OK) {
@@ -1007,7 +1037,7 @@ static int steady_f(N_Vector u, N_Vector f, void *ud) {
     loc[1] += S->c2[i] * U[i];
     for (int b = 0; b < 3; b++) loc[2 + b] += S->cax[(size_t)b * S->ns + i] * U[i];
   }
-  MPI_Allreduce(loc, tot, 5, MPI_DOUBLE, MPI_SUM, S->comm);
+  KS_TIMED(S, MPI_Allreduce(loc, tot, 5, MPI_DOUBLE, MPI_SUM, S->comm));
   for (int k = 0; k < 5; k++) tot[k] *= S->cell;
   int bad = 0;
   for (size_t i = 0; i < S->ns; i++) {
@@ -1017,7 +1047,7 @@ static int steady_f(N_Vector u, N_Vector f, void *ud) {
     bad |= !isfinite(F[i]);
   }
   int any = 0;
-  MPI_Allreduce(&bad, &any, 1, MPI_INT, MPI_MAX, S->comm);
+  KS_TIMED(S, MPI_Allreduce(&bad, &any, 1, MPI_INT, MPI_MAX, S->comm));
   if (any) return 1;
   if (S->rank == 0) F[S->ns] = tot[1] - 1.5;
   return 0;
@@ -1078,7 +1108,7 @@ int ks_solver_mpi_steady(ks_solver_mpi *S, const ks_steady_options *o, ks_steady
   SUNLinearSolver ls = NULL;
   void *kin = NULL;
   int bad = !C.g0 || !u || !sc || !fs, any = 0;
-  MPI_Allreduce(&bad, &any, 1, MPI_INT, MPI_MAX, S->comm);
+  KS_TIMED(S, MPI_Allreduce(&bad, &any, 1, MPI_INT, MPI_MAX, S->comm));
   if (any) {
     rc = KS_ENOMEM;
     goto done;
@@ -1133,7 +1163,7 @@ int ks_solver_mpi_steady(ks_solver_mpi *S, const ks_steady_options *o, ks_steady
   memcpy(S->ydata, U, nloc * sizeof(double));
   double pm = 0;
   for (size_t i = 0; i < S->ns; i++) pm = fmax(pm, fabs(U[i]));
-  MPI_Allreduce(&pm, &S->pmax, 1, MPI_DOUBLE, MPI_MAX, S->comm);
+  KS_TIMED(S, MPI_Allreduce(&pm, &S->pmax, 1, MPI_DOUBLE, MPI_MAX, S->comm));
   if (CVodeReInit(S->cv, S->s_cur, S->y) != CV_SUCCESS) {
     set_err(S, "CVodeReInit failed after the steady solve");
     rc = KS_EINVAL;
