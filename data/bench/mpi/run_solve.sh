@@ -3,8 +3,10 @@
 # `kinsolve solve --dim 3` at N = 32 (bigauss:1.4,1.0,0.6 at T0 = 3, the
 # reflection group, rows every 0.25 in s to s = 1) on the serial solver (the
 # MPI binary without mpirun, 1 thread), on the distributed solver with 1 rank
-# (--distributed) and with 2 ranks, all in mpirun's one session, alternating
-# within each repeat.  Wall and CPU come from the run's --json (rank 0's
+# (--distributed) and with 2 ranks, in mpirun's one session (dist2) and, for
+# comparison, each rank in its own session (dist2own: setsid, as each rank
+# would have its own node; the kernel's autogroup scheduler gives one CPU
+# share per session, docs/mpi.md), alternating within each repeat.  Wall and CPU come from the run's --json (rank 0's
 # MPI_Wtime and CPU over the run, the CPU of all ranks summed) and from
 # /usr/bin/time around the whole command; the communication share from
 # MPI_Wtime around the solver's reductions and the FFTW-MPI transforms, and a
@@ -28,7 +30,7 @@ runs="$here/solve_runs.tsv"
 header() {
   {
     echo "# kinsolve distributed 3D solver, strong scaling, $(date -u +%Y-%m-%d); $($KS --version | head -1)"
-    echo "# $(nproc) cores shared with other jobs; one thread per rank; variants alternate; one session (mpirun's)"
+    echo "# $(nproc) cores shared with other jobs; one thread per rank; variants alternate; dist2: one session (mpirun's), dist2own: setsid per rank; sched_autogroup_enabled $(cat /proc/sys/kernel/sched_autogroup_enabled 2>/dev/null || echo '?')"
     echo "# command: [mpirun --allow-run-as-root --oversubscribe -np K] kinsolve ${args[*]} [--threads 1 | --distributed]"
     echo "# run_s, cpu0_s: rank 0's wall (MPI_Wtime) and CPU over the run; cpu_all_s: CPU summed over the ranks"
     echo "#   (serial: the whole command's, from /usr/bin/time); elapsed_s, time_cpu_s: /usr/bin/time of the whole"
@@ -51,6 +53,9 @@ one() { # one VARIANT REPEAT   (serial | dist1 | dist2)
     dist2) np=2
            /usr/bin/time -f '%e %U %S' -o "$tmp/time" "$MPIRUN" --allow-run-as-root --oversubscribe -np 2 "$KS" "${args[@]}" \
              --out "$tmp/o" > "$tmp/json" 2> "$tmp/err" || rc=$? ;;
+    dist2own) np=2 # each rank in its own session (setsid; --wait: mpirun must not see the rank end early)
+           /usr/bin/time -f '%e %U %S' -o "$tmp/time" "$MPIRUN" --allow-run-as-root --oversubscribe -np 2 setsid --wait \
+             "$KS" "${args[@]}" --out "$tmp/o" > "$tmp/json" 2> "$tmp/err" || rc=$? ;;
   esac
   if [ "$rc" -ne 0 ]; then
     echo "# run failed: $v repeat $rep: status $rc: $(head -c 300 "$tmp/err" | tr '\n' ' ')" | tee -a "$runs" >&2
@@ -70,7 +75,7 @@ one() { # one VARIANT REPEAT   (serial | dist1 | dist2)
 if [ "$REP" -gt 0 ]; then
   header
   for r in $(seq 1 "$REP"); do
-    for v in serial dist1 dist2; do one "$v" "$r"; done
+    for v in serial dist1 dist2 dist2own; do one "$v" "$r"; done
   done
 fi
 
@@ -88,7 +93,7 @@ med() { # med VARIANT COLUMN
   printf 'variant\tranks\truns\trun_s\tcpu0_s\tcpu_all_s\telapsed_s\ttransform_share\ttranspose_share\treduce_share\tspeedup\tvs_serial\n'
   d1=$(med dist1 4)
   s1=$(med serial 4)
-  for v in serial dist1 dist2; do
+  for v in serial dist1 dist2 dist2own; do
     n=$(awk -F'\t' -v v="$v" '!/^#/ && $1 == v' "$runs" | wc -l)
     [ "$n" -gt 0 ] || continue
     awk -v v="$v" -v np="$(med "$v" 2)" -v n="$n" -v w="$(med "$v" 4)" -v c0="$(med "$v" 5)" -v ca="$(med "$v" 6)" \
@@ -105,6 +110,7 @@ gnuplot <<GP
 set terminal pngcairo noenhanced size 1000,600 font 'Sans,11'
 set output '$here/solve_scaling.png'
 set title "solve --dim 3 --grid $N to s = 1, medians of runs\nshared 2-core machine, load average $load"
+set datafile columnheaders
 set style data histograms
 set style histogram clustered gap 2
 set style fill solid 0.8 border -1
