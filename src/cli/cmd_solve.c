@@ -428,7 +428,7 @@ int ks_cmd_solve(int argc, char **argv) {
     if (!why && threads > 1) why = "--threads > 1: the distributed solver runs one thread per rank";
     if (why) {
       if (ks_par_rank() == 0)
-        ks_cli_error("mpirun with %d ranks, --dim 3: %s (docs/mpi.md); run it without mpirun for the serial solver",
+        ks_cli_error("the distributed solver (%d rank(s), --dim 3): %s (docs/mpi.md); run it without mpirun for the serial solver",
                      ks_par_size(), why);
       return KS_EXIT_USAGE; /* the same command line on every rank: each exits 2 by itself */
     }

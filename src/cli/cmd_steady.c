@@ -171,7 +171,7 @@ int ks_cmd_steady(int argc, char **argv) {
                                     : NULL;
     if (why) {
       if (ks_par_rank() == 0)
-        ks_cli_error("mpirun with %d ranks, --dim 3: %s (docs/mpi.md); run it without mpirun for the serial solve",
+        ks_cli_error("the distributed steady solve (%d ranks, --dim 3): %s (docs/mpi.md); run it without mpirun for the serial solve",
                      ks_par_size(), why);
       return KS_EXIT_USAGE;
     }
