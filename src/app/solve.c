@@ -68,6 +68,31 @@ int ks_solve_config_check(const ks_solve_config *c, char *msg, size_t msglen) {
 }
 
 /* Sonine T(t) at the run's rows into sonine_<i>.tsv. */
+/* The header of run_<i>.tsv: everything that decides the run.  ranks > 0:
+ * the distributed solver on that many ranks (solve_mpi.c). */
+void app_run_header(char *buf, size_t n, const ks_solve_config *c, const ks_solve_run *r,
+                    const ks_collision_options *uo, int ranks) {
+  char where[160] = "";
+  if (ranks > 0)
+    snprintf(where, sizeof where, " ranks=%d (distributed solver: CVODE on N_Vector_Parallel, FFTW-MPI slabs);",
+             ranks);
+  snprintf(buf, n,
+           "kinsolve solve: dim=%d alpha=%.17g ge=%.17g grid=%d L=%.17g T0=%.17g hcs=%d "
+           "method=%s max_order=%d rtol=%g atol=%g filter=%d absorb=%g absorb_r=%g absorb_heat=%g "
+           "dirs=%d dir_set=%s rank=%d lr_tol=%g R=%.6g R_perp=%.6g symmetry=%s (group order %d, "
+           "%d directions evaluated);%s seed none (deterministic); kinsolve %s; "
+           "command: %s\n"
+           "units: m = Delta = 1, t in l/Delta, s of (3.19); zeta_star = -dlnT/ds / g_e; "
+           "min_phi = min/max; mass_err = int phi - 1; tail_mass = int |phi| where "
+           "max_i |c_i| > %g L",
+           c->model.dim, c->model.alpha, c->model.ge, c->grid.n, c->grid.L, r->T0, c->so.hcs,
+           c->so.method == KS_SOLVER_BDF ? "bdf" : "adams", c->so.max_order, c->so.rtol, c->so.atol,
+           c->so.filter_order, c->so.absorb, c->so.absorb_r, c->so.absorb_heat, uo->n_dirs,
+           ks_dir_set_name(uo->dir_set), uo->n_rank, uo->lr_tol, uo->R, uo->R_perp, ks_symmetry_name(r->group),
+           r->group_order, r->fund_dirs, where, ks_version(), c->command ? c->command : "(library call)",
+           KS_SOLVER_TAIL_LAYER);
+}
+
 int app_sonine_curve(const ks_solve_config *c, int irun, const ks_solve_run *r, const ks_sonine *son) {
   const int n = r->rr.nrows;
   if (n < 2) return KS_EINVAL;
@@ -220,22 +245,7 @@ int ks_solve(const ks_solve_config *c, ks_solve_result *res, ks_scene_log_fn log
       ks_collision_get_options(op, &uo);
     }
     char header[2048];
-    snprintf(header, sizeof header,
-             "kinsolve solve: dim=%d alpha=%.17g ge=%.17g grid=%d L=%.17g T0=%.17g hcs=%d "
-             "method=%s max_order=%d rtol=%g atol=%g filter=%d absorb=%g absorb_r=%g absorb_heat=%g "
-             "dirs=%d dir_set=%s rank=%d lr_tol=%g R=%.6g R_perp=%.6g symmetry=%s (group order %d, "
-             "%d directions evaluated); seed none (deterministic); kinsolve %s; "
-             "command: %s\n"
-             "units: m = Delta = 1, t in l/Delta, s of (3.19); zeta_star = -dlnT/ds / g_e; "
-             "min_phi = min/max; mass_err = int phi - 1; tail_mass = int |phi| where "
-             "max_i |c_i| > %g L",
-             c->model.dim, c->model.alpha, c->model.ge, c->grid.n, c->grid.L, r->T0, c->so.hcs,
-             c->so.method == KS_SOLVER_BDF ? "bdf" : "adams", c->so.max_order, c->so.rtol, c->so.atol,
-             c->so.filter_order, c->so.absorb, c->so.absorb_r, c->so.absorb_heat,
-             uo.n_dirs, ks_dir_set_name(uo.dir_set), uo.n_rank, uo.lr_tol, uo.R, uo.R_perp,
-             ks_symmetry_name(r->group), r->group_order,
-             r->fund_dirs, ks_version(), c->command ? c->command : "(library call)",
-             KS_SOLVER_TAIL_LAYER);
+    app_run_header(header, sizeof header, c, r, &uo, 0);
     r->status = ks_run_writer_open(&wr[i], c->out, i, header);
     if (r->status) {
       snprintf(r->error, sizeof r->error, "out = %s: cannot write run_%d.tsv", c->out, i);

@@ -215,21 +215,7 @@ int ks_par_solve(const ks_solve_config *c, ks_solve_result *res, ks_scene_log_fn
     ks_collision_mpi_symmetry(ks_solver_mpi_collision(P), &r->group, &r->group_order, &r->fund_dirs);
     ks_collision_mpi_get_options(ks_solver_mpi_collision(P), &uo);
     char header[2048];
-    snprintf(header, sizeof header,
-             "kinsolve solve: dim=%d alpha=%.17g ge=%.17g grid=%d L=%.17g T0=%.17g hcs=%d "
-             "method=%s max_order=%d rtol=%g atol=%g filter=%d absorb=%g absorb_r=%g absorb_heat=%g "
-             "dirs=%d dir_set=%s symmetry=%s (group order %d, "
-             "%d directions evaluated); ranks=%d (distributed solver: CVODE on N_Vector_Parallel, "
-             "FFTW-MPI slabs); seed none (deterministic); kinsolve %s; "
-             "command: %s\n"
-             "units: m = Delta = 1, t in l/Delta, s of (3.19); zeta_star = -dlnT/ds / g_e; "
-             "min_phi = min/max; mass_err = int phi - 1; tail_mass = int |phi| where "
-             "max_i |c_i| > %g L",
-             c->model.dim, c->model.alpha, c->model.ge, c->grid.n, c->grid.L, r->T0, c->so.hcs, "bdf",
-             c->so.max_order, c->so.rtol, c->so.atol, c->so.filter_order, c->so.absorb, c->so.absorb_r,
-             c->so.absorb_heat, uo.n_dirs, ks_dir_set_name(uo.dir_set), ks_symmetry_name(r->group),
-             r->group_order, r->fund_dirs, K, ks_version(), c->command ? c->command : "(library call)",
-             KS_SOLVER_TAIL_LAYER);
+    app_run_header(header, sizeof header, c, r, &uo, K);
     ks_run_writer *wr = NULL;
     int wrc = ks_run_writer_open(&wr, c->out, i, header);
     snprintf(m0, sizeof m0, "out = %s: cannot write run_%d.tsv", c->out, i);

@@ -41,6 +41,26 @@ static const char help[] =
 #endif
     ;
 
+/* The --json keys both steady paths print. */
+static void steady_json(json_object *o, const ks_steady_result *r, double wall, int grid, double L,
+                        const ks_sonine_steady *sst) {
+  json_object_object_add(o, "T_st", ks_cli_json_num(r->T));
+  json_object_object_add(o, "Delta_star_st", ks_cli_json_num(r->delta_star));
+  json_object_object_add(o, "a2_st", ks_cli_json_num(r->a2));
+  json_object_object_add(o, "a3_st", ks_cli_json_num(r->a3));
+  json_object_object_add(o, "residual", ks_cli_json_num(r->res_norm));
+  json_object_object_add(o, "zeta_residual", ks_cli_json_num(r->zeta_residual));
+  json_object_object_add(o, "newton_iters", json_object_new_int64(r->newton_iters));
+  json_object_object_add(o, "gmres_iters", json_object_new_int64(r->lin_iters));
+  json_object_object_add(o, "wall_s", ks_cli_json_num(wall));
+  json_object_object_add(o, "grid", json_object_new_int(grid));
+  json_object_object_add(o, "L", ks_cli_json_num(L));
+  if (sst) {
+    json_object_object_add(o, "sonine_T_st", ks_cli_json_num(sst->T_st));
+    json_object_object_add(o, "sonine_a2_st", ks_cli_json_num(sst->a2_st));
+  }
+}
+
 #ifdef KS_HAVE_MPI
 /* `mpirun -np K kinsolve steady --dim 3` (K > 1): ks_par_steady, rank 0's
  * summary and --json as below (plus "ranks"). */
@@ -52,6 +72,7 @@ static int steady_mpi(int argc, char **argv, const ks_model *m, const ks_grid *g
   ks_sonine_free(&son);
   if (T0 == 0) T0 = have_sst ? sst.T_st : 20.0;
   char cmdline[2048], header[2400], msg[KS_MSG_MAX] = "";
+
   ks_cli_command_line(argc, argv, cmdline, sizeof cmdline);
   snprintf(header, sizeof header,
            "kinsolve %s; steady state (KINSOL), grid %d^%d, L = %.17g; ranks=%d (distributed: KINSOL on "
@@ -84,21 +105,7 @@ static int steady_mpi(int argc, char **argv, const ks_model *m, const ks_grid *g
             sst.delta_star_st, sst.a2_st, res.T / sst.T_st - 1);
   if (json) {
     json_object *o = json_object_new_object();
-    json_object_object_add(o, "T_st", ks_cli_json_num(res.T));
-    json_object_object_add(o, "Delta_star_st", ks_cli_json_num(res.delta_star));
-    json_object_object_add(o, "a2_st", ks_cli_json_num(res.a2));
-    json_object_object_add(o, "a3_st", ks_cli_json_num(res.a3));
-    json_object_object_add(o, "residual", ks_cli_json_num(res.res_norm));
-    json_object_object_add(o, "zeta_residual", ks_cli_json_num(res.zeta_residual));
-    json_object_object_add(o, "newton_iters", json_object_new_int64(res.newton_iters));
-    json_object_object_add(o, "gmres_iters", json_object_new_int64(res.lin_iters));
-    json_object_object_add(o, "wall_s", ks_cli_json_num(wall));
-    json_object_object_add(o, "grid", json_object_new_int(g->n));
-    json_object_object_add(o, "L", ks_cli_json_num(g->L));
-    if (have_sst) {
-      json_object_object_add(o, "sonine_T_st", ks_cli_json_num(sst.T_st));
-      json_object_object_add(o, "sonine_a2_st", ks_cli_json_num(sst.a2_st));
-    }
+    steady_json(o, &res, wall, g->n, g->L, have_sst ? &sst : NULL);
     json_object_object_add(o, "ranks", json_object_new_int(ks_par_size()));
     json_object_object_add(o, "solver", json_object_new_string("distributed"));
     ks_cli_print_json(o);
@@ -270,21 +277,7 @@ int ks_cmd_steady(int argc, char **argv) {
             integ.T, res.T / integ.T - 1, integ.a2, res.a2 - integ.a2, integ.s);
   if (json) {
     json_object *o = json_object_new_object();
-    json_object_object_add(o, "T_st", ks_cli_json_num(res.T));
-    json_object_object_add(o, "Delta_star_st", ks_cli_json_num(res.delta_star));
-    json_object_object_add(o, "a2_st", ks_cli_json_num(res.a2));
-    json_object_object_add(o, "a3_st", ks_cli_json_num(res.a3));
-    json_object_object_add(o, "residual", ks_cli_json_num(res.res_norm));
-    json_object_object_add(o, "zeta_residual", ks_cli_json_num(res.zeta_residual));
-    json_object_object_add(o, "newton_iters", json_object_new_int64(res.newton_iters));
-    json_object_object_add(o, "gmres_iters", json_object_new_int64(res.lin_iters));
-    json_object_object_add(o, "wall_s", ks_cli_json_num(wall));
-    json_object_object_add(o, "grid", json_object_new_int(grid));
-    json_object_object_add(o, "L", ks_cli_json_num(L));
-    if (have_sst) {
-      json_object_object_add(o, "sonine_T_st", ks_cli_json_num(sst.T_st));
-      json_object_object_add(o, "sonine_a2_st", ks_cli_json_num(sst.a2_st));
-    }
+    steady_json(o, &res, wall, grid, L, have_sst ? &sst : NULL);
     if (have_integ) {
       json_object_object_add(o, "integration_T", ks_cli_json_num(integ.T));
       json_object_object_add(o, "integration_a2", ks_cli_json_num(integ.a2));

@@ -1,4 +1,5 @@
-/* solver_internal.h — private state shared by solver.c and solver_steady.c. */
+/* solver_internal.h — private state shared by solver.c and solver_steady.c,
+ * and the few helpers the distributed solver (solver_mpi.c) shares. */
 #ifndef KS_SOLVER_INTERNAL_H
 #define KS_SOLVER_INTERNAL_H
 
@@ -74,5 +75,12 @@ int ks_solver_restart(ks_solver *S, const double *phi, double delta_star, double
 /* Edge absorber term (moment-corrected) into A. */
 void ks_solver_absorber(ks_solver *S, const double *phi, double rate, double *A);
 void ks_solver_moments(const ks_solver *S, const double *phi, ks_grid_moments *mo);
+
+/* Shared with the distributed solver (solver_mpi.c): every field of a state
+ * row finite (solver_run.c); append a row, growing r->rows (solver_run.c);
+ * a steady result's moments from the state (solver_steady.c). */
+int ks_solver_state_finite(const ks_solver_state *st);
+int ks_solver_rows_push(ks_solver_run_result *r, int *cap, const ks_solver_state *st);
+void ks_solver_steady_fill(ks_steady_result *res, const ks_solver_state *st);
 
 #endif

@@ -17,6 +17,7 @@
 #include "kinsolve/ks_solver_mpi.h"
 
 #include "kinsolve/ks_collision_mpi.h"
+#include "solver_internal.h"
 
 #include <complex.h>
 #include <cvode/cvode.h>
@@ -812,26 +813,6 @@ int ks_solver_mpi_advance(ks_solver_mpi *S, int by_t, double target, ks_solver_s
 
 /* ---- the run driver (solver_run.c: ks_solver_run, mirrored) ---- */
 
-static int state_finite(const ks_solver_state *st) {
-  const double v[] = {st->s, st->t, st->T, st->delta_star, st->zeta, st->zeta_star, st->a2, st->a3,
-                      st->mass_err, st->mom_err, st->m2_err, st->min_phi, st->neg_mass, st->tail_mass};
-  for (size_t i = 0; i < sizeof v / sizeof v[0]; i++)
-    if (!isfinite(v[i])) return 0;
-  return 1;
-}
-
-static int push_row(ks_solver_run_result *r, int *cap, const ks_solver_state *st) {
-  if (r->nrows == *cap) {
-    int nc = *cap ? 2 * *cap : 256;
-    ks_solver_state *nr = realloc(r->rows, (size_t)nc * sizeof *nr);
-    if (!nr) return KS_ENOMEM;
-    r->rows = nr;
-    *cap = nc;
-  }
-  r->rows[r->nrows++] = *st;
-  return KS_OK;
-}
-
 static double progress_of(const ks_solver_mpi *S, const ks_solver_run_options *o, const ks_solver_state *st,
                           double z0) {
   if (o->ntimes > 0) return fmin(1.0, st->t / o->times[o->ntimes - 1]);
@@ -886,12 +867,12 @@ int ks_solver_mpi_run(ks_solver_mpi *S, const ks_solver_run_options *o, ks_solve
     }
     if (r->nrows > 0 && st.s == r->rows[r->nrows - 1].s) break; /* nothing advanced (s_max) */
     if (r->nrows == 0) z0 = fabs(st.zeta);
-    if (!state_finite(&st)) {
+    if (!ks_solver_state_finite(&st)) {
       snprintf(S->err, sizeof S->err, "non-finite values in the state at s = %.6g", st.s);
       rc = KS_ENUMERIC;
       break;
     }
-    rc = agree(S, push_row(r, &cap, &st));
+    rc = agree(S, ks_solver_rows_push(r, &cap, &st));
     if (rc) {
       set_err(S, "out of memory for the output rows");
       break;
@@ -1172,14 +1153,7 @@ int ks_solver_mpi_steady(ks_solver_mpi *S, const ks_steady_options *o, ks_steady
   ks_solver_state st;
   rc = ks_solver_mpi_get_state(S, &st);
   if (rc) goto done;
-  res->delta_star = st.delta_star;
-  res->T = st.T;
-  res->a2 = st.a2;
-  res->a3 = st.a3;
-  res->zeta_residual = st.zeta;
-  res->mass_err = st.mass_err;
-  res->mom_err = st.mom_err;
-  res->m2_err = st.m2_err;
+  ks_solver_steady_fill(res, &st);
 done:
   if (kin) KINFree(&kin);
   if (ls) SUNLinSolFree(ls);

@@ -134,7 +134,7 @@ int ks_solver_fit_lambda(const ks_solver_state *rows, int n, double lam0, ks_lam
   return KS_OK;
 }
 
-static int state_finite(const ks_solver_state *st) {
+int ks_solver_state_finite(const ks_solver_state *st) {
   const double v[] = {st->s, st->t, st->T, st->delta_star, st->zeta, st->zeta_star, st->a2, st->a3,
                       st->mass_err, st->mom_err, st->m2_err, st->min_phi, st->neg_mass, st->tail_mass};
   for (size_t i = 0; i < sizeof v / sizeof v[0]; i++)
@@ -142,7 +142,7 @@ static int state_finite(const ks_solver_state *st) {
   return 1;
 }
 
-static int push_row(ks_solver_run_result *r, int *cap, const ks_solver_state *st) {
+int ks_solver_rows_push(ks_solver_run_result *r, int *cap, const ks_solver_state *st) {
   if (r->nrows == *cap) {
     int nc = *cap ? 2 * *cap : 256;
     ks_solver_state *nr = realloc(r->rows, (size_t)nc * sizeof *nr);
@@ -200,12 +200,12 @@ int ks_solver_run(ks_solver *S, const ks_solver_run_options *o, ks_solver_run_re
     }
     if (r->nrows > 0 && st.s == r->rows[r->nrows - 1].s) break; /* nothing advanced (s_max) */
     if (r->nrows == 0) S->z0 = fabs(st.zeta);
-    if (!state_finite(&st)) {
+    if (!ks_solver_state_finite(&st)) {
       snprintf(S->err, sizeof S->err, "non-finite values in the state at s = %.6g", st.s);
       rc = KS_ENUMERIC;
       break;
     }
-    if ((rc = push_row(r, &cap, &st)) != KS_OK) {
+    if ((rc = ks_solver_rows_push(r, &cap, &st)) != KS_OK) {
       snprintf(S->err, sizeof S->err, "out of memory for the output rows");
       break;
     }

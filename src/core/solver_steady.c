@@ -203,14 +203,7 @@ int ks_steady_solve(ks_solver *S, const ks_steady_options *o, ks_steady_result *
   ks_solver_state st;
   rc = ks_solver_get_state(S, &st);
   if (rc) goto done;
-  res->delta_star = st.delta_star;
-  res->T = st.T;
-  res->a2 = st.a2;
-  res->a3 = st.a3;
-  res->zeta_residual = st.zeta;
-  res->mass_err = st.mass_err;
-  res->mom_err = st.mom_err;
-  res->m2_err = st.m2_err;
+  ks_solver_steady_fill(res, &st);
 done:
   if (kin) KINFree(&kin);
   if (ls) SUNLinSolFree(ls);
@@ -218,4 +211,15 @@ done:
   if (sc) N_VDestroy(sc);
   if (fs) N_VDestroy(fs);
   return rc;
+}
+
+void ks_solver_steady_fill(ks_steady_result *res, const ks_solver_state *st) {
+  res->delta_star = st->delta_star;
+  res->T = st->T;
+  res->a2 = st->a2;
+  res->a3 = st->a3;
+  res->zeta_residual = st->zeta;
+  res->mass_err = st->mass_err;
+  res->mom_err = st->mom_err;
+  res->m2_err = st->m2_err;
 }
