@@ -79,7 +79,7 @@ fi
 # medians; speed-up = median wall(1) / median wall(2); comm share = comm_s / inner_s
 sum="$here/scaling$sfx.tsv"
 {
-  echo "# medians of scaling_runs.tsv (made by run.sh); speedup and efficiency from wall_s; the machine was loaded"
+  echo "# medians of scaling_runs.tsv (made by run.sh); speedup and efficiency from wall_s; the machine's load average per run: load1 in the runs file"
   printf 'case\tranks\trepeats\twall_s\tinner_s\tcomm_s\twait_s\tcomm_share\twait_share\tcpu_s\tspeedup\tefficiency\n'
   for c in $(grep -v '^#' "$runs" | awk -F'\t' 'NR > 1 {print $1}' | sort -u); do
     w1=""
@@ -95,10 +95,11 @@ sum="$here/scaling$sfx.tsv"
   done
 } > "$sum"
 cat "$sum" >&2
+load=$(grep -v '^#' "$runs" | awk -F'\t' 'NR > 1 {print $NF}' | sort -g | sed -n '1p;$p' | paste -sd- -)
 gnuplot <<GP
 set terminal pngcairo noenhanced size 900,560 font 'Sans,11'
 set output '$here/scaling$sfx.png'
-set title 'kinsolve MPI strong scaling, shared 2-core machine, load average 11-18 (medians); ranks ${SS:-in one session}'
+set title 'kinsolve MPI strong scaling (medians), 2 cores, load average $load; ranks ${SS:-in one session}'
 set xlabel 'MPI ranks (1 OpenMP thread each)'
 set ylabel 'speed-up  wall(1 rank) / wall(K ranks)'
 set xrange [0.5:2.5]

@@ -73,7 +73,7 @@ fi
 # medians per variant; speed-up = median ms(1 rank) / median ms(2 ranks) of the same split and session
 sum="$here/operator_scaling.tsv"
 {
-  echo "# medians of operator_runs.tsv (made by run_operator.sh); the machine was loaded (see load1 there)"
+  echo "# medians of operator_runs.tsv (made by run_operator.sh); the machine's load average per run: load1 there"
   echo "# runs: the successful runs (failed ones are # lines in the runs file)"
   echo "# tr_share = tr_ms/ms; transpose_share = ffts x transpose_ms / ms (the bare transposes, a lower bound"
   echo "#   of the communication in the slab transforms); ex_share = ex_ms/ms; speedup vs 1 rank of the same variant"

@@ -85,7 +85,7 @@ med() { # med VARIANT COLUMN
     awk '{a[NR]=$1} END{if (NR) print (NR%2 ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2); else print "nan"}'
 }
 {
-  echo "# medians of solve_runs.tsv (made by run_solve.sh); the machine was loaded (load1 there)"
+  echo "# medians of solve_runs.tsv (made by run_solve.sh); the machine's load average per run: load1 there"
   echo "# speedup = median run_s of the distributed solver on 1 rank / this variant's; vs_serial = serial run_s / this"
   echo "# transform_share = (drift_s + op_tr_s) / run_s (transforms incl. local FFTs and waiting);"
   echo "# transpose_share = transforms x transpose_ms / run_s (the bare transposes: the data movement alone);"
