@@ -82,5 +82,19 @@ void ks_solver_moments(const ks_solver *S, const double *phi, ks_grid_moments *m
 int ks_solver_state_finite(const ks_solver_state *st);
 int ks_solver_rows_push(ks_solver_run_result *r, int *cap, const ks_solver_state *st);
 void ks_solver_steady_fill(ks_steady_result *res, const ks_solver_state *st);
+/* KINSOL's preconditioner setup that does nothing (solver_steady.c). */
+int ks_solver_kin_psetup_none(N_Vector u, N_Vector us, N_Vector f, N_Vector fs, void *ud);
+/* The run driver's pieces (solver_run.c), shared by ks_solver_run and
+ * ks_solver_mpi_run: fraction done; tail-mass bookkeeping (KS_EDOMAIN with
+ * o->strict); the next output target (0: the run is over); the final row,
+ * status, lambda fit and the error estimates. */
+double ks_solver_run_progress(const ks_solver_run_options *o, double s_max, double steady_tol, double z0,
+                              const ks_solver_state *st);
+int ks_solver_run_tail(ks_solver_run_result *r, const ks_solver_run_options *o, const ks_solver_state *st,
+                       char *err, size_t errlen);
+int ks_solver_run_next(const ks_solver_run_result *r, const ks_solver_run_options *o, const ks_solver_state *st,
+                       int *k, int *by_t, double *target);
+void ks_solver_run_finish(ks_solver_run_result *r, const ks_solver_run_options *o, int rc,
+                          const ks_solver_state *st);
 
 #endif

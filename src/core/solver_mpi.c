@@ -813,18 +813,6 @@ int ks_solver_mpi_advance(ks_solver_mpi *S, int by_t, double target, ks_solver_s
 
 /* ---- the run driver (solver_run.c: ks_solver_run, mirrored) ---- */
 
-static double progress_of(const ks_solver_mpi *S, const ks_solver_run_options *o, const ks_solver_state *st,
-                          double z0) {
-  if (o->ntimes > 0) return fmin(1.0, st->t / o->times[o->ntimes - 1]);
-  double end = o->s_end > 0 ? fmin(o->s_end, S->o.s_max) : S->o.s_max;
-  double p = st->s / end;
-  if (S->o.steady_tol > 0 && st->s > 0 && fabs(st->zeta) > 0 && z0 > 0) {
-    double q = log(z0 / fabs(st->zeta)) / log(z0 / S->o.steady_tol);
-    if (isfinite(q)) p = fmax(p, q);
-  }
-  return fmin(1.0, fmax(0.0, p));
-}
-
 /* The status of the lowest failing rank, on every rank (0 if none). */
 static int agree(const ks_solver_mpi *S, int rc) {
   int size = 1, mine, low;
@@ -878,31 +866,19 @@ int ks_solver_mpi_run(ks_solver_mpi *S, const ks_solver_run_options *o, ks_solve
       break;
     }
     if (obs) {
-      ks_solver_sample smp = {&st, r->nrows - 1, 0, NAN, S->ydata, progress_of(S, o, &st, z0), MPI_Wtime() - t0};
+      ks_solver_sample smp = {&st, r->nrows - 1, 0, NAN, S->ydata,
+                              ks_solver_run_progress(o, S->o.s_max, S->o.steady_tol, z0, &st), MPI_Wtime() - t0};
       rc = agree(S, obs(S, &smp, user)); /* e.g. rank 0 cannot write its row: every rank stops */
       if (rc) {
         if (!S->err[0]) snprintf(S->err, sizeof S->err, "the observer stopped the run (%s)", ks_strerror(rc));
         break;
       }
     }
-    r->tail_max = fmax(r->tail_max, st.tail_mass);
-    if (o->tail_warn > 0 && st.tail_mass > o->tail_warn && !r->tail_flag) {
-      r->tail_flag = 1;
-      if (o->strict) {
-        snprintf(S->err, sizeof S->err,
-                 "tail_mass = %.2e at s = %.4g: exceeds tail_warn = %.1e; the box is too small "
-                 "for the tails (raise L or n)",
-                 st.tail_mass, st.s, o->tail_warn);
-        rc = KS_EDOMAIN;
-        break;
-      }
-    }
-    if (r->stop != KS_SOLVER_REACHED) break;
-    if (o->ntimes > 0 && k >= o->ntimes) break;
-    if (o->ntimes <= 0 && o->s_end > 0 && st.s >= o->s_end) break;
+    if ((rc = ks_solver_run_tail(r, o, &st, S->err, sizeof S->err)) != KS_OK) break;
+    int by_t = 0;
+    double target = 0;
+    if (!ks_solver_run_next(r, o, &st, &k, &by_t, &target)) break;
     ks_solver_stop why;
-    const int by_t = o->ntimes > 0;
-    const double target = by_t ? o->times[k++] : st.s + o->ds;
     rc = ks_solver_mpi_advance(S, by_t, target, &why);
     if (rc) {
       char keep[sizeof S->err];
@@ -913,17 +889,8 @@ int ks_solver_mpi_run(ks_solver_mpi *S, const ks_solver_run_options *o, ks_solve
     }
     r->stop = why;
   }
-  r->fin = r->nrows ? (rc && st.s > r->rows[r->nrows - 1].s ? st : r->rows[r->nrows - 1]) : st;
+  ks_solver_run_finish(r, o, rc, &st);
   ks_solver_mpi_get_stats(S, &r->stats);
-  r->status = rc;
-  if (o->lambda_ref > 0 && r->nrows >= 3) ks_solver_fit_lambda(r->rows, r->nrows, o->lambda_ref, &r->lambda);
-  const double lam = r->lambda.lambda;
-  if (r->nrows >= 2 && isfinite(lam) && lam > 0) {
-    const ks_solver_state *a = &r->rows[r->nrows - 2], *b = &r->rows[r->nrows - 1];
-    r->T_err = fabs(b->zeta) * b->T / lam;
-    double da2 = (b->a2 - a->a2) / (b->s - a->s);
-    if (isfinite(da2)) r->a2_err = fabs(da2) / lam;
-  }
   r->wall = MPI_Wtime() - t0;
   return r->status;
 }
@@ -1034,15 +1001,6 @@ static int steady_f(N_Vector u, N_Vector f, void *ud) {
   return 0;
 }
 
-static int steady_psetup(N_Vector u, N_Vector us, N_Vector f, N_Vector fs, void *ud) {
-  (void)u;
-  (void)us;
-  (void)f;
-  (void)fs;
-  (void)ud;
-  return 0;
-}
-
 static int steady_psolve(N_Vector u, N_Vector us, N_Vector f, N_Vector fs, N_Vector v, void *ud) {
   (void)u;
   (void)us;
@@ -1109,7 +1067,7 @@ int ks_solver_mpi_steady(ks_solver_mpi *S, const ks_steady_options *o, ks_steady
     ls = SUNLinSol_SPGMR(u, SUN_PREC_RIGHT, o->maxl, S->ctx);
     flag = ls ? KINSetLinearSolver(kin, ls, NULL) : KIN_MEM_FAIL;
   }
-  if (flag == KIN_SUCCESS) flag = KINSetPreconditioner(kin, steady_psetup, steady_psolve);
+  if (flag == KIN_SUCCESS) flag = KINSetPreconditioner(kin, ks_solver_kin_psetup_none, steady_psolve);
   if (flag != KIN_SUCCESS) {
     snprintf(S->err, sizeof S->err, "KINSOL setup failed (flag %d)", flag);
     rc = KS_EINVAL;

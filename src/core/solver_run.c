@@ -162,16 +162,57 @@ void ks_solver_run_result_free(ks_solver_run_result *r) {
 }
 
 /* Fraction of the run done at a row. */
-static double progress_of(const ks_solver *S, const ks_solver_run_options *o, const ks_solver_state *st) {
+double ks_solver_run_progress(const ks_solver_run_options *o, double s_max, double steady_tol, double z0,
+                              const ks_solver_state *st) {
   if (o->ntimes > 0) return fmin(1.0, st->t / o->times[o->ntimes - 1]);
-  double end = o->s_end > 0 ? fmin(o->s_end, S->o.s_max) : S->o.s_max;
+  double end = o->s_end > 0 ? fmin(o->s_end, s_max) : s_max;
   double p = st->s / end;
   /* steady stop: ln|zeta| falls from its first value towards ln(steady_tol) */
-  if (S->o.steady_tol > 0 && st->s > 0 && fabs(st->zeta) > 0 && S->z0 > 0) {
-    double q = log(S->z0 / fabs(st->zeta)) / log(S->z0 / S->o.steady_tol);
+  if (steady_tol > 0 && st->s > 0 && fabs(st->zeta) > 0 && z0 > 0) {
+    double q = log(z0 / fabs(st->zeta)) / log(z0 / steady_tol);
     if (isfinite(q)) p = fmax(p, q);
   }
   return fmin(1.0, fmax(0.0, p));
+}
+
+int ks_solver_run_tail(ks_solver_run_result *r, const ks_solver_run_options *o, const ks_solver_state *st,
+                       char *err, size_t errlen) {
+  r->tail_max = fmax(r->tail_max, st->tail_mass);
+  if (o->tail_warn > 0 && st->tail_mass > o->tail_warn && !r->tail_flag) {
+    r->tail_flag = 1;
+    if (o->strict) {
+      snprintf(err, errlen,
+               "tail_mass = %.2e at s = %.4g: exceeds tail_warn = %.1e; the box is too small "
+               "for the tails (raise L or n)",
+               st->tail_mass, st->s, o->tail_warn);
+      return KS_EDOMAIN;
+    }
+  }
+  return KS_OK;
+}
+
+int ks_solver_run_next(const ks_solver_run_result *r, const ks_solver_run_options *o, const ks_solver_state *st,
+                       int *k, int *by_t, double *target) {
+  if (r->stop != KS_SOLVER_REACHED) return 0;
+  if (o->ntimes > 0 && *k >= o->ntimes) return 0;
+  if (o->ntimes <= 0 && o->s_end > 0 && st->s >= o->s_end) return 0;
+  *by_t = o->ntimes > 0;
+  *target = *by_t ? o->times[(*k)++] : st->s + o->ds;
+  return 1;
+}
+
+void ks_solver_run_finish(ks_solver_run_result *r, const ks_solver_run_options *o, int rc,
+                          const ks_solver_state *st) {
+  r->fin = r->nrows ? (rc && st->s > r->rows[r->nrows - 1].s ? *st : r->rows[r->nrows - 1]) : *st;
+  r->status = rc;
+  if (o->lambda_ref > 0 && r->nrows >= 3) ks_solver_fit_lambda(r->rows, r->nrows, o->lambda_ref, &r->lambda);
+  const double lam = r->lambda.lambda;
+  if (r->nrows >= 2 && isfinite(lam) && lam > 0) {
+    const ks_solver_state *a = &r->rows[r->nrows - 2], *b = &r->rows[r->nrows - 1];
+    r->T_err = fabs(b->zeta) * b->T / lam;
+    double da2 = (b->a2 - a->a2) / (b->s - a->s);
+    if (isfinite(da2)) r->a2_err = fabs(da2) / lam;
+  }
 }
 
 int ks_solver_run(ks_solver *S, const ks_solver_run_options *o, ks_solver_run_result *r) {
@@ -211,7 +252,7 @@ int ks_solver_run(ks_solver *S, const ks_solver_run_options *o, ks_solver_run_re
     }
     if (o->observer) {
       ks_solver_sample smp = {&st, r->nrows - 1, 0, NAN, N_VGetArrayPointer(S->y),
-                              progress_of(S, o, &st), ks_wall_seconds() - t0};
+                              ks_solver_run_progress(o, S->o.s_max, S->o.steady_tol, S->z0, &st), ks_wall_seconds() - t0};
       int orc = KS_OK;
       int any = 0;
       while (isnap < o->nsnaps && o->snaps[isnap] <= st.t * (1 + 1e-12)) {
@@ -227,24 +268,11 @@ int ks_solver_run(ks_solver *S, const ks_solver_run_options *o, ks_solver_run_re
         break;
       }
     }
-    r->tail_max = fmax(r->tail_max, st.tail_mass);
-    if (o->tail_warn > 0 && st.tail_mass > o->tail_warn && !r->tail_flag) {
-      r->tail_flag = 1;
-      if (o->strict) {
-        snprintf(S->err, sizeof S->err,
-                 "tail_mass = %.2e at s = %.4g: exceeds tail_warn = %.1e; the box is too small "
-                 "for the tails (raise L or n)",
-                 st.tail_mass, st.s, o->tail_warn);
-        rc = KS_EDOMAIN;
-        break;
-      }
-    }
-    if (r->stop != KS_SOLVER_REACHED) break;
-    if (o->ntimes > 0 && k >= o->ntimes) break;
-    if (o->ntimes <= 0 && o->s_end > 0 && st.s >= o->s_end) break;
+    if ((rc = ks_solver_run_tail(r, o, &st, S->err, sizeof S->err)) != KS_OK) break;
+    int by_t = 0;
+    double target = 0;
+    if (!ks_solver_run_next(r, o, &st, &k, &by_t, &target)) break;
     ks_solver_stop why;
-    const int by_t = o->ntimes > 0;
-    const double target = by_t ? o->times[k++] : st.s + o->ds;
     rc = by_t ? ks_solver_advance_t(S, target, &why) : ks_solver_advance_s(S, target, &why);
     if (rc) {
       /* the state stays at the last successful step: kept as the final state */
@@ -256,18 +284,8 @@ int ks_solver_run(ks_solver *S, const ks_solver_run_options *o, ks_solver_run_re
     }
     r->stop = why;
   }
-  r->fin = r->nrows ? (rc && st.s > r->rows[r->nrows - 1].s ? st : r->rows[r->nrows - 1]) : st;
+  ks_solver_run_finish(r, o, rc, &st);
   ks_solver_get_stats(S, &r->stats);
-  r->status = rc;
-  if (o->lambda_ref > 0 && r->nrows >= 3)
-    ks_solver_fit_lambda(r->rows, r->nrows, o->lambda_ref, &r->lambda);
-  const double lam = r->lambda.lambda;
-  if (r->nrows >= 2 && isfinite(lam) && lam > 0) {
-    const ks_solver_state *a = &r->rows[r->nrows - 2], *b = &r->rows[r->nrows - 1];
-    r->T_err = fabs(b->zeta) * b->T / lam;
-    double da2 = (b->a2 - a->a2) / (b->s - a->s);
-    if (isfinite(da2)) r->a2_err = fabs(da2) / lam;
-  }
   r->wall = ks_wall_seconds() - t0;
   return r->status;
 }

@@ -67,7 +67,8 @@ static int steady_f(N_Vector u, N_Vector f, void *ud) {
   return 0;
 }
 
-static int steady_psetup(N_Vector u, N_Vector us, N_Vector f, N_Vector fs, void *ud) {
+/* KINSOL's preconditioner setup: nothing to set up (the preconditioner is fixed). */
+int ks_solver_kin_psetup_none(N_Vector u, N_Vector us, N_Vector f, N_Vector fs, void *ud) {
   (void)u;
   (void)us;
   (void)f;
@@ -162,7 +163,7 @@ int ks_steady_solve(ks_solver *S, const ks_steady_options *o, ks_steady_result *
     }
     flag = KINSetLinearSolver(kin, ls, NULL);
   }
-  if (flag == KIN_SUCCESS) flag = KINSetPreconditioner(kin, steady_psetup, steady_psolve);
+  if (flag == KIN_SUCCESS) flag = KINSetPreconditioner(kin, ks_solver_kin_psetup_none, steady_psolve);
   if (flag != KIN_SUCCESS) {
     snprintf(S->err, sizeof S->err, "KINSOL setup failed (flag %d)", flag);
     rc = KS_EINVAL;
