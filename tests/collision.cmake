@@ -14,6 +14,9 @@ add_test(NAME cli_operator_bad_grid COMMAND ${KS_CLI} operator --grid 7)
 set_tests_properties(cli_operator_bad_grid PROPERTIES LABELS quick WILL_FAIL TRUE)
 add_test(NAME cli_operator_bad_delta COMMAND ${KS_CLI} operator --delta-star 10.5)
 set_tests_properties(cli_operator_bad_delta PROPERTIES LABELS quick WILL_FAIL TRUE)
+# --R-perp beyond 2L: exit 2 with the bound (not a failed operator, exit 1).
+add_test(NAME cli_operator_bad_rperp COMMAND sh -c "\"$0\" operator --dim 3 --grid 16 --R-perp 50 --repeat 1 2>&1 | grep -q '2L = '; \"$0\" operator --dim 3 --grid 16 --R-perp 50 --repeat 1; test $? -eq 2" ${KS_CLI})
+set_tests_properties(cli_operator_bad_rperp PROPERTIES LABELS quick)
 add_test(NAME cli_operator_gauss COMMAND ${KS_CLI} operator --grid 64 --alpha 0.5
          --delta-star 0.5 --estimate --repeat 1 --json)
 set_tests_properties(cli_operator_gauss PROPERTIES LABELS quick

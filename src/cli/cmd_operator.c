@@ -225,6 +225,10 @@ static int parse(int argc, char **argv, op_args *a) {
     ks_cli_error("option --R: '%g': 0 < R <= 2L = %g", a->R, 2 * a->L);
     return KS_EXIT_USAGE;
   }
+  if (a->Rp > 2 * a->L) {
+    ks_cli_error("option --R-perp: '%g': 0 < R-perp <= 2L = %g", a->Rp, 2 * a->L);
+    return KS_EXIT_USAGE;
+  }
   return KS_EXIT_OK;
 }
 
