@@ -16,6 +16,7 @@
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
+#include <string.h>
 
 static double urand(uint64_t *s) { /* splitmix64 */
   uint64_t z = (*s += 0x9e3779b97f4a7c15ULL);
@@ -101,6 +102,31 @@ int main(int argc, char **argv) {
   ks_model m = ks_model_default();
   m.dim = d;
   ks_collision *op = NULL;
+
+  /* option check: each bad field is refused, by create too, and the message
+   * names the field (the CLI prints it) */
+  {
+    char why[256];
+    KS_CHECK(ks_collision_options_check(&g, &m, &o, why, sizeof why) == KS_OK, "defaults accepted");
+    ks_collision_options b = o;
+    b.R_perp = 2 * g.L + 1;
+    KS_CHECK(ks_collision_options_check(&g, &m, &b, why, sizeof why) == KS_EINVAL && strstr(why, "R_perp"),
+             "R_perp > 2L refused: '%s'", why);
+    KS_CHECK(ks_collision_create(&g, &m, &b, &op) == KS_EINVAL && !op, "create refuses R_perp > 2L");
+    b = o;
+    b.R = 2 * g.L + 1;
+    KS_CHECK(ks_collision_options_check(&g, &m, &b, why, sizeof why) == KS_EINVAL && strstr(why, "R ="),
+             "R > 2L refused: '%s'", why);
+    b = o;
+    b.n_rank = 501;
+    KS_CHECK(ks_collision_options_check(&g, &m, &b, why, sizeof why) == KS_EINVAL && strstr(why, "n_rank"),
+             "n_rank refused: '%s'", why);
+    ks_model mx = m;
+    mx.kernel = KS_KERNEL_MAXWELL;
+    mx.alpha = 0.8;
+    KS_CHECK(ks_collision_options_check(&g, &mx, &o, why, sizeof why) == KS_EUNSUPPORTED && strstr(why, "maxwell"),
+             "Maxwell with alpha < 1 unsupported: '%s'", why);
+  }
 
   /* equilibrium */
   m.alpha = 1.0;

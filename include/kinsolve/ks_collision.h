@@ -159,6 +159,12 @@ void ks_collision_options_default(const ks_grid *g, ks_collision_options *o);
 
 typedef struct ks_collision ks_collision;
 
+/* KS_OK if ks_collision_create accepts (grid, model, o) as far as their values
+ * go (o = NULL: the defaults); else KS_EINVAL (KS_EUNSUPPORTED for a kernel
+ * the model cannot have) with the field and its value in msg. */
+int ks_collision_options_check(const ks_grid *grid, const ks_model *model, const ks_collision_options *o,
+                               char *msg, size_t msglen);
+
 /* Creates plans and work buffers (all allocation happens here).
  * model->kernel selects hard spheres or the Maxwell validation kernel. */
 int ks_collision_create(const ks_grid *grid, const ks_model *model,

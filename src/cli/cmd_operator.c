@@ -225,10 +225,6 @@ static int parse(int argc, char **argv, op_args *a) {
     ks_cli_error("option --R: '%g': 0 < R <= 2L = %g", a->R, 2 * a->L);
     return KS_EXIT_USAGE;
   }
-  if (a->Rp > 2 * a->L) {
-    ks_cli_error("option --R-perp: '%g': 0 < R-perp <= 2L = %g", a->Rp, 2 * a->L);
-    return KS_EXIT_USAGE;
-  }
   return KS_EXIT_OK;
 }
 
@@ -548,6 +544,13 @@ int ks_cmd_operator(int argc, char **argv) {
   o.threads = a.threads;
   o.conservative = a.nocorr ? -1 : 1;
   o.fftw_flags = a.estimate ? FFTW_ESTIMATE : a.patient ? FFTW_PATIENT : FFTW_MEASURE;
+  {
+    char why[256];
+    if (ks_collision_options_check(&g, &a.model, &o, why, sizeof why) != KS_OK) {
+      ks_cli_error("collision operator: %s", why);
+      return KS_EXIT_USAGE;
+    }
+  }
   size_t tot = ks_grid_size(&g);
   { /* the operator (twice with --compare-full) and 4 grid arrays */
     size_t mem = 0;

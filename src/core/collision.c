@@ -682,31 +682,56 @@ int ks_collision_memory_estimate(const ks_grid *grid, const ks_model *model,
   return collision_build(grid, model, opt, &op, bytes);
 }
 
+int ks_collision_options_check(const ks_grid *grid, const ks_model *model, const ks_collision_options *o,
+                               char *msg, size_t msglen) {
+  char why[256] = "";
+  int rc = KS_EINVAL;
+  if (!grid || ks_grid_check(grid) != KS_OK) snprintf(why, sizeof why, "grid: invalid (dim, n or L)");
+  else if (!model || ks_model_check(model, why, sizeof why) != KS_OK) {
+    if (!why[0]) snprintf(why, sizeof why, "model: invalid");
+  } else if (model->dim != grid->dim)
+    snprintf(why, sizeof why, "model.dim = %d differs from grid.dim = %d", model->dim, grid->dim);
+  else if (model->kernel == KS_KERNEL_MAXWELL && model->alpha != 1.0) {
+    snprintf(why, sizeof why, "kernel maxwell needs alpha = 1 (got %g)", model->alpha);
+    rc = KS_EUNSUPPORTED;
+  } else if (o) {
+    const double L2 = 2 * grid->L;
+    if (o->threads > 4096) snprintf(why, sizeof why, "threads = %d: must be <= 4096", o->threads);
+    else if (o->symmetry < KS_SYM_AUTO || o->symmetry > KS_SYM_FULL)
+      snprintf(why, sizeof why, "symmetry = %d: not a group", o->symmetry);
+    else if (o->dir_set < KS_DIRS_AUTO || o->dir_set > KS_DIRS_LEBEDEV)
+      snprintf(why, sizeof why, "dir_set = %d: not a direction set", o->dir_set);
+    else if (o->dir_set == KS_DIRS_LEBEDEV && grid->dim != 3)
+      snprintf(why, sizeof why, "dir_set lebedev: needs d = 3 (got %d)", grid->dim);
+    else if (o->n_rank < 0 || o->n_rank > 500) snprintf(why, sizeof why, "n_rank = %d: must be 0..500", o->n_rank);
+    else if (o->n_dirs > 100000) snprintf(why, sizeof why, "n_dirs = %d: must be <= 100000", o->n_dirs);
+    else if (o->n_radial < 0) snprintf(why, sizeof why, "n_radial = %d: must be >= 0", o->n_radial);
+    else if (!isfinite(o->R) || o->R > L2)
+      snprintf(why, sizeof why, "R = %g: must be <= 2L = %g (0: from L)", o->R, L2);
+    else if (!isfinite(o->R_perp) || o->R_perp > L2)
+      snprintf(why, sizeof why, "R_perp = %g: must be <= 2L = %g (0: the default)", o->R_perp, L2);
+  }
+  if (!why[0]) return KS_OK;
+  if (msg && msglen) snprintf(msg, msglen, "%s", why);
+  return rc;
+}
+
 int ks_collision_setup(const ks_grid *grid, const ks_model *model, const ks_collision_options *opt,
                        ks_collision **out, lr_fac *fo) {
   if (!out || !fo) return KS_EINVAL;
   *out = NULL;
   memset(fo, 0, sizeof *fo);
-  if (ks_grid_check(grid) != KS_OK || !model || ks_model_check(model, NULL, 0) != KS_OK)
-    return KS_EINVAL;
-  if (model->dim != grid->dim) return KS_EINVAL;
-  if (model->kernel == KS_KERNEL_MAXWELL && model->alpha != 1.0) return KS_EUNSUPPORTED;
+  int crc = ks_collision_options_check(grid, model, opt, NULL, 0);
+  if (crc) return crc;
   ks_collision_options def;
   ks_collision_options_default(grid, &def);
   ks_collision_options o = opt ? *opt : def;
   if (o.n_dirs <= 0) o.n_dirs = def.n_dirs;
   if (o.threads <= 0) o.threads = 1;
-  if (o.threads > 4096) return KS_EINVAL;
-  if (o.symmetry < KS_SYM_AUTO || o.symmetry > KS_SYM_FULL) return KS_EINVAL;
-  if (o.dir_set < KS_DIRS_AUTO || o.dir_set > KS_DIRS_LEBEDEV) return KS_EINVAL;
   if (o.dir_set == KS_DIRS_AUTO) o.dir_set = KS_DIRS_PRODUCT;
-  if (o.dir_set == KS_DIRS_LEBEDEV && grid->dim != 3) return KS_EINVAL;
   if (o.fftw_flags == 0) o.fftw_flags = FFTW_MEASURE;
   if (o.conservative == 0) o.conservative = 1;
   if (o.lr_weight == 0) o.lr_weight = def.lr_weight;
-  if (o.n_rank < 0 || o.n_rank > 500 || o.n_dirs > 100000 || o.n_radial < 0) return KS_EINVAL;
-  if (!isfinite(o.R) || o.R > 2 * grid->L) return KS_EINVAL;
-  if (!isfinite(o.R_perp) || o.R_perp > 2 * grid->L) return KS_EINVAL;
 
   ks_collision *op = calloc(1, sizeof *op);
   if (!op) return KS_ENOMEM;

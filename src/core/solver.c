@@ -153,6 +153,11 @@ int ks_solver_options_check(const ks_grid *g, const ks_model *m, const ks_solver
              KS_SOLVER_DIRS_MIN, KS_SOLVER_DIRS_MAX);
   else if (!(o->collision.lr_tol >= 0 && o->collision.lr_tol < 1))
     snprintf(why, sizeof why, "collision.lr_tol = %g: must be 0 <= lr_tol < 1", o->collision.lr_tol);
+  else {
+    char cw[256];
+    if (ks_collision_options_check(g, m, &o->collision, cw, sizeof cw) != KS_OK)
+      snprintf(why, sizeof why, "collision.%s", cw);
+  }
   if (why[0]) {
     if (msg && msglen) snprintf(msg, msglen, "%s", why);
     return KS_EINVAL;
