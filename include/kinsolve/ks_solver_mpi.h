@@ -12,7 +12,7 @@
  * driver of ks_solver_run (ks_solver_mpi_run) and the KINSOL steady state of
  * ks_steady_solve (ks_solver_mpi_steady).  What it does not have (use
  * ks_solver.h for these): initial states (the caller passes phi, e.g. from
- * ks_solver_init), snapshots during a run, the T stop, Adams, HCS; the
+ * ks_solver_init), the T stop, Adams, HCS; the
  * preconditioner is the diagonal one without ks_solver's moment restoration
  * (BDF steps are projected onto mass, momentum and <c^2> as in ks_solver
  * when options.project).  The
@@ -60,8 +60,9 @@ int ks_solver_mpi_advance(ks_solver_mpi *S, int by_t, double target, ks_solver_s
  * agreed (the lowest failing rank's) before the run goes on or stops. */
 typedef int (*ks_solver_mpi_observer)(const ks_solver_mpi *S, const ks_solver_sample *smp, void *user);
 /* Collective: ks_solver_run for the distributed solver (rows, stops, tail
- * watch, lambda fit, error estimates); o->observer is ignored (obs is used),
- * snapshots (o->nsnaps > 0) give KS_EUNSUPPORTED. */
+ * watch, lambda fit, error estimates, rows flagged KS_SAMPLE_SNAPSHOT as
+ * ks_solver_run flags them, the same flags on every rank, so that the
+ * observer may gather phi there); o->observer is ignored (obs is used). */
 int ks_solver_mpi_run(ks_solver_mpi *S, const ks_solver_run_options *o, ks_solver_mpi_observer obs, void *user,
                       ks_solver_run_result *r);
 /* Collective: the KINSOL steady state of ks_steady_solve (same equations,

@@ -5,7 +5,8 @@
  * state exactly as the serial path (ks_solver_init_from, the symmetry
  * resolved as ks_solver_init does) and scatters the x-slabs (MPI_Scatterv);
  * the rows go through the serial run writer, which publishes only on rank 0;
- * the final phi is gathered to rank 0 (MPI_Gatherv) for the snapshot files.
+ * phi at the --snapshots rows and at the end is gathered to rank 0
+ * (MPI_Gatherv) for the snapshot files.
  * Every status that may differ between ranks is agreed (ks_par_agree) before
  * the next collective.  Without KS_HAVE_MPI both calls return KS_EUNSUPPORTED. */
 #include "app_log.h"
@@ -30,7 +31,6 @@ const char *ks_par_solve_unsupported(const ks_solve_config *c) {
   if (c->grid.dim != 3) return "--dim 2: the distributed solver is 3D only";
   if (c->so.method != KS_SOLVER_BDF) return "--method adams: the distributed solver has BDF only";
   if (c->so.hcs) return "--hcs: the distributed solver has no homogeneous cooling mode";
-  if (c->nsnaps > 0) return "--snapshots: the distributed solver writes the final snapshot only";
   if (c->so.fp_accel) return "--fp-accel: Adams only; the distributed solver has BDF only";
   if (!c->so.drift_fix || !c->so.drift_form || c->so.collision_fn)
     return "drift_fix = 0, drift_form = 0 or a replaced collision term: not in the distributed solver";
@@ -125,8 +125,9 @@ static int mpi_initial(const ks_grid *g, const ks_model *m, const ks_solver_opti
   return rc;
 }
 
-/* The final snapshot and radial files of the serial run writer (rank 0). */
-static int write_final(ks_solver_mpi *P, const ks_grid *g, const ks_solver_state *st, const char *dir,
+/* The snapshot and radial files of the serial run writer (rank 0 writes;
+ * collective: phi gathered to rank 0, the radial average on every rank). */
+static int write_final(const ks_solver_mpi *P, const ks_grid *g, const ks_solver_state *st, const char *dir,
                        const char *snap_name, const char *radial_name, const char *snap2, const char *header) {
   const int me = ks_par_rank(), nb = g->n / 2;
   double *phi = me == 0 ? malloc(sizeof(double) * ks_grid_size(g)) : NULL;
@@ -154,14 +155,28 @@ static int write_final(ks_solver_mpi *P, const ks_grid *g, const ks_solver_state
 typedef struct {
   ks_run_writer *wr;
   ks_progress *pg;
+  const ks_grid *g;
+  const char *dir, *header;
+  int index;
 } mpi_obs;
 
+/* On every rank at every row.  A row flagged KS_SAMPLE_SNAPSHOT (the same
+ * rows on every rank) writes snapshot_<i>_t<time>.tsv and radial_<i>_t<time>.tsv
+ * as ks_run_writer_observe does in the serial run; as there, a failed
+ * snapshot write does not stop the run. */
 static int observe(const ks_solver_mpi *S, const ks_solver_sample *smp, void *user) {
-  (void)S;
   mpi_obs *o = user;
-  int rc = ks_run_writer_observe(NULL, smp, o->wr); /* no snapshot flags: the solver handle is not used */
+  ks_solver_sample row = *smp;
+  row.flags = 0; /* the serial writer's snapshot needs a serial solver: written here instead */
+  int rc = ks_run_writer_observe(NULL, &row, o->wr);
   if (!rc) rc = ks_progress_observe(NULL, smp, o->pg);
   if (!rc) rc = ks_stop_observe(NULL, smp, NULL);
+  if (smp->flags & KS_SAMPLE_SNAPSHOT) { /* collective: every rank, whatever rc (agreed by the caller) */
+    char sn[64], rn[64];
+    snprintf(sn, sizeof sn, "snapshot_%d_t%g.tsv", o->index, smp->snap_time);
+    snprintf(rn, sizeof rn, "radial_%d_t%g.tsv", o->index, smp->snap_time);
+    (void)write_final(S, o->g, smp->st, o->dir, sn, rn, NULL, o->header);
+  }
   return rc;
 }
 
@@ -231,12 +246,14 @@ int ks_par_solve(const ks_solve_config *c, ks_solve_result *res, ks_scene_log_fn
     snprintf(label, sizeof label, "run %d (T0 = %g)", i, r->T0);
     ks_progress pg;
     ks_progress_init(&pg, label, !c->quiet && me == 0);
-    mpi_obs ob = {wr, &pg};
+    mpi_obs ob = {wr, &pg, &c->grid, c->out, header, i};
     ks_solver_run_options ro;
     ks_solver_run_options_default(&ro);
     ro.times = c->times;
     ro.ntimes = c->ntimes;
     ro.ds = c->ds;
+    ro.snaps = c->snaps;
+    ro.nsnaps = c->nsnaps;
     ro.strict = c->strict;
     ro.lambda_ref = res->have_sst ? res->sst.lambda : 0.0;
     if (c->verbose)

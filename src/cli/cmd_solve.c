@@ -93,7 +93,7 @@ static const char help[] =
     "\nMPI build: under mpirun with more than one rank, --dim 3 runs the distributed\n"
     "solver (CVODE on N_Vector_Parallel, FFTW-MPI slabs, one thread per rank; the\n"
     "runs one after the other); rank 0 writes the files and --json adds \"ranks\".\n"
-    "Not there: --method adams, --hcs, --snapshots, --fp-accel, --threads > 1\n"
+    "Not there: --method adams, --hcs, --fp-accel, --threads > 1\n"
     "(docs/mpi.md).  --dim 2 runs the serial solver on every rank.\n"
     "  --distributed    the distributed solver also on one rank (for scaling studies)\n"
 #endif

@@ -96,5 +96,9 @@ int ks_solver_run_next(const ks_solver_run_result *r, const ks_solver_run_option
                        int *k, int *by_t, double *target);
 void ks_solver_run_finish(ks_solver_run_result *r, const ks_solver_run_options *o, int rc,
                           const ks_solver_state *st);
+/* The snapshots due at a row: the first row with t >= snaps[k] (relative
+ * 1e-12) takes snaps[k]; 1 with *snap_time = the next one due (advancing
+ * *isnap), 0 when none is left for this row.  Call until 0. */
+int ks_solver_run_snap(const ks_solver_run_options *o, const ks_solver_state *st, int *isnap, double *snap_time);
 
 #endif

@@ -836,14 +836,10 @@ int ks_solver_mpi_run(ks_solver_mpi *S, const ks_solver_run_options *o, ks_solve
     set_err(S, m);
     return r->status = KS_EINVAL;
   }
-  if (o->nsnaps > 0) {
-    set_err(S, "snapshots: not supported by the distributed solver");
-    return r->status = KS_EUNSUPPORTED;
-  }
   const double t0 = MPI_Wtime();
   ks_solver_state st;
   memset(&st, 0, sizeof st);
-  int k = 0, cap = 0, rc = KS_OK;
+  int isnap = 0, k = 0, cap = 0, rc = KS_OK;
   double z0 = 0;
   r->stop = KS_SOLVER_REACHED;
   S->err[0] = 0;
@@ -868,7 +864,15 @@ int ks_solver_mpi_run(ks_solver_mpi *S, const ks_solver_run_options *o, ks_solve
     if (obs) {
       ks_solver_sample smp = {&st, r->nrows - 1, 0, NAN, S->ydata,
                               ks_solver_run_progress(o, S->o.s_max, S->o.steady_tol, z0, &st), MPI_Wtime() - t0};
-      rc = agree(S, obs(S, &smp, user)); /* e.g. rank 0 cannot write its row: every rank stops */
+      /* as ks_solver_run: the row once, or once per snapshot due (st.t is rank 0's on every
+         rank, so every rank flags the same rows and the observer may gather) */
+      int any = 0;
+      while (!rc && ks_solver_run_snap(o, &st, &isnap, &smp.snap_time)) {
+        smp.flags = KS_SAMPLE_SNAPSHOT;
+        any = 1;
+        rc = agree(S, obs(S, &smp, user));
+      }
+      if (!any) rc = agree(S, obs(S, &smp, user)); /* e.g. rank 0 cannot write its row: every rank stops */
       if (rc) {
         if (!S->err[0]) snprintf(S->err, sizeof S->err, "the observer stopped the run (%s)", ks_strerror(rc));
         break;

@@ -201,6 +201,12 @@ int ks_solver_run_next(const ks_solver_run_result *r, const ks_solver_run_option
   return 1;
 }
 
+int ks_solver_run_snap(const ks_solver_run_options *o, const ks_solver_state *st, int *isnap, double *snap_time) {
+  if (*isnap >= o->nsnaps || !(o->snaps[*isnap] <= st->t * (1 + 1e-12))) return 0;
+  *snap_time = o->snaps[(*isnap)++];
+  return 1;
+}
+
 void ks_solver_run_finish(ks_solver_run_result *r, const ks_solver_run_options *o, int rc,
                           const ks_solver_state *st) {
   r->fin = r->nrows ? (rc && st->s > r->rows[r->nrows - 1].s ? *st : r->rows[r->nrows - 1]) : *st;
@@ -255,9 +261,8 @@ int ks_solver_run(ks_solver *S, const ks_solver_run_options *o, ks_solver_run_re
                               ks_solver_run_progress(o, S->o.s_max, S->o.steady_tol, S->z0, &st), ks_wall_seconds() - t0};
       int orc = KS_OK;
       int any = 0;
-      while (isnap < o->nsnaps && o->snaps[isnap] <= st.t * (1 + 1e-12)) {
+      while (ks_solver_run_snap(o, &st, &isnap, &smp.snap_time)) {
         smp.flags = KS_SAMPLE_SNAPSHOT;
-        smp.snap_time = o->snaps[isnap++];
         any = 1;
         if ((orc = o->observer(S, &smp, o->user)) != KS_OK) break;
       }
