@@ -13,7 +13,7 @@
 #     (the projection keeps it at round-off).
 #  2. Rows every --ds in s to --smax (the s_max stop): s equal, t, T, a2 as above; the
 #     final snapshot's phi within 1e-6 max|phi| of the serial one.
-#  3. Unsupported options (--method adams, --snapshots) and a bad value exit
+#  3. Unsupported options (--method adams, --hcs) and a bad value exit
 #     2 on every rank without hanging (timeout 60 s), rank 0's message once.
 #  4. rank 0 cannot create --out (a file is in the way): exit 1, the message,
 #     no hang.
@@ -74,7 +74,7 @@ awk 'FNR == 1 { f++ } /^#/ || $1 == "c_x" { next }
   ser_s/snapshot_0_final.tsv mpi_s/snapshot_0_final.tsv || fail "final snapshots differ"
 
 # 3. refused options: exit 2 on every rank, no hang, one message
-for opt in "--method adams" "--snapshots 0.1" "--rtol 1"; do
+for opt in "--method adams" "--hcs" "--rtol 1"; do
   timeout 60 $MPI "$KS" $BASE $opt --out bad > bad.out 2> bad.err; rc=$?
   [ $rc = 2 ] || fail "$opt: status $rc (expected 2): $(cat bad.err)"
   [ "$(grep -c 'kinsolve: error' bad.err)" -ge 1 ] || fail "$opt: no message"
