@@ -10,8 +10,8 @@
 #  - snapshot header: t equal to 1e-14 (rows at root-found times t_k, set
 #    to t_k), s and Delta* relative within 1e-6; the distributed header
 #    records ranks=2;
-#  - phi (snapshot) and phi_avg (radial) within 1e-6 of max|phi| of the
-#    serial file, npoints equal.
+#  - phi (snapshot) and phi_avg (radial) within 1e-6 of the serial file's
+#    max phi (max phi_avg), npoints equal.
 # Tolerance 1e-6 = 10 rtol: the same ODE integrated to rtol = 1e-7 by two
 # CVODE runs whose steps differ (the distributed one has the simpler
 # preconditioner), each within a few rtol of the exact solution
