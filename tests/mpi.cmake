@@ -74,7 +74,7 @@ set_tests_properties(mpi_steady PROPERTIES LABELS "long;mpi" TIMEOUT 900)
 # kinsolve solve --dim 3 --snapshots under mpirun -np 2 against the serial
 # run at N = 24: the same snapshot/radial file names, columns and rows
 # (the first row at or after each time), phi within 1e-6 max phi
-# (mpi_snapshots.sh; about 35 s).
+# (mpi_snapshots.sh; 22-35 s on the shared machine).
 add_test(NAME mpi_snapshots COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi_snapshots.sh ${KS_MPIRUN} ${KS_CLI}
          ${CMAKE_CURRENT_BINARY_DIR}/mpi_snapshots_out 24)
 set_tests_properties(mpi_snapshots PROPERTIES LABELS "long;mpi" TIMEOUT 300)
