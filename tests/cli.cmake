@@ -35,3 +35,8 @@ add_test(NAME cli_kill COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_kill.sh ${KS_CLI}
 set_tests_properties(cli_kill PROPERTIES LABELS stress)
 add_test(NAME cli_full_disk COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_full_disk.sh ${KS_CLI})
 set_tests_properties(cli_full_disk PROPERTIES LABELS quick SKIP_RETURN_CODE 77)
+# A requested snapshot that cannot be written (its name is taken by a folder)
+# stops the run: exit 1 and a message naming the snapshot, not a silent gap.
+add_test(NAME cli_snapshot_unwritable COMMAND sh -c "d=$1/snap_unwritable; rm -rf \"$d\"; mkdir -p \"$d/snapshot_0_t0.05.tsv\"; \"$0\" solve --grid 32 --T0 10 --tmax 0.2 --nout 4 --snapshots 0.05 --out \"$d\" --no-plot --quiet 2> \"$d.err\"; rc=$?; grep -q 'cannot write the snapshot at t0.05' \"$d.err\" && test $rc -eq 1"
+         ${KS_CLI} ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(cli_snapshot_unwritable PROPERTIES LABELS quick)

@@ -133,6 +133,8 @@ int ks_run_writer_finish(ks_run_writer *w, const ks_solver *s, const ks_solver_r
                          double tail_warn, int final_snapshot);
 void ks_run_writer_free(ks_run_writer **w);
 const char *ks_run_writer_path(const ks_run_writer *w);
+/* Why ks_run_writer_observe stopped the run at a snapshot (NULL if it did not). */
+const char *ks_run_writer_failure(const ks_run_writer *w);
 /* The 13 run columns of a state. */
 void ks_run_row(const ks_solver_state *st, double *row);
 /* snapshot_<index>_<tag>.tsv and radial_<index>_<tag>.tsv of the current state. */

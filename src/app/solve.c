@@ -302,6 +302,8 @@ int ks_solve(const ks_solve_config *c, ks_solve_result *res, ks_scene_log_fn log
     r->status = ks_solver_run(sv[i], &ro[i], &r->rr);
     int frc = ks_run_writer_finish(wr[i], sv[i], &r->rr, ro[i].tail_warn, 1);
     if (r->status == KS_ESTOPPED) ks_stop_reason(r->error, sizeof r->error, &r->rr.fin);
+    else if (r->status == KS_EIO && ks_run_writer_failure(wr[i])) /* a requested snapshot */
+      snprintf(r->error, sizeof r->error, "%s", ks_run_writer_failure(wr[i]));
     else if (r->status == KS_EIO) /* a row could not be written (e.g. disk full) */
       snprintf(r->error, sizeof r->error, "cannot write %.400s: %s", r->tsv, ks_io_error());
     else if (r->status) snprintf(r->error, sizeof r->error, "%s", ks_solver_error(sv[i]));

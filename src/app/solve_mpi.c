@@ -158,12 +158,13 @@ typedef struct {
   const ks_grid *g;
   const char *dir, *header;
   int index;
+  char failure[1500]; /* rank 0: the snapshot that could not be written, and why */
 } mpi_obs;
 
 /* On every rank at every row.  A row flagged KS_SAMPLE_SNAPSHOT (the same
  * rows on every rank) writes snapshot_<i>_t<time>.tsv and radial_<i>_t<time>.tsv
- * as ks_run_writer_observe does in the serial run; as there, a failed
- * snapshot write does not stop the run. */
+ * as ks_run_writer_observe does in the serial run; as there, a snapshot
+ * that cannot be written stops the run (KS_EIO, agreed by the caller). */
 static int observe(const ks_solver_mpi *S, const ks_solver_sample *smp, void *user) {
   mpi_obs *o = user;
   ks_solver_sample row = *smp;
@@ -175,7 +176,11 @@ static int observe(const ks_solver_mpi *S, const ks_solver_sample *smp, void *us
     char sn[64], rn[64];
     snprintf(sn, sizeof sn, "snapshot_%d_t%g.tsv", o->index, smp->snap_time);
     snprintf(rn, sizeof rn, "radial_%d_t%g.tsv", o->index, smp->snap_time);
-    (void)write_final(S, o->g, smp->st, o->dir, sn, rn, NULL, o->header);
+    int wrc = write_final(S, o->g, smp->st, o->dir, sn, rn, NULL, o->header);
+    if (wrc && ks_par_rank() == 0)
+      snprintf(o->failure, sizeof o->failure, "cannot write the snapshot at t%g in %.1200s: %s", smp->snap_time,
+               o->dir, wrc == KS_ENOMEM ? "out of memory" : ks_io_error());
+    if (wrc && !rc) rc = wrc == KS_ENOMEM ? wrc : KS_EIO;
   }
   return rc;
 }
@@ -246,7 +251,7 @@ int ks_par_solve(const ks_solve_config *c, ks_solve_result *res, ks_scene_log_fn
     snprintf(label, sizeof label, "run %d (T0 = %g)", i, r->T0);
     ks_progress pg;
     ks_progress_init(&pg, label, !c->quiet && me == 0);
-    mpi_obs ob = {wr, &pg, &c->grid, c->out, header, i};
+    mpi_obs ob = {wr, &pg, &c->grid, c->out, header, i, ""};
     ks_solver_run_options ro;
     ks_solver_run_options_default(&ro);
     ro.times = c->times;
@@ -279,6 +284,7 @@ int ks_par_solve(const ks_solve_config *c, ks_solve_result *res, ks_scene_log_fn
       cm.transpose_s = tr;
     ks_progress_done(&pg);
     if (r->status == KS_ESTOPPED) ks_stop_reason(r->error, sizeof r->error, &r->rr.fin);
+    else if (r->status == KS_EIO && ob.failure[0]) snprintf(r->error, sizeof r->error, "%.500s", ob.failure);
     else if (r->status == KS_EIO)
       snprintf(r->error, sizeof r->error, "cannot write %.400s: %s", r->tsv, ks_io_error());
     else if (r->status) snprintf(r->error, sizeof r->error, "%s", ks_solver_mpi_error(P));

@@ -188,6 +188,7 @@ struct ks_run_writer {
   int nwritten;  /* rows written */
   int last_index; /* index of the last row written */
   double last_s;
+  char failure[1500]; /* the snapshot that could not be written, and why */
 };
 
 int ks_run_writer_open(ks_run_writer **out, const char *dir, int index, const char *header) {
@@ -209,6 +210,8 @@ int ks_run_writer_open(ks_run_writer **out, const char *dir, int index, const ch
   *out = w;
   return KS_OK;
 }
+
+const char *ks_run_writer_failure(const ks_run_writer *w) { return w && w->failure[0] ? w->failure : NULL; }
 
 const char *ks_run_writer_path(const ks_run_writer *w) { return w ? w->path : ""; }
 
@@ -246,7 +249,12 @@ int ks_run_writer_observe(const ks_solver *S, const ks_solver_sample *smp, void 
   if (smp->flags & KS_SAMPLE_SNAPSHOT) {
     char tag[32];
     snprintf(tag, sizeof tag, "t%g", smp->snap_time);
-    ks_run_snapshot(S, smp->st, w->dir, w->index, tag, w->header);
+    int rc = ks_run_snapshot(S, smp->st, w->dir, w->index, tag, w->header);
+    if (rc) { /* a requested file that cannot be written stops the run */
+      snprintf(w->failure, sizeof w->failure, "cannot write the snapshot at %s in %.1200s: %s", tag, w->dir,
+               rc == KS_ENOMEM ? "out of memory" : ks_io_error());
+      return rc == KS_ENOMEM ? rc : KS_EIO;
+    }
   }
   return KS_OK;
 }
