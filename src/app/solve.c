@@ -41,6 +41,19 @@ void ks_solve_config_default(ks_solve_config *c) {
   c->out = "out";
 }
 
+/* The run options of a solve configuration (lambda_ref: the Sonine lambda,
+ * 0 = no fit); shared with solve_mpi.c. */
+void app_run_options(const ks_solve_config *c, ks_solver_run_options *ro, double lambda_ref) {
+  ks_solver_run_options_default(ro);
+  ro->times = c->times;
+  ro->ntimes = c->ntimes;
+  ro->ds = c->ds;
+  ro->snaps = c->snaps;
+  ro->nsnaps = c->nsnaps;
+  ro->strict = c->strict;
+  ro->lambda_ref = lambda_ref;
+}
+
 int ks_solve_config_check(const ks_solve_config *c, char *msg, size_t msglen) {
   char m[KS_MSG_MAX];
   if (!c) return KS_EINVAL;
@@ -53,12 +66,7 @@ int ks_solve_config_check(const ks_solve_config *c, char *msg, size_t msglen) {
     snprintf(m, sizeof m, "hcs = 1 with alpha = %g: the cooling state needs alpha < 1", c->model.alpha), rc = KS_EINVAL;
   if (!rc) {
     ks_solver_run_options ro;
-    ks_solver_run_options_default(&ro);
-    ro.times = c->times;
-    ro.ntimes = c->ntimes;
-    ro.ds = c->ds;
-    ro.snaps = c->snaps;
-    ro.nsnaps = c->nsnaps;
+    app_run_options(c, &ro, 0);
     rc = ks_solver_run_options_check(&ro, m, sizeof m);
   }
   if (!rc && c->threads < 0) snprintf(m, sizeof m, "threads = %d: must be >= 0", c->threads), rc = KS_EINVAL;
@@ -263,14 +271,7 @@ int ks_solve(const ks_solve_config *c, ks_solve_result *res, ks_scene_log_fn log
     ob[i].fn[2] = ks_stop_observe; /* after the writer: the row is kept, then the run stops */
     ob[i].user[2] = NULL;
     ob[i].n = 3;
-    ks_solver_run_options_default(&ro[i]);
-    ro[i].times = c->times;
-    ro[i].ntimes = c->ntimes;
-    ro[i].ds = c->ds;
-    ro[i].snaps = c->snaps;
-    ro[i].nsnaps = c->nsnaps;
-    ro[i].strict = c->strict;
-    ro[i].lambda_ref = res->have_sst ? res->sst.lambda : 0.0;
+    app_run_options(c, &ro[i], res->have_sst ? res->sst.lambda : 0.0);
     ro[i].observer = ks_observers_call;
     ro[i].user = &ob[i];
     if (c->verbose)

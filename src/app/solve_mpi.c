@@ -253,14 +253,7 @@ int ks_par_solve(const ks_solve_config *c, ks_solve_result *res, ks_scene_log_fn
     ks_progress_init(&pg, label, !c->quiet && me == 0);
     mpi_obs ob = {wr, &pg, &c->grid, c->out, header, i, ""};
     ks_solver_run_options ro;
-    ks_solver_run_options_default(&ro);
-    ro.times = c->times;
-    ro.ntimes = c->ntimes;
-    ro.ds = c->ds;
-    ro.snaps = c->snaps;
-    ro.nsnaps = c->nsnaps;
-    ro.strict = c->strict;
-    ro.lambda_ref = res->have_sst ? res->sst.lambda : 0.0;
+    app_run_options(c, &ro, res->have_sst ? res->sst.lambda : 0.0);
     if (c->verbose)
       app_say(log, user, "run %d: T0 = %g on %d^3, L = %g, %d ranks ...", i, r->T0, c->grid.n, c->grid.L, K);
     MPI_Barrier(MPI_COMM_WORLD); /* the runs' times start together */
