@@ -13,6 +13,7 @@
 #include <sundials/sundials_linearsolver.h>
 #include <sundials/sundials_nonlinearsolver.h>
 #include <sundials/sundials_nvector.h>
+#include <kinsol/kinsol_ls.h>
 
 #if SUNDIALS_VERSION_MAJOR >= 7
 #define KS_SUN_COMM SUN_COMM_NULL
@@ -84,6 +85,14 @@ int ks_solver_rows_push(ks_solver_run_result *r, int *cap, const ks_solver_state
 void ks_solver_steady_fill(ks_steady_result *res, const ks_solver_state *st);
 /* KINSOL's preconditioner setup that does nothing (solver_steady.c). */
 int ks_solver_kin_psetup_none(N_Vector u, N_Vector us, N_Vector f, N_Vector fs, void *ud);
+/* KINSOL's options, SPGMR and the preconditioner for the steady solve
+ * (solver_steady.c, also solver_mpi.c): KIN_SUCCESS or the failing flag
+ * (KIN_MEM_FAIL with *ls NULL: no memory).  After KINSol: the counts into
+ * res; for flag < 0 returns 1 with the failure in err (its old text kept
+ * as the cause). */
+int ks_solver_kin_setup(void *kin, N_Vector u, SUNContext ctx, const ks_steady_options *o, void *user,
+                        KINLsPrecSolveFn psolve, SUNLinearSolver *ls);
+int ks_solver_kin_result(void *kin, int flag, ks_steady_result *res, char *err, size_t errlen);
 /* The run driver's pieces (solver_run.c), shared by ks_solver_run and
  * ks_solver_mpi_run: fraction done; tail-mass bookkeeping (KS_EDOMAIN with
  * o->strict); the next output target (0: the run is over); the final row,

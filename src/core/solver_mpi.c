@@ -1063,42 +1063,15 @@ int ks_solver_mpi_steady(ks_solver_mpi *S, const ks_steady_options *o, ks_steady
   N_VConst(1.0, fs);
   kin = KINCreate(S->ctx);
   int flag = kin ? KINInit(kin, steady_f, u) : KIN_MEM_NULL;
-  if (flag == KIN_SUCCESS) flag = KINSetUserData(kin, &C);
-  if (flag == KIN_SUCCESS) flag = KINSetFuncNormTol(kin, o->fnorm_tol);
-  if (flag == KIN_SUCCESS) flag = KINSetScaledStepTol(kin, 1e-15);
-  if (flag == KIN_SUCCESS) flag = KINSetNumMaxIters(kin, o->max_iters);
-  if (flag == KIN_SUCCESS) {
-    ls = SUNLinSol_SPGMR(u, SUN_PREC_RIGHT, o->maxl, S->ctx);
-    flag = ls ? KINSetLinearSolver(kin, ls, NULL) : KIN_MEM_FAIL;
-  }
-  if (flag == KIN_SUCCESS) flag = KINSetPreconditioner(kin, ks_solver_kin_psetup_none, steady_psolve);
+  if (flag == KIN_SUCCESS) flag = ks_solver_kin_setup(kin, u, S->ctx, o, &C, steady_psolve, &ls);
   if (flag != KIN_SUCCESS) {
     snprintf(S->err, sizeof S->err, "KINSOL setup failed (flag %d)", flag);
     rc = KS_EINVAL;
     goto done;
   }
+  S->err[0] = 0;
   flag = KINSol(kin, u, KIN_LINESEARCH, sc, fs);
-  long nni = 0, nli = 0, nfe = 0;
-  sunrealtype fnorm = 0;
-  KINGetNumNonlinSolvIters(kin, &nni);
-  KINGetNumLinIters(kin, &nli);
-  KINGetNumFuncEvals(kin, &nfe);
-  KINGetFuncNorm(kin, &fnorm);
-  res->newton_iters = nni;
-  res->lin_iters = nli;
-  res->func_evals = nfe;
-  res->res_norm = fnorm;
-  if (flag < 0) {
-#if SUNDIALS_VERSION_MAJOR >= 7
-    const char *nm = KINGetReturnFlagName(flag);
-#else
-    char *nm = KINGetReturnFlagName(flag);
-#endif
-    snprintf(S->err, sizeof S->err, "KINSOL failed (flag %d, %s) after %ld Newton iterations", flag, nm ? nm : "?",
-             nni);
-#if SUNDIALS_VERSION_MAJOR < 7
-    free(nm);
-#endif
+  if (ks_solver_kin_result(kin, flag, res, S->err, sizeof S->err)) {
     rc = C.fail ? KS_ENUMERIC : KS_ECONV;
     goto done;
   }

@@ -150,20 +150,11 @@ int ks_steady_solve(ks_solver *S, const ks_steady_options *o, ks_steady_result *
   KINSetErrHandlerFn(kin, kin_err, S);
 #endif
   int flag = KINInit(kin, steady_f, u);
-  if (flag == KIN_SUCCESS) flag = KINSetUserData(kin, &C);
-  if (flag == KIN_SUCCESS) flag = KINSetFuncNormTol(kin, o->fnorm_tol);
-  if (flag == KIN_SUCCESS) flag = KINSetScaledStepTol(kin, 1e-15);
-  if (flag == KIN_SUCCESS) flag = KINSetNumMaxIters(kin, o->max_iters);
-  if (flag == KIN_SUCCESS && o->print_level > 0) flag = KINSetPrintLevel(kin, o->print_level);
-  if (flag == KIN_SUCCESS) {
-    ls = SUNLinSol_SPGMR(u, SUN_PREC_RIGHT, o->maxl, S->ctx);
-    if (!ls) {
-      rc = KS_ENOMEM;
-      goto done;
-    }
-    flag = KINSetLinearSolver(kin, ls, NULL);
+  if (flag == KIN_SUCCESS) flag = ks_solver_kin_setup(kin, u, S->ctx, o, &C, steady_psolve, &ls);
+  if (flag == KIN_MEM_FAIL && !ls) {
+    rc = KS_ENOMEM;
+    goto done;
   }
-  if (flag == KIN_SUCCESS) flag = KINSetPreconditioner(kin, ks_solver_kin_psetup_none, steady_psolve);
   if (flag != KIN_SUCCESS) {
     snprintf(S->err, sizeof S->err, "KINSOL setup failed (flag %d)", flag);
     rc = KS_EINVAL;
@@ -171,30 +162,7 @@ int ks_steady_solve(ks_solver *S, const ks_steady_options *o, ks_steady_result *
   }
   S->err[0] = 0;
   flag = KINSol(kin, u, KIN_LINESEARCH, sc, fs);
-  long nni = 0, nli = 0, nfe = 0;
-  KINGetNumNonlinSolvIters(kin, &nni);
-  KINGetNumLinIters(kin, &nli);
-  KINGetNumFuncEvals(kin, &nfe);
-  sunrealtype fnorm = 0;
-  KINGetFuncNorm(kin, &fnorm);
-  res->newton_iters = nni;
-  res->lin_iters = nli;
-  res->func_evals = nfe;
-  res->res_norm = fnorm;
-  if (flag < 0) {
-    char buf[512];
-#if SUNDIALS_VERSION_MAJOR >= 7
-    const char *nm = KINGetReturnFlagName(flag);
-#else
-    char *nm = KINGetReturnFlagName(flag); /* malloc'd in SUNDIALS 6 */
-#endif
-    snprintf(buf, sizeof buf, "KINSOL failed (flag %d, %s) after %ld Newton iterations%s%.300s",
-             flag, nm ? nm : "?", nni, S->err[0] ? ": " : "", S->err);
-#if SUNDIALS_VERSION_MAJOR < 7
-    free(nm);
-#endif
-    memcpy(S->err, buf, sizeof S->err);
-    S->err[sizeof S->err - 1] = 0;
+  if (ks_solver_kin_result(kin, flag, res, S->err, sizeof S->err)) {
     rc = C.fail ? KS_ENUMERIC : KS_ECONV;
     goto done;
   }
@@ -223,4 +191,46 @@ void ks_solver_steady_fill(ks_steady_result *res, const ks_solver_state *st) {
   res->mass_err = st->mass_err;
   res->mom_err = st->mom_err;
   res->m2_err = st->m2_err;
+}
+
+int ks_solver_kin_setup(void *kin, N_Vector u, SUNContext ctx, const ks_steady_options *o, void *user,
+                        KINLsPrecSolveFn psolve, SUNLinearSolver *ls) {
+  int flag = KINSetUserData(kin, user);
+  if (flag == KIN_SUCCESS) flag = KINSetFuncNormTol(kin, o->fnorm_tol);
+  if (flag == KIN_SUCCESS) flag = KINSetScaledStepTol(kin, 1e-15);
+  if (flag == KIN_SUCCESS) flag = KINSetNumMaxIters(kin, o->max_iters);
+  if (flag == KIN_SUCCESS && o->print_level > 0) flag = KINSetPrintLevel(kin, o->print_level);
+  if (flag == KIN_SUCCESS) {
+    *ls = SUNLinSol_SPGMR(u, SUN_PREC_RIGHT, o->maxl, ctx);
+    flag = *ls ? KINSetLinearSolver(kin, *ls, NULL) : KIN_MEM_FAIL;
+  }
+  if (flag == KIN_SUCCESS) flag = KINSetPreconditioner(kin, ks_solver_kin_psetup_none, psolve);
+  return flag;
+}
+
+int ks_solver_kin_result(void *kin, int flag, ks_steady_result *res, char *err, size_t errlen) {
+  long nni = 0, nli = 0, nfe = 0;
+  sunrealtype fnorm = 0;
+  KINGetNumNonlinSolvIters(kin, &nni);
+  KINGetNumLinIters(kin, &nli);
+  KINGetNumFuncEvals(kin, &nfe);
+  KINGetFuncNorm(kin, &fnorm);
+  res->newton_iters = nni;
+  res->lin_iters = nli;
+  res->func_evals = nfe;
+  res->res_norm = fnorm;
+  if (flag >= 0) return 0;
+  char buf[512];
+#if SUNDIALS_VERSION_MAJOR >= 7
+  const char *nm = KINGetReturnFlagName(flag);
+#else
+  char *nm = KINGetReturnFlagName(flag); /* malloc'd in SUNDIALS 6 */
+#endif
+  snprintf(buf, sizeof buf, "KINSOL failed (flag %d, %s) after %ld Newton iterations%s%.300s", flag,
+           nm ? nm : "?", nni, err[0] ? ": " : "", err);
+#if SUNDIALS_VERSION_MAJOR < 7
+  free(nm);
+#endif
+  snprintf(err, errlen, "%s", buf);
+  return 1;
 }
