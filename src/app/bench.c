@@ -476,8 +476,8 @@ static int part_operator_sym(bctx *c) {
            "set logscale y\nset grid\nset key top left font ',9'\nset ylabel 'wall ms per apply'\n"
            "set style data histogram\nset style histogram cluster gap 1\nset style fill solid 0.6 border -1\n"
            "set boxwidth 0.9\nset xtics rotate by -35 font ',8'\nset xrange [-0.6:*]\nf = file0\n"
-           "lab(d,n,m,s) = sprintf('d=%%d N=%%d %%d %%s', d, n, m, s==1?'prod':(s==2?'offs':'leb'))\n"
-           "plot f u 8:xtic(lab($1,$2,$3,$4)) t 'full', '' u 9 t 'reduced', '' u 16 t 'reduced FFT bound'\n");
+           "lab(d,n,m,s,r) = sprintf('d=%%d N=%%d %%d %%s r%%d', d, n, m, s==1?'prod':(s==2?'offs':'leb'), r)\n"
+           "plot f u 8:xtic(lab($1,$2,$3,$4,$5)) t 'full', '' u 9 t 'reduced', '' u 16 t 'reduced FFT bound'\n");
   plot(c, "bench_operator_sym.png", 1400, 650, script, 1, files);
   return KS_OK;
 }
